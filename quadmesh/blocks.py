@@ -45,7 +45,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from .lattice import LatticeTemplate, _rows_of, _side_faces, bilinear_weights, block_layout
+from .lattice import (LatticeTemplate, PatchKernel, _rows_of, _side_faces, bilinear_weights,
+                      block_layout)
 
 
 def quad_count(n, layers):
@@ -215,13 +216,28 @@ def template(n: int, layers: int) -> LatticeTemplate:
     weights = bilinear_weights(n, layers, k, j)
     boundary, block_quads, slots, columns = block_layout(k.size, corners, sides,
                                                          interior, quads)
+    rows = _rows_of(slots)
     return LatticeTemplate(
         n=n, layers=layers, k=k, j=j, weights=weights, corners=corners, sides=sides,
         side_divisions=np.array([n, layers, n - layers, layers]), interior=interior,
         centroid_weights=np.zeros((0, 4)), six_node=np.zeros((0, 6), dtype=np.int64),
         quads=quads, boundary=boundary, block_weights=weights[interior],
         block_quads=block_quads, boundary_slots=slots, boundary_columns=columns,
-        side_faces=_side_faces(quads, corners, sides, _rows_of(slots)),
+        side_faces=_side_faces(quads[rows], rows, corners, sides),
+    )
+
+
+@lru_cache(maxsize=64)
+def kernel(n: int, layers: int) -> PatchKernel:
+    """What refinement needs of the blocks ``(n, L)`` template (see
+    :class:`~quadmesh.lattice.PatchKernel`); own nodes placed by their weights."""
+    tpl = template(n, layers)
+    return PatchKernel(
+        n=n, layers=layers, n_own=int(tpl.interior.size), n_boundary=int(tpl.boundary.size),
+        block_quads=tpl.block_quads, boundary_slots=tpl.boundary_slots,
+        boundary_columns=tpl.boundary_columns, side_divisions=tpl.side_divisions,
+        side_faces=tpl.side_faces,
+        own_weights_t=np.ascontiguousarray(tpl.block_weights.T),
     )
 
 

@@ -22,7 +22,14 @@ and each is split into three counter-clockwise quads
 ``g`` (the mean of its three corners).
 
 Nothing here knows about global numbering or files: a template is a function of
-``(n, L)`` only and is cached.
+``(n, L)`` only and is cached.  Two views of a shape are cached:
+
+- :func:`template`, the full description (lattice coordinates, weights,
+  six-node triangles, local quads), for tests, curved boundaries and tools;
+- :func:`kernel`, only what refinement needs (quads in block ranks, boundary
+  slots, how to place the patch's own nodes), built straight from closed-form
+  ranks in a few array passes: the mesher pays for it on every new shape, and
+  a 1M-quad template took longer to build than meshing 16 patches with it.
 """
 
 from __future__ import annotations
@@ -224,6 +231,7 @@ def template(n: int, layers: int) -> LatticeTemplate:
     own = np.concatenate([interior, k.size + np.arange(six.shape[0])])
     boundary, block_quads, slots, boundary_columns = block_layout(
         k.size + six.shape[0], corners, sides, own, quads)
+    rows = _rows_of(slots)
     tpl = LatticeTemplate(
         n=n, layers=layers, k=k, j=j, weights=weights,
         corners=corners, sides=sides,
@@ -232,9 +240,213 @@ def template(n: int, layers: int) -> LatticeTemplate:
         six_node=six, quads=quads, boundary=boundary,
         block_weights=np.concatenate([weights[interior], centroid_weights]),
         block_quads=block_quads, boundary_slots=slots, boundary_columns=boundary_columns,
-        side_faces=_side_faces(quads, corners, sides, _rows_of(slots)),
+        side_faces=_side_faces(quads[rows], rows, corners, sides),
     )
     return tpl
+
+
+@dataclass(frozen=True, eq=False)
+class PatchKernel:
+    """What refinement needs of one ``(n, L)`` patch shape.
+
+    A patch's own nodes (``n_own`` of them) are numbered as one block; a quad
+    node is the block start plus its rank in ``block_quads``, except at the
+    ``boundary_slots``, which take the patch boundary node in column
+    ``boundary_columns`` of the patch's boundary row: its ``n_boundary``
+    nodes are the corners ``N1, N2, N4, N3``, then the inside of each side in
+    boundary direction (``side_divisions[s] - 1`` nodes, none for a collapsed
+    side).
+
+    Attributes
+    ----------
+    n, layers, n_own, n_boundary : int
+    block_quads : (Q, 4) int32
+    boundary_slots, boundary_columns : (S,) int64
+        Flat positions in ``block_quads`` and their boundary columns.
+    side_divisions : (4,) int64
+        ``n, L, n - L, L``.
+    side_faces : tuple of 4 (d_s, 2) int64 arrays
+        As in :class:`LatticeTemplate`.
+    own_weights_t : (4, n_own) float64 or None
+        Corner weights of the own nodes (transposed, for :func:`map_nodes`);
+        None for the paper's lattice, whose rows are placed in closed form.
+    """
+
+    n: int
+    layers: int
+    n_own: int
+    n_boundary: int
+    block_quads: np.ndarray
+    boundary_slots: np.ndarray
+    boundary_columns: np.ndarray
+    side_divisions: np.ndarray
+    side_faces: tuple
+    own_weights_t: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            for arr in (value if isinstance(value, tuple) else (value,)):
+                if isinstance(arr, np.ndarray):
+                    arr.setflags(write=False)
+
+    def place(self, corners: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Coordinates of the own nodes of each patch of a group.
+
+        corners : (G, 4, 2) float64 (N1, N2, N4, N3); out : (G, n_own, 2)
+        float64, C-contiguous (may be a view into the mesh's points).
+        """
+        if self.own_weights_t is None:
+            _place_lattice(self.n, self.layers, corners, out)
+        else:
+            map_nodes(self.own_weights_t, corners, out=out, transposed=True)
+        return out
+
+
+@lru_cache(maxsize=64)
+def kernel(n: int, layers: int) -> PatchKernel:
+    """The cached :class:`PatchKernel` of the paper's ``(n, L)`` lattice.
+
+    Equal to the block arrays of :func:`template` (the tests check it), but
+    computed from closed-form ranks: interior node ``(k, j)`` has rank
+    ``R[k] + j - 1`` (``R[k]``: interior nodes below row ``k``), centroid
+    ``t`` rank ``interior + t``, and a boundary node is marked by its column.
+    """
+    if n < 2 or n % 2 or layers < 2 or layers % 2 or layers > n:
+        raise ValueError(f"bad lattice shape n={n}, layers={layers}")
+    L, top, width = layers, n - layers, n + 1
+    rows = np.arange(L + 1)
+    row_interior = np.where((rows > 0) & (rows < L), np.maximum(n - rows - 1, 0), 0)
+    row_rank = np.concatenate([[0], np.cumsum(row_interior)[:-1]])
+    n_interior = int(row_interior.sum())
+    # code[k, j]: the rank of an interior node, -(1 + column) of a boundary one
+    code = (row_rank[:, None] + np.arange(width)[None, :] - 1).astype(np.int32)
+    side_start = 4 + np.concatenate([[0], np.cumsum([n - 1, L - 1, max(top - 1, 0)])])
+    t_side = np.arange(1, L)
+    code[0, 1:n] = -(1 + side_start[0] + np.arange(n - 1))         # base N1 -> N2
+    code[t_side, n - t_side] = -(1 + side_start[1] + t_side - 1)    # N2 -> N4
+    t_top = np.arange(1, top)
+    code[L, top - t_top] = -(1 + side_start[2] + t_top - 1)         # N4 -> N3
+    code[L - t_side, 0] = -(1 + side_start[3] + t_side - 1)         # N3 -> N1
+    code[0, 0], code[0, n] = -1, -2
+    code[L, 0] = -4
+    code[L, top] = -3            # after N3: a triangle's apex is N4's column
+    # Six-node triangles band by band, upright (even position p) and inverted
+    # (odd) interleaved.  A quad's first node is its centroid (rank
+    # n_interior + t); the offsets of its other three in code.ravel() from
+    # (2b, p) are, for the three quads: (m31, c1, m12), (m12, c2, m23), (m23, c3, m31).
+    shapes = np.array([
+        [width, 0, 1, 1, 2, width + 1, width + 1, 2 * width, width],
+        [width + 1, 2 * width + 1, 2 * width, 2 * width, 2 * width - 1, width, width, 1,
+         width + 1],
+    ], dtype=np.int32)
+    bands = L // 2
+    band_size = 2 * (n // 2 - np.arange(bands)) - 1
+    band_first = np.concatenate([[0], np.cumsum(band_size)[:-1]])
+    n_six = int(band_size.sum())
+
+    def triangle_codes(table: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
+        out = np.empty((b.size, 3, 4), dtype=np.int32)
+        out[:, :, 0] = (n_interior + band_first[b] + p)[:, None]
+        out[:, :, 1:] = table[shapes[p & 1] + (2 * width * b + p)[:, None]].reshape(-1, 3, 3)
+        return out
+
+    # Away from the patch boundary every node is interior, and along a band
+    # each of the twelve ranks of a triangle type steps by exactly 2 (columns
+    # two apart on the same rows, centroids two apart): fill whole bands from
+    # their first two triangles, as if every node were interior ...
+    as_interior = (row_rank[:, None] + np.arange(width) - 1).astype(np.int32).ravel()
+    first = triangle_codes(as_interior, np.repeat(np.arange(bands), 2),
+                           np.tile([0, 1], bands)).reshape(bands, 2, 3, 4)
+    block_quads = np.empty((n_six, 3, 4), dtype=np.int32)
+    twice = 2 * np.arange(n // 2, dtype=np.int32)[:, None, None]
+    for b in range(bands):                     # bands of a few thousand quads each
+        m = n // 2 - b
+        band_quads = block_quads[band_first[b]:band_first[b] + 2 * m - 1]
+        np.add(first[b, 0], twice[:m], out=band_quads[0::2])
+        np.add(first[b, 1], twice[:m - 1], out=band_quads[1::2])
+    # ... then redo exactly the triangles touching the boundary: the first and
+    # last bands, and the two triangles at each end of every band.
+    ends = np.stack([np.zeros(bands, np.int64), np.ones(bands, np.int64),
+                     band_size - 2, band_size - 1], axis=1).clip(0, (band_size - 1)[:, None])
+    edge_b = np.concatenate([np.zeros(band_size[0], np.int64),
+                             np.full(band_size[-1], bands - 1), np.repeat(np.arange(bands), 4)])
+    edge_p = np.concatenate([np.arange(band_size[0]), np.arange(band_size[-1]), ends.ravel()])
+    edge_t = np.unique(band_first[edge_b] + edge_p)
+    edge_b = np.searchsorted(band_first, edge_t, side="right") - 1
+    exact = triangle_codes(code.ravel(), edge_b, edge_t - band_first[edge_b])
+    block_quads[edge_t] = exact
+    block_quads = block_quads.reshape(-1, 4)
+    marked = np.flatnonzero(exact.ravel() < 0)
+    slots = edge_t[marked // 12] * 12 + marked % 12        # sorted, as edge_t is
+    columns = -1 - exact.ravel()[marked].astype(np.int64)
+    block_quads.ravel()[slots] = 0
+    n_boundary = int(side_start[3]) + L - 1    # a triangle lists its apex twice
+    # side faces from the boundary rows, in pseudo local ids: a boundary node
+    # is its column, an own node n_boundary + rank
+    quad_rows = _rows_of(slots)
+    sub = block_quads[quad_rows].astype(np.int64) + n_boundary
+    at = np.searchsorted(quad_rows, slots // 4) * 4 + slots % 4
+    sub.ravel()[at] = columns
+    corner_ids = np.array([0, 1, 2, 2 if top == 0 else 3])
+    side_ids = tuple(np.arange(side_start[s], side_start[s] + max(d - 1, 0))
+                     for s, d in enumerate((n, L, top, L)))
+    return PatchKernel(
+        n=n, layers=L, n_own=n_interior + n_six, n_boundary=n_boundary,
+        block_quads=block_quads, boundary_slots=slots, boundary_columns=columns,
+        side_divisions=np.array([n, L, top, L]),
+        side_faces=_side_faces(sub, quad_rows, corner_ids, side_ids),
+    )
+
+
+def _place_lattice(n: int, layers: int, corners: np.ndarray, out: np.ndarray) -> None:
+    """The paper's own nodes of each patch, row by row in closed form.
+
+    On lattice row ``k`` the bilinear map is linear in the column ``j``:
+    ``P(k, j) = S_k + d_k j`` from the row's start ``S_k`` on ``N1 N3`` with
+    step ``d_k`` towards its end on ``N2 N4``.  So each interior row, and each
+    band's upright and inverted centroids (the mean of three row points), is
+    an arithmetic progression: written straight into ``out`` one row at a
+    time for all patches at once, reading no per-node table.  Points are
+    complex numbers here (``x + iy``, a view of ``out``) so one operation
+    covers both coordinates; multiplying by a real column index stays exact
+    per coordinate.
+    """
+    L = layers
+    g = corners.shape[0]
+    if g == 0:
+        return
+    c = corners[..., 0] + 1j * corners[..., 1]                  # (G, 4)
+    s = np.arange(L + 1) / L
+    start = np.multiply.outer(c[:, 0], 1 - s) + np.multiply.outer(c[:, 3], s)
+    end = np.multiply.outer(c[:, 1], 1 - s) + np.multiply.outer(c[:, 2], s)
+    step = (end - start) / np.maximum(n - np.arange(L + 1), 1)   # (G, L + 1)
+    own = out.view(np.complex128).reshape(g, -1)                # (G, n_own)
+    column = np.arange(n + 1, dtype=np.float64)
+    rank = 0
+    for k in range(1, L):                       # rows, vectorised over patches
+        m = n - k - 1
+        if m > 0:
+            seg = own[:, rank:rank + m]
+            np.multiply(step[:, k, None], column[None, 1:m + 1], out=seg)
+            seg += start[:, k, None]
+            rank += m
+    third = 1.0 / 3.0
+    for b in range(L // 2):                     # bands of six-node triangles
+        k0, k2 = 2 * b, 2 * b + 2
+        m = n // 2 - b
+        s0, s2, d0, d2 = start[:, k0], start[:, k2], step[:, k0], step[:, k2]
+        # upright i: corners (k0, 2i), (k0, 2i + 2), (k2, 2i)
+        seg = own[:, rank:rank + 2 * m - 1:2]
+        np.multiply(((4 * d0 + 2 * d2) * third)[:, None], column[None, :m], out=seg)
+        seg += ((2 * s0 + s2 + 2 * d0) * third)[:, None]
+        # inverted i: corners (k2, 2i + 2), (k2, 2i), (k0, 2i + 2)
+        if m > 1:
+            seg = own[:, rank + 1:rank + 2 * m - 1:2]
+            np.multiply(((4 * d2 + 2 * d0) * third)[:, None], column[None, :m - 1],
+                        out=seg)
+            seg += ((2 * s2 + s0 + 2 * d2 + 2 * d0) * third)[:, None]
+        rank += 2 * m - 1
 
 
 def _rows_of(slots: np.ndarray) -> np.ndarray:
@@ -243,18 +455,16 @@ def _rows_of(slots: np.ndarray) -> np.ndarray:
     return rows[np.r_[True, rows[1:] != rows[:-1]]] if rows.size else rows
 
 
-def _side_faces(quads: np.ndarray, corners: np.ndarray, sides: tuple,
-                rows: np.ndarray | None = None) -> tuple:
+def _side_faces(sub: np.ndarray, rows: np.ndarray, corners: np.ndarray,
+                sides: tuple) -> tuple:
     """(local quad, local side) of every division of each patch side.
 
-    The quads are counter-clockwise, so the patch boundary's directed edges
-    are quad edges in the same direction: look each one up among them --
-    among ``rows`` only when given (the quads touching the patch boundary: a
-    big template has millions of others).
+    ``sub`` (R, 4) are the local nodes of the quads ``rows`` (R,) that touch
+    the patch boundary (a big template has millions of others).  The quads
+    are counter-clockwise, so the patch boundary's directed edges are quad
+    edges in the same direction: look each one up among them.
     """
-    rows = np.arange(quads.shape[0]) if rows is None else rows
-    size = int(quads.max()) + 1
-    sub = quads[rows]
+    size = int(sub.max()) + 1
     directed = (sub * size + np.roll(sub, -1, axis=1)).ravel()   # row 4q + k
     order = np.argsort(directed)
     out = []
@@ -295,12 +505,13 @@ def block_layout(n_local: int, corners: np.ndarray, sides, own: np.ndarray,
 
 
 def map_nodes(weights: np.ndarray, corners: np.ndarray,
-              out: np.ndarray | None = None, block: int = 1 << 14) -> np.ndarray:
+              out: np.ndarray | None = None, block: int = 1 << 14,
+              transposed: bool = False) -> np.ndarray:
     """Coordinates of template nodes in each patch of a group.
 
-    weights : (nl, 4) float64; corners : (G, 4, 2) float64 (N1, N2, N4, N3);
-    out : (G, nl, 2) float64, optional (may be a view into the mesh's points).
-    Returns ``out``.
+    weights : (nl, 4) float64, or (4, nl) C-contiguous when ``transposed``;
+    corners : (G, 4, 2) float64 (N1, N2, N4, N3); out : (G, nl, 2) float64,
+    optional (may be a view into the mesh's points).  Returns ``out``.
 
     Works one coordinate at a time in blocks of about ``block`` nodes: inner
     loops run along the nodes (an inner axis of length 2 would make numpy's
@@ -308,12 +519,12 @@ def map_nodes(weights: np.ndarray, corners: np.ndarray,
     temporaries cost more in page faults than in arithmetic), and there is no
     BLAS (on small blocks with two OpenBLAS threads a matmul is many times slower).
     """
-    g, nl = corners.shape[0], weights.shape[0]
+    w_t = weights if transposed else np.ascontiguousarray(weights.T)   # (4, nl)
+    g, nl = corners.shape[0], w_t.shape[1]
     if out is None:
         out = np.empty((g, nl, 2), dtype=np.float64)
     if g == 0 or nl == 0:
         return out
-    w_t = np.ascontiguousarray(weights.T)                 # (4, nl)
     nodes_per = min(nl, block)
     patches_per = max(1, block // nodes_per)
     acc = np.empty((patches_per, nodes_per), dtype=np.float64)

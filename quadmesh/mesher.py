@@ -23,6 +23,8 @@ ids at the same place (crack faces) stay two nodes.
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,13 +32,15 @@ import numpy as np
 from . import blocks, lattice
 from .case import Case
 from .errors import CaseError
-from .lattice import map_nodes
 from .mesh import QuadMesh, signed_areas
 from .sets import mesh_sets
 from .topology import Topology, coarse_topology
 
-#: Quads assembled per array operation; bounds the temporaries (~100 MB).
-CHUNK_QUADS = 1 << 21
+#: Array entries of temporaries per chunk of patches (~100 MB of them).
+CHUNK_ENTRIES = 1 << 23
+
+#: Groups with at least this many own nodes place them in a second thread.
+PARALLEL_NODES = 1 << 18
 
 #: Refinement schemes: the paper's six-node-triangle split (the default) and
 #: structured blocks (:mod:`quadmesh.blocks`).  Same boundary divisions.
@@ -127,7 +131,7 @@ def refine(topo: Topology, *, max_quads: int | None = None,
                         "--scheme blocks does not support curves: yet",
                         file=topo.case.file, key="curves")
     interior, centroids, patch_quads = patch_counts(topo, scheme)
-    template = lattice.template if scheme == "paper" else blocks.template
+    kernel = lattice.kernel if scheme == "paper" else blocks.kernel
     edge_start = n_v + _exclusive_cumsum(topo.edge_divisions - 1)
     block_start = n_v + size.edge_nodes + _exclusive_cumsum(interior + centroids)
     quad_start = _exclusive_cumsum(patch_quads)
@@ -139,16 +143,20 @@ def refine(topo: Topology, *, max_quads: int | None = None,
     patch = np.empty(size.quads, dtype=np.int32)
 
     for n_s, l_s, members in _shape_groups(n, L):      # one pass per patch shape
-        tpl = template(n_s, l_s)
-        per_chunk = max(1, CHUNK_QUADS // tpl.quads.shape[0])
+        kern = kernel(n_s, l_s)
+        # consecutive patches write straight into the outputs: only their
+        # boundary tables are temporaries; others assemble first, then scatter
+        together = int(members[-1]) - int(members[0]) + 1 == members.size
+        temporary = kern.n_boundary + (0 if together else 4 * kern.block_quads.size)
+        per_chunk = max(1, CHUNK_ENTRIES // temporary)
         for lo in range(0, members.size, per_chunk):
             group = members[lo:lo + per_chunk]
-            _fill_group(topo, tpl, group, edge_start, block_start, quad_start,
+            _fill_group(topo, kern, group, edge_start, block_start, quad_start,
                         points, quads, patch)
     if topo.curved is not None:
         from .curved import bend
         bend(topo, points, quads, patch, quad_start)
-    sets = mesh_sets(topo, quad_start, patch, template)
+    sets = mesh_sets(topo, quad_start, patch, kernel)
     mesh = QuadMesh(points=points, quads=quads, patch=patch, name=topo.case.name,
                     coarse=topo,
                     boundary_sets=sets.boundary_sets, boundary_kinds=sets.boundary_kinds,
@@ -190,7 +198,7 @@ def _edge_nodes(topo: Topology, edge_start: np.ndarray, points: np.ndarray) -> N
     points[edge_start[0]:edge_start[0] + total] = a + (b - a) * frac
 
 
-def _fill_group(topo, tpl, group, edge_start, block_start, quad_start,
+def _fill_group(topo, kern, group, edge_start, block_start, quad_start,
                 points, quads, patch) -> None:
     """Number, place and connect all patches of one shape at once.
 
@@ -203,11 +211,11 @@ def _fill_group(topo, tpl, group, edge_start, block_start, quad_start,
     """
     g = group.size
     index = quads.dtype
-    boundary = np.empty((g, tpl.boundary.size), dtype=index)
+    boundary = np.empty((g, kern.n_boundary), dtype=index)
     boundary[:, :4] = topo.corners[group]
     col = 4
-    for side, cols in enumerate(tpl.sides):
-        d = int(tpl.side_divisions[side])
+    for side in range(4):
+        d = int(kern.side_divisions[side])
         if d < 2:
             continue
         t = np.arange(1, d)
@@ -217,28 +225,56 @@ def _fill_group(topo, tpl, group, edge_start, block_start, quad_start,
                                         + np.where(fwd, t - 1, d - 1 - t))
         col += d - 1
 
-    nb, per = tpl.block_weights.shape[0], tpl.quads.shape[0]
+    nb, per = kern.n_own, kern.block_quads.shape[0]
     corners_xy = topo.vertex_xy[topo.corners[group]]
     start = block_start[group].astype(index)
     consecutive = int(group[-1]) - int(group[0]) + 1 == g
+    placing = None
     if consecutive:
         first = int(block_start[group[0]])
-        map_nodes(tpl.block_weights, corners_xy,
-                  out=points[first:first + g * nb].reshape(g, nb, 2))
+        own = points[first:first + g * nb].reshape(g, nb, 2)
+        if g * nb >= PARALLEL_NODES:
+            # nodes and quads are independent outputs: place the nodes on the
+            # second core (numpy releases the GIL in its loops)
+            placing = _worker().submit(kern.place, corners_xy, own)
+        else:
+            kern.place(corners_xy, own)
         q0 = int(quad_start[group[0]])
         dest = quads[q0:q0 + g * per].reshape(g, per, 4)
     else:
-        points[block_start[group][:, None] + np.arange(nb)] = map_nodes(
-            tpl.block_weights, corners_xy)
+        points[block_start[group][:, None] + np.arange(nb)] = kern.place(
+            corners_xy, np.empty((g, nb, 2)))
         dest = np.empty((g, per, 4), dtype=index)
-    np.add(tpl.block_quads[None], start[:, None, None], out=dest)
-    dest.reshape(g, per * 4)[:, tpl.boundary_slots] = boundary[:, tpl.boundary_columns]
+    np.add(kern.block_quads[None], start[:, None, None], out=dest)
+    dest.reshape(g, per * 4)[:, kern.boundary_slots] = boundary[:, kern.boundary_columns]
     if consecutive:
         patch[q0:q0 + g * per].reshape(g, per)[:] = group[:, None]
+        if placing is not None:
+            placing.result()
     else:
         rows = quad_start[group][:, None] + np.arange(per)
         quads[rows] = dest
         patch[rows] = group[:, None]
+
+
+_WORKER: ThreadPoolExecutor | None = None
+
+
+def _worker() -> ThreadPoolExecutor:
+    """One background thread, made on first use."""
+    global _WORKER
+    if _WORKER is None:
+        _WORKER = ThreadPoolExecutor(max_workers=1, thread_name_prefix="quadmesh")
+    return _WORKER
+
+
+def _forget_worker() -> None:
+    # a forked child (sweep --jobs) has no copy of the thread: make its own
+    global _WORKER
+    _WORKER = None
+
+
+os.register_at_fork(after_in_child=_forget_worker)
 
 
 def _check_positive(topo: Topology, mesh: QuadMesh) -> None:

@@ -42,7 +42,7 @@ from typing import TYPE_CHECKING, Mapping
 
 import numpy as np
 
-from .lattice import template
+from .lattice import kernel
 
 if TYPE_CHECKING:  # pragma: no cover
     from .topology import Topology
@@ -299,21 +299,21 @@ class MeshSets:
     boundary_sets: Mapping[str, np.ndarray]
     boundary_kinds: Mapping[str, str]
     node_sets: Mapping[str, np.ndarray]
-    region: np.ndarray
+    region: np.ndarray | None          # (M,) int32; None: one region
     region_names: tuple[str, ...]
 
 
 def mesh_sets(topo: "Topology", quad_start: np.ndarray, patch: np.ndarray,
-              template=template) -> MeshSets:
+              kernel=kernel) -> MeshSets:
     """Expand ``topo.sets`` to mesh element sides, nodes and per-quad regions.
 
     quad_start : (P,) int64, index of each patch's first quad; patch : (M,).
-    ``template(n, L)`` is the refinement's patch template (the paper's lattice,
-    or :func:`quadmesh.blocks.template`).
+    ``kernel(n, L)`` is the refinement's patch kernel (the paper's lattice,
+    :func:`quadmesh.lattice.kernel`, or :func:`quadmesh.blocks.kernel`).
     Element sides are ``[quad, k]``, side ``k`` from quad node ``k`` to ``k + 1``.
     """
     sets = topo.sets
-    sides, offset, count = _boundary_faces(topo, quad_start, template)
+    sides, offset, count = _boundary_faces(topo, quad_start, kernel)
     boundary_sets = {}
     for name, chosen in sets.boundaries.items():
         rows = np.repeat(offset[chosen] - np.cumsum(count[chosen]) + count[chosen],
@@ -321,10 +321,12 @@ def mesh_sets(topo: "Topology", quad_start: np.ndarray, patch: np.ndarray,
         boundary_sets[name] = sides[rows]
     return MeshSets(boundary_sets=boundary_sets, boundary_kinds=dict(sets.kinds),
                     node_sets={k: v.copy() for k, v in sets.nodes.items()},
-                    region=sets.patch_region[patch], region_names=sets.region_names)
+                    # one region (the usual case) needs no per-quad array
+                    region=(sets.patch_region[patch] if len(sets.region_names) > 1 else None),
+                    region_names=sets.region_names)
 
 
-def _boundary_faces(topo, quad_start, template):
+def _boundary_faces(topo, quad_start, kernel):
     """Element sides of every boundary edge: (S, 2) int64 sides, and per boundary
     edge (B,) its first row and its division count."""
     patch, side = topo.boundary_sides[:, 0], topo.boundary_sides[:, 1]
@@ -338,7 +340,7 @@ def _boundary_faces(topo, quad_start, template):
     group_of = group_of.ravel()
     for g, (n, layers, s) in enumerate(groups.tolist()):   # a handful of shapes
         members = np.flatnonzero(group_of == g)
-        local = template(n, layers).side_faces[s]           # (d, 2)
+        local = kernel(n, layers).side_faces[s]             # (d, 2)
         rows = offset[members][:, None] + np.arange(local.shape[0])
         out[rows, 0] = quad_start[patch[members]][:, None] + local[:, 0]
         out[rows, 1] = local[:, 1]

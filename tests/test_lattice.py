@@ -6,6 +6,7 @@ import pytest
 from quadmesh.lattice import (
     bilinear_weights,
     interior_node_count,
+    kernel,
     lattice_node_count,
     map_nodes,
     quad_count,
@@ -65,3 +66,32 @@ def test_weights_partition_unity():
 def test_template_rejects_bad_shapes(bad):
     with pytest.raises(ValueError):
         template(*bad)
+
+
+KERNEL_SHAPES = [(n, L) for n in (2, 4, 6, 8, 12, 18, 26) for L in range(2, n + 1, 2)]
+
+
+@pytest.mark.parametrize("n, L", KERNEL_SHAPES)
+def test_kernel_is_the_templates_block_layout(n, L):
+    """The closed-form kernel equals the block arrays derived from the full template."""
+    tpl, kern = template(n, L), kernel(n, L)
+    assert kern.n_own == tpl.block_weights.shape[0]
+    assert kern.n_boundary == tpl.boundary.size
+    np.testing.assert_array_equal(kern.block_quads, tpl.block_quads)
+    assert kern.block_quads.dtype == np.int32
+    np.testing.assert_array_equal(kern.boundary_slots, tpl.boundary_slots)
+    np.testing.assert_array_equal(kern.boundary_columns, tpl.boundary_columns)
+    np.testing.assert_array_equal(kern.side_divisions, tpl.side_divisions)
+    for mine, ref in zip(kern.side_faces, tpl.side_faces):
+        np.testing.assert_array_equal(mine, ref)
+
+
+@pytest.mark.parametrize("n, L", [(2, 2), (4, 2), (6, 6), (10, 4), (16, 8), (18, 18)])
+def test_kernel_places_own_nodes_like_the_weights(n, L):
+    """Row progressions give the bilinear map of every own node (to rounding)."""
+    rng = np.random.default_rng(n * 100 + L)
+    corners = rng.uniform(-3, 3, size=(5, 4, 2))
+    ref = map_nodes(template(n, L).block_weights, corners)
+    out = np.full_like(ref, np.nan)
+    kernel(n, L).place(corners, out)
+    np.testing.assert_allclose(out, ref, rtol=0, atol=1e-14)

@@ -61,11 +61,12 @@ def test_ring_square_with_hole_counts_and_invariants():
 
 
 def test_golden_square_hole_ring4():
-    """Exact arrays for the 4-trapezium square with hole at n = 4 (regression)."""
+    """Exact arrays for the 4-trapezium square with hole at n = 4 (regression);
+    coordinates to rounding (the kernel may evaluate the same map differently)."""
     _, mesh = mesh_of(SQUARE_HOLE_RING4)
     golden = json.loads((HERE / "golden" / "square-hole-ring4-n4.json").read_text())
     np.testing.assert_array_equal(mesh.quads, np.array(golden["quads"]))
-    np.testing.assert_array_equal(mesh.points, np.array(golden["points"]))
+    np.testing.assert_allclose(mesh.points, np.array(golden["points"]), rtol=0, atol=4e-16)
     np.testing.assert_array_equal(mesh.patch, np.array(golden["patch"]))
 
 
