@@ -303,6 +303,10 @@ class PatchKernel:
         return out
 
 
+#: Complex entries of each per-row table in :func:`_place_lattice` (512 kB).
+PLACE_CHUNK = 1 << 15
+
+
 @lru_cache(maxsize=64)
 def kernel(n: int, layers: int) -> PatchKernel:
     """The cached :class:`PatchKernel` of the paper's ``(n, L)`` lattice.
@@ -412,16 +416,22 @@ def _place_lattice(n: int, layers: int, corners: np.ndarray, out: np.ndarray) ->
     covers both coordinates; multiplying by a real column index stays exact
     per coordinate.
     """
-    L = layers
     g = corners.shape[0]
-    if g == 0:
-        return
+    own = out.view(np.complex128).reshape(g, -1)                # (G, n_own)
+    # patches in chunks, so the per-row tables (chunk, L + 1) stay in cache
+    # when there are many small patches
+    per_chunk = max(1, PLACE_CHUNK // (layers + 1))
+    for p0 in range(0, g, per_chunk):
+        _place_rows(n, layers, corners[p0:p0 + per_chunk], own[p0:p0 + per_chunk])
+
+
+def _place_rows(n: int, L: int, corners: np.ndarray, own: np.ndarray) -> None:
+    """:func:`_place_lattice` for one chunk; own : (G, n_own) complex128."""
     c = corners[..., 0] + 1j * corners[..., 1]                  # (G, 4)
     s = np.arange(L + 1) / L
     start = np.multiply.outer(c[:, 0], 1 - s) + np.multiply.outer(c[:, 3], s)
     end = np.multiply.outer(c[:, 1], 1 - s) + np.multiply.outer(c[:, 2], s)
     step = (end - start) / np.maximum(n - np.arange(L + 1), 1)   # (G, L + 1)
-    own = out.view(np.complex128).reshape(g, -1)                # (G, n_own)
     column = np.arange(n + 1, dtype=np.float64)
     rank = 0
     for k in range(1, L):                       # rows, vectorised over patches

@@ -42,6 +42,11 @@ CHUNK_ENTRIES = 1 << 23
 #: Groups with at least this many own nodes place them in a second thread.
 PARALLEL_NODES = 1 << 18
 
+#: Patches with at most this many quad entries connect column by column,
+#: this many patches at a time (see :func:`_connect`).
+SMALL_PATCH_ENTRIES = 64
+SMALL_PATCH_CHUNK = 1 << 14
+
 #: Refinement schemes: the paper's six-node-triangle split (the default) and
 #: structured blocks (:mod:`quadmesh.blocks`).  Same boundary divisions.
 SCHEMES = ("paper", "blocks")
@@ -211,24 +216,25 @@ def _fill_group(topo, kern, group, edge_start, block_start, quad_start,
     """
     g = group.size
     index = quads.dtype
+    consecutive = int(group[-1]) - int(group[0]) + 1 == g
+    rows = slice(int(group[0]), int(group[-1]) + 1) if consecutive else group
     boundary = np.empty((g, kern.n_boundary), dtype=index)
-    boundary[:, :4] = topo.corners[group]
+    boundary[:, :4] = topo.corners[rows]
     col = 4
     for side in range(4):
         d = int(kern.side_divisions[side])
         if d < 2:
             continue
         t = np.arange(1, d)
-        edge = topo.patch_edges[group, side]
-        fwd = topo.patch_edge_forward[group, side][:, None]
+        edge = topo.patch_edges[rows, side]
+        fwd = topo.patch_edge_forward[rows, side][:, None]
         boundary[:, col:col + d - 1] = (edge_start[edge][:, None]
                                         + np.where(fwd, t - 1, d - 1 - t))
         col += d - 1
 
     nb, per = kern.n_own, kern.block_quads.shape[0]
-    corners_xy = topo.vertex_xy[topo.corners[group]]
-    start = block_start[group].astype(index)
-    consecutive = int(group[-1]) - int(group[0]) + 1 == g
+    corners_xy = topo.vertex_xy[topo.corners[rows]]
+    start = block_start[rows].astype(index)
     placing = None
     if consecutive:
         first = int(block_start[group[0]])
@@ -245,16 +251,42 @@ def _fill_group(topo, kern, group, edge_start, block_start, quad_start,
         points[block_start[group][:, None] + np.arange(nb)] = kern.place(
             corners_xy, np.empty((g, nb, 2)))
         dest = np.empty((g, per, 4), dtype=index)
-    np.add(kern.block_quads[None], start[:, None, None], out=dest)
-    dest.reshape(g, per * 4)[:, kern.boundary_slots] = boundary[:, kern.boundary_columns]
+    _connect(kern, start, boundary, dest)
     if consecutive:
         patch[q0:q0 + g * per].reshape(g, per)[:] = group[:, None]
         if placing is not None:
             placing.result()
     else:
-        rows = quad_start[group][:, None] + np.arange(per)
-        quads[rows] = dest
-        patch[rows] = group[:, None]
+        at = quad_start[group][:, None] + np.arange(per)
+        quads[at] = dest
+        patch[at] = group[:, None]
+
+
+def _connect(kern, start: np.ndarray, boundary: np.ndarray, dest: np.ndarray) -> None:
+    """Quads (G, per, 4) of a group: block start + rank, boundary nodes at the slots.
+
+    start : (G,) first own node of each patch; boundary : (G, n_boundary).
+    """
+    g = start.size
+    entries = kern.block_quads.size
+    if entries > SMALL_PATCH_ENTRIES:
+        np.add(kern.block_quads[None], start[:, None, None], out=dest)
+        dest.reshape(g, entries)[:, kern.boundary_slots] = boundary[:, kern.boundary_columns]
+        return
+    # Small patches (n = 2 has three quads, nine of twelve entries on the
+    # boundary): one column per entry, chunks of patches kept in cache, is
+    # three times faster than broadcasting and a fancy-indexed scatter.
+    flat = dest.reshape(g, entries)
+    rank = kern.block_quads.ravel().tolist()
+    column = dict(zip(kern.boundary_slots.tolist(), kern.boundary_columns.tolist()))
+    for p0 in range(0, g, SMALL_PATCH_CHUNK):
+        d, b = flat[p0:p0 + SMALL_PATCH_CHUNK], boundary[p0:p0 + SMALL_PATCH_CHUNK]
+        s = start[p0:p0 + SMALL_PATCH_CHUNK]
+        for e in range(entries):
+            if e in column:
+                d[:, e] = b[:, column[e]]
+            else:
+                np.add(s, rank[e], out=d[:, e])
 
 
 _WORKER: ThreadPoolExecutor | None = None
