@@ -4,14 +4,20 @@ The five domains of the quality benchmark, each given by its outline alone
 (true circles for the annulus r = 1.25..5 and the quarter plate [0,1]^2 minus
 the quarter disc r = 0.3), meshed at about the same number of quads by
 
-- quadmesh: ``domain:`` input -> coarse triangulation -> lattice kernel (n = 2)
-  -> nodes bent onto the circles (-> smoothing, when quadmesh.smooth exists);
+- quadmesh: ``domain:`` input with the outline defaults (docs/case-format.md):
+  coarse triangulation at ``n * size`` (``n`` chosen by
+  ``quadmesh.decompose.auto_divisions``) -> blocks scheme -> nodes bent onto
+  the circles -> multilevel smoothing; ``--scheme paper`` for the paper's
+  scheme at n = 2 (smoothed too);
 - Gmsh "subdivision": ``Mesh.Algorithm = 6`` + ``Mesh.SubdivisionAlgorithm = 1``;
 - Gmsh "blossom": ``Mesh.Algorithm = 8`` + ``RecombineAll`` +
   ``Mesh.RecombinationAlgorithm = 3`` (Blossom full-quad);
 
-all measured by quadmesh's own Verdict metrics.  Seconds are wall time of the
-meshing call(s) only (no geometry set-up, no file I/O).
+all measured by quadmesh's own Verdict metrics.  Seconds are CPU time
+(``time.process_time``: the machine is shared, wall time is noisy; every run
+is single-threaded) of the meshing call(s) only: quadmesh from the outline
+data to the smoothed mesh (decomposition included), Gmsh its
+``generate(2)`` (no geometry set-up, no file I/O); ``wall`` is wall time.
 
     python bench/bench_outline.py                  # ~100k quads, every domain
     python bench/bench_outline.py --quads 1000000 --json out.json
@@ -39,6 +45,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from quadmesh import case_from_data, coarse_topology, refine  # noqa: E402
+from quadmesh.multilevel import smooth_mesh  # noqa: E402
 from quadmesh.outline import domain_from_data  # noqa: E402
 from quadmesh.quality import metrics  # noqa: E402
 
@@ -75,36 +82,31 @@ def _quality(points, quads) -> dict:
             "max_angle": float(m.max_angle.max()), "inverted": int((sj <= 0).sum())}
 
 
-def run_quadmesh(name: str, quads: int, *, smooth: bool = True) -> dict:
-    """Mesh domain ``name`` from its outline with about ``quads`` quads."""
-    # n = 2: 3 quads per coarse triangle of edge 2*size, area sqrt(3) size^2
-    size = math.sqrt(3 * _area(name) / (math.sqrt(3) * quads))
-    t0 = time.perf_counter()
-    case = case_from_data({"domain": DOMAINS[name], "size": size})
-    t1 = time.perf_counter()
+def run_quadmesh(name: str, quads: int, *, scheme: str = "blocks",
+                 smooth: bool = True) -> dict:
+    """Mesh domain ``name`` from its outline with about ``quads`` quads, as
+    ``quadmesh build`` does with the outline defaults."""
+    # equilateral coarse triangles of edge n*size give 3 (n/2)^2 quads of
+    # area size^2 / sqrt(3) each, whatever n
+    size = math.sqrt(math.sqrt(3) * _area(name) / quads)
+    data = {"domain": DOMAINS[name], "size": size, "scheme": scheme, "smooth": smooth}
+    w0, t0 = time.perf_counter(), time.process_time()
+    case = case_from_data(data)
+    t1 = time.process_time()
     topo = coarse_topology(case)
     mesh = refine(topo)
-    t2 = time.perf_counter()
-    out = {"tool": "quadmesh", "domain": name, "size": size,
+    t2 = time.process_time()
+    report = None
+    if case.smooth is not None:
+        mesh, report = smooth_mesh(topo, mesh, case.scheme, case.smooth)
+    t3, w3 = time.process_time(), time.perf_counter()
+    tool = f"quadmesh-{scheme}" + ("+smooth" if report is not None else "")
+    out = {"tool": tool, "domain": name, "size": size, "divisions": case.divisions,
            "coarse_triangles": topo.n_patches,
-           "seconds_decompose": t1 - t0, "seconds_mesh": t2 - t1}
-    points = mesh.points
-    smoothed = False
-    if smooth:
-        try:
-            from quadmesh import smooth as smooth_module  # lands with the quality issue
-        except ImportError:
-            smooth_module = None
-        if smooth_module is not None:
-            result = smooth_module.smooth(mesh)        # (mesh, report)
-            mesh = result[0] if isinstance(result, tuple) else result
-            points = mesh.points
-            smoothed = True
-    t3 = time.perf_counter()
-    out.update(_quality(points, mesh.quads))
-    out["seconds_smooth"] = t3 - t2 if smoothed else None
-    out["smoothed"] = smoothed
-    out["seconds"] = t3 - t0
+           "seconds_decompose": t1 - t0, "seconds_mesh": t2 - t1,
+           "seconds_smooth": None if report is None else t3 - t2,
+           "seconds": t3 - t0, "wall": w3 - w0}
+    out.update(_quality(mesh.points, mesh.quads))
     return out
 
 
@@ -157,9 +159,9 @@ def _gmsh_mesh(name: str, size: float, pipeline: str):
         gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
         gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
         set_pipeline(gmsh, pipeline)
-        t0 = time.perf_counter()
+        w0, t0 = time.perf_counter(), time.process_time()
         gmsh.model.mesh.generate(2)
-        seconds = time.perf_counter() - t0
+        seconds, wall = time.process_time() - t0, time.perf_counter() - w0
         tags, xyz, _ = gmsh.model.mesh.getNodes()
         order = np.argsort(tags)
         index = np.empty(int(tags.max()) + 1, dtype=np.int64)
@@ -172,7 +174,7 @@ def _gmsh_mesh(name: str, size: float, pipeline: str):
             np.zeros((0, 4), dtype=np.int64)
     finally:
         gmsh.finalize()
-    return points, quads, seconds, others
+    return points, quads, (seconds, wall), others
 
 
 def run_gmsh(name: str, quads: int, pipeline: str) -> dict:
@@ -182,9 +184,9 @@ def run_gmsh(name: str, quads: int, pipeline: str) -> dict:
     trial = guess * math.sqrt(max(1.0, quads / 20_000))
     _, q, _, _ = _gmsh_mesh(name, trial, pipeline)
     size = trial * math.sqrt(q.shape[0] / quads)
-    points, q, seconds, others = _gmsh_mesh(name, size, pipeline)
+    points, q, (seconds, wall), others = _gmsh_mesh(name, size, pipeline)
     out = {"tool": f"gmsh-{pipeline}", "domain": name, "size": size,
-           "seconds": seconds, "non_quads": int(others)}
+           "seconds": seconds, "wall": wall, "non_quads": int(others)}
     out.update(_quality(points, q))
     return out
 
@@ -198,13 +200,23 @@ def _row(r: dict) -> str:
             f"{r['min_angle']:6.1f}-{r['max_angle']:5.1f} {r['seconds']:8.2f}")
 
 
+def _goal(q: dict, blossom: dict) -> str:
+    """The issue's goal for one domain: min SJ >= Blossom's, mean >= 0.95, in
+    less than a tenth of Blossom's time."""
+    checks = [("min", q["min_sj"] >= blossom["min_sj"]), ("mean", q["mean_sj"] >= 0.95),
+              ("time", 10 * q["seconds"] < blossom["seconds"])]
+    return ("goal: " + ", ".join(f"{k} {'ok' if ok else 'MISSED'}" for k, ok in checks)
+            + f" (time ratio {blossom['seconds'] / max(q['seconds'], 1e-9):.1f}x)")
+
+
 def big(triangles: int = 1_000_000) -> dict:
     """Decompose the square-with-hole into about ``triangles`` coarse triangles
     and mesh it at n = 2: how long each stage takes."""
     area = _area("square-hole")
     size = math.sqrt(area / (math.sqrt(3) * triangles))
     t0 = time.perf_counter()
-    case = case_from_data({"domain": DOMAINS["square-hole"], "size": size})
+    case = case_from_data({"domain": DOMAINS["square-hole"], "size": size,
+                           "scheme": "paper", "smooth": False})
     t1 = time.perf_counter()
     topo = coarse_topology(case)
     t2 = time.perf_counter()
@@ -219,6 +231,9 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quads", type=int, default=100_000)
     parser.add_argument("--domains", nargs="*", default=list(DOMAINS))
+    parser.add_argument("--scheme", choices=("blocks", "paper"), default="blocks",
+                        help="quadmesh's scheme (blocks: the outline default)")
+    parser.add_argument("--no-smooth", action="store_true")
     parser.add_argument("--no-gmsh", action="store_true")
     parser.add_argument("--no-blossom", action="store_true")
     parser.add_argument("--big", action="store_true",
@@ -233,15 +248,20 @@ def main(argv=None) -> int:
     print(f"{'domain':22s} {'tool':18s} {'quads':>9s} {'minSJ':>7s} {'meanSJ':>7s} "
           f"{'angles':>12s} {'seconds':>8s}")
     for name in args.domains:
-        runs = [lambda: run_quadmesh(name, args.quads)]
+        runs = [lambda: run_quadmesh(name, args.quads, scheme=args.scheme,
+                                     smooth=not args.no_smooth)]
         if not args.no_gmsh:
             runs.append(lambda: run_gmsh(name, args.quads, "subdivision"))
             if not args.no_blossom:
                 runs.append(lambda: run_gmsh(name, args.quads, "blossom"))
+        mine = None
         for run in runs:
             r = run()
             rows.append(r)
             print(_row(r), flush=True)
+            mine = mine or r
+            if r["tool"] == "gmsh-blossom":
+                print("  " + _goal(mine, r), flush=True)
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1))
     return 0

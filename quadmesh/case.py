@@ -47,9 +47,17 @@ MAX_DIVISIONS = 100_000
 Path_ = tuple  # a key path such as ("fans", 0, "n1", 2)
 
 _TOP_KEYS = ("name", "divisions", "points", "fans", "rings", "boundaries", "nodes",
-             "domain", "size", "curves", "smooth")
-#: The global ``n`` of an outline case that gives none.
+             "domain", "size", "curves", "smooth", "scheme")
+#: The global ``n`` of an outline case meshed by the paper's scheme that gives
+#: none (the blocks scheme chooses its own: :func:`quadmesh.decompose.auto_divisions`).
 OUTLINE_DIVISIONS = 2
+#: Refinement schemes (:mod:`quadmesh.mesher`): the paper's six-node-triangle
+#: split and structured blocks.
+SCHEMES = ("paper", "blocks")
+#: The smoothing of an outline case that says nothing: one sweep per level
+#: (multilevel), which keeps quadmesh well under a tenth of Gmsh Blossom's time
+#: at a mean scaled Jacobian within 0.005 of four sweeps (bench/bench_outline.py).
+OUTLINE_SMOOTH = SmoothOptions(sweeps=1, polish=1)
 _SMOOTH_KEYS = ("sweeps", "fraction", "rings", "boundary", "multilevel", "polish")
 _FAN_KEYS = ("n1", "n2", "n3", "divisions", "center", "loop", "closed", "region")
 _RING_KEYS = ("n1", "n2", "n3", "N1", "N2", "N3", "N4", "layers", "divisions",
@@ -180,7 +188,11 @@ class Case:
         The outline a ``domain`` case was decomposed from (its named outline
         segments are its ``boundaries``, in boundary order).
     smooth : SmoothOptions or None
-        The case's ``smooth:`` request (``None``: no smoothing unless asked).
+        The case's ``smooth:`` request (``None``: no smoothing unless asked);
+        an outline case smooths unless it says ``smooth: false``.
+    scheme : {"paper", "blocks"}
+        The case's ``scheme:``: the paper's for explicit cases unless given,
+        ``blocks`` for outline input.
     """
 
     name: str
@@ -195,6 +207,7 @@ class Case:
     curves: tuple[Curve, ...] = ()
     domain: Any = None
     smooth: SmoothOptions | None = None
+    scheme: str = "paper"
 
     def error(self, message: str, key: tuple = ()) -> CaseError:
         """A :class:`CaseError` located at ``key`` (its nearest marked prefix)."""
@@ -583,7 +596,7 @@ def case_from_data(data: Any, *, file: str | None = None, marks: Mapping | None 
                 point_xy=point_xy, entries=tuple(entries), file=file,
                 marks=dict(marks or {}), boundaries=boundaries,
                 node_groups=node_groups, curves=curves,
-                smooth=_smooth(v, top.get("smooth")))
+                smooth=_smooth(v, top.get("smooth")), scheme=_scheme(v, top, "paper"))
 
 
 def _case_name(v: _Validator, top: dict, default_name: str) -> str:
@@ -609,16 +622,33 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name) -> Case:
     if "size" not in top:
         raise v.error("missing key 'size' (target element edge length) for the "
                       "domain", ("domain",))
+    from .decompose import auto_divisions
+
     name = _case_name(v, top, default_name)
-    divisions = v.even_count(top["divisions"], ("divisions",)) \
-        if "divisions" in top else OUTLINE_DIVISIONS
+    scheme = _scheme(v, top, "blocks")
     domain = parse_domain(v, top["domain"], top["size"])
+    if "divisions" in top:
+        divisions = v.even_count(top["divisions"], ("divisions",))
+    else:
+        divisions = OUTLINE_DIVISIONS if scheme == "paper" else auto_divisions(domain)
     parts = decompose(domain, divisions, error=v.error)
     _check_set_names(v, (parts.entry,), parts.boundaries, ())
+    # outline input smooths unless told not to: the user gave no coarse
+    # decomposition to be kept exactly, only the outline and the size
+    smooth = _smooth(v, top["smooth"]) if "smooth" in top else OUTLINE_SMOOTH
     return Case(name=name, divisions=divisions, point_ids=parts.point_ids,
                 point_xy=parts.point_xy, entries=(parts.entry,), file=file,
                 marks=dict(marks or {}), boundaries=parts.boundaries,
-                curves=parts.curves, domain=domain, smooth=_smooth(v, top.get("smooth")))
+                curves=parts.curves, domain=domain, smooth=smooth, scheme=scheme)
+
+
+def _scheme(v: _Validator, top: dict, default: str) -> str:
+    """``scheme: paper | blocks`` (``default`` when absent)."""
+    value = top.get("scheme", default)
+    if not isinstance(value, str) or value not in SCHEMES:
+        raise v.error(f"must be one of {', '.join(SCHEMES)}, got {_kind(value)} "
+                      f"{value!r}"[:200], ("scheme",))
+    return value
 
 
 _CURVE_KEYS = ("circle", "edges")

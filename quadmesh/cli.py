@@ -60,10 +60,11 @@ divisions_option = click.option(
 json_option = click.option("--json", "as_json", is_flag=True,
                            help="Print one JSON object on stdout.")
 scheme_option = click.option(
-    "--scheme", type=click.Choice(SCHEMES), default="paper",
+    "--scheme", type=click.Choice(SCHEMES), default=None,
     help="Refinement of each coarse patch: the paper's six-node-triangle split, or "
          "structured blocks (3 grids per triangle; far fewer irregular nodes, "
-         "higher quality).")
+         "higher quality).  [default: the case's 'scheme:', else paper; blocks "
+         "for outline input]", show_default=False)
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"],
@@ -113,7 +114,7 @@ def main() -> None:
 @click.option("--smooth/--no-smooth", default=None,
               help="Move the nodes around the worst quads to improve them, never "
                    "lowering the minimum scaled Jacobian.  [default: the case's "
-                   "'smooth:' setting, else off]", show_default=False)
+                   "'smooth:' setting, else off; on for outline input]", show_default=False)
 @click.option("--quality-fields", is_flag=True,
               help="Add the per-element quality metrics (scaled_jacobian, "
                    "min_angle, ...) as cell data to .vtu .vtk .msh outputs.")
@@ -165,6 +166,7 @@ def build(case_file, outputs, divisions, element_type, msh_version, max_quads,
     topo = coarse_topology(case)
     _warn(topo.warnings)
     t1 = time.perf_counter()
+    scheme = scheme or case.scheme
     mesh = refine(topo, max_quads=max_quads, scheme=scheme)
     t2 = time.perf_counter()
     smoothing = None
@@ -299,6 +301,7 @@ def check(case_file, divisions, scheme, as_json) -> None:
         case = case.with_divisions(divisions)
     topo = coarse_topology(case)
     _warn(topo.warnings)
+    scheme = scheme or case.scheme
     size = counts(topo, scheme)
     summary = {
         "name": case.name,
@@ -451,7 +454,10 @@ def plot(source, output, divisions, numbers, color, coarse) -> None:
             case = case.with_divisions(divisions)
         topo = coarse_topology(case)
         _warn(topo.warnings)
-        path = plot_mesh(refine(topo), output, **options)
+        mesh = refine(topo)
+        if case.smooth is not None:           # the mesh 'quadmesh build' makes
+            mesh, _ = smooth_mesh(topo, mesh, case.scheme, case.smooth)
+        path = plot_mesh(mesh, output, **options)
     else:
         if divisions is not None or coarse:
             raise UsageError("--divisions and --coarse need a case file, not a mesh file")

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import CaseError
-from .lattice import template
+from .lattice import template as lattice_template
 
 #: A curve edge's ends must lie on its circle to this fraction of the radius.
 ON_CIRCLE = 1e-6
@@ -177,7 +177,7 @@ def area_change(topo) -> np.ndarray:
 
 
 def bend(topo, points: np.ndarray, quads: np.ndarray, patch: np.ndarray,
-         quad_start: np.ndarray) -> None:
+         quad_start: np.ndarray, template=lattice_template) -> None:
     """Move the nodes of curved patches onto their curves (in place); see module doc.
 
     points : (N, 2) float64, modified; quads : (M, 4); patch : (M,) patch of

@@ -22,6 +22,34 @@ from .triangulate import triangulate
 
 #: Outlines that would need more coarse triangles than this are refused.
 MAX_COARSE_TRIANGLES = 20_000_000
+#: The largest global ``n`` :func:`auto_divisions` chooses.
+MAX_AUTO_DIVISIONS = 64
+
+
+def auto_divisions(domain: Domain) -> int:
+    """The global ``n`` of an outline case meshed by the blocks scheme.
+
+    ``size`` stays the element edge length on the boundary; ``n`` says how
+    many elements one coarse edge carries, so the coarse triangulation is made
+    at ``n * size``.  The blocks scheme puts its irregular nodes only at the
+    coarse vertices and centroids, so the coarser the triangulation the
+    better the mean quality -- as long as it still follows the outline: the
+    coarse spacing stays below an eighth of the outer loop's extent, a
+    quarter of each hole's and half of the shortest outline segment.
+    ``n`` is the largest power of two (2 .. :data:`MAX_AUTO_DIVISIONS`) that
+    fits, so the multilevel smoothing (:mod:`quadmesh.multilevel`) halves it
+    level by level.
+    """
+    def extent(loop) -> float:
+        return float(np.ptp(loop.polyline(), axis=0).max())
+
+    feature = min([extent(domain.outer) / 8]
+                  + [extent(h) / 4 for h in domain.holes]
+                  + [s.length / 2 for loop in domain.loops for s in loop.segments])
+    n = 2
+    while 2 * n <= MAX_AUTO_DIVISIONS and 2 * n * domain.size <= feature:
+        n *= 2
+    return n
 
 
 @dataclass(frozen=True, eq=False)
@@ -130,6 +158,10 @@ def dump_case(case: Case, header: str = "") -> str:
     out = [f"# {line}".rstrip() for line in header.splitlines()]
     out.append(f"name: {_quote(case.name)}")
     out.append(f"divisions: {case.divisions}")
+    if case.scheme != "paper":
+        out.append(f"scheme: {case.scheme}")
+    if case.smooth is not None:
+        out.append("smooth: " + _smooth_text(case.smooth))
     out.append("points:")
     for pid, (x, y) in zip(case.point_ids.tolist(), case.point_xy.tolist()):
         out.append(f"  {pid}: [{_num(x)}, {_num(y)}]")
@@ -169,6 +201,20 @@ def dump_case(case: Case, header: str = "") -> str:
     return "\n".join(out) + "\n"
 
 
+def _smooth_text(options) -> str:
+    """``true`` for the default smoothing, else the options as a flow mapping."""
+    import dataclasses
+
+    from .smooth import SmoothOptions
+
+    if options == SmoothOptions():
+        return "true"
+    items = []
+    for k, v in dataclasses.asdict(options).items():
+        items.append(f"{k}: {str(v).lower() if isinstance(v, bool) else v}")
+    return "{" + ", ".join(items) + "}"
+
+
 def _quote(text: str) -> str:
     """A YAML scalar for ``text``: plain when safe, else double-quoted."""
     import yaml
@@ -193,4 +239,4 @@ def describe(case: Case) -> str:
             f"Edit freely; `quadmesh build` meshes this file as it is.")
 
 
-__all__ = ["Decomposition", "decompose", "dump_case", "describe"]
+__all__ = ["Decomposition", "auto_divisions", "decompose", "dump_case", "describe"]

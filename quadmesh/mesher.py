@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import blocks, lattice
-from .case import Case
+from .case import SCHEMES as _SCHEMES, Case
 from .errors import CaseError
 from .mesh import QuadMesh, signed_areas
 from .sets import mesh_sets
@@ -47,9 +47,10 @@ PARALLEL_NODES = 1 << 18
 SMALL_PATCH_ENTRIES = 64
 SMALL_PATCH_CHUNK = 1 << 14
 
-#: Refinement schemes: the paper's six-node-triangle split (the default) and
-#: structured blocks (:mod:`quadmesh.blocks`).  Same boundary divisions.
-SCHEMES = ("paper", "blocks")
+#: Refinement schemes: the paper's six-node-triangle split (the default of
+#: explicit cases) and structured blocks (:mod:`quadmesh.blocks`, the default
+#: of outline input).  Same boundary divisions.
+SCHEMES = _SCHEMES
 
 
 @dataclass(frozen=True)
@@ -64,21 +65,21 @@ class Counts:
     centroids: int
 
 
-def patch_counts(topo: Topology, scheme: str = "paper"):
+def patch_counts(topo: Topology, scheme: str | None = None):
     """Closed-form (interior nodes, centroids, quads) of every patch, each (P,) int64.
 
     ``centroids`` counts the paper's six-node-triangle centroids (numbered
     after all interior lattice nodes); the blocks scheme has none.
     """
     n, L = topo.divisions, topo.layers
-    if _checked_scheme(scheme) == "paper":
+    if _checked_scheme(scheme, topo) == "paper":
         six = lattice.six_node_count(n, L)
         return lattice.interior_node_count(n, L), six, 3 * six
     return (blocks.interior_node_count(n, L), np.zeros_like(n),
             blocks.quad_count(n, L))
 
 
-def counts(topo: Topology, scheme: str = "paper") -> Counts:
+def counts(topo: Topology, scheme: str | None = None) -> Counts:
     """Closed-form node and quad counts of the mesh of ``topo``."""
     interior, centroids, quads = (int(a.sum()) for a in patch_counts(topo, scheme))
     edge_nodes = int((topo.edge_divisions - 1).sum())
@@ -88,14 +89,17 @@ def counts(topo: Topology, scheme: str = "paper") -> Counts:
                   interior_nodes=interior, centroids=centroids)
 
 
-def _checked_scheme(scheme: str) -> str:
+def _checked_scheme(scheme: str | None, topo: Topology) -> str:
+    """``scheme``, or the case's (``Case.scheme``) when None; checked."""
+    if scheme is None:
+        scheme = topo.case.scheme
     if scheme not in SCHEMES:
         raise CaseError(f"unknown scheme {scheme!r}; use one of {', '.join(SCHEMES)}")
     return scheme
 
 
 def build(case: Case | Topology, *, divisions: int | None = None,
-          max_quads: int | None = None, scheme: str = "paper") -> QuadMesh:
+          max_quads: int | None = None, scheme: str | None = None) -> QuadMesh:
     """Mesh a case.
 
     Parameters
@@ -105,8 +109,9 @@ def build(case: Case | Topology, *, divisions: int | None = None,
         Replace the case's global ``n`` (every other count scales with it).
     max_quads : int, optional
         Refuse (CaseError) before allocating when the mesh would be larger.
-    scheme : {"paper", "blocks"}
-        How each patch is refined (see :data:`SCHEMES`).
+    scheme : {"paper", "blocks"}, optional
+        How each patch is refined (see :data:`SCHEMES`); default the case's
+        ``scheme`` (the paper's for explicit cases, blocks for outline input).
     """
     topo = case if isinstance(case, Topology) else None
     if topo is None:
@@ -119,8 +124,12 @@ def build(case: Case | Topology, *, divisions: int | None = None,
 
 
 def refine(topo: Topology, *, max_quads: int | None = None,
-           scheme: str = "paper") -> QuadMesh:
-    """The all-quad mesh of a validated topology (see the module docstring)."""
+           scheme: str | None = None) -> QuadMesh:
+    """The all-quad mesh of a validated topology (see the module docstring).
+
+    ``scheme`` defaults to the case's (:attr:`quadmesh.case.Case.scheme`).
+    """
+    scheme = _checked_scheme(scheme, topo)
     size = counts(topo, scheme)
     if max_quads is not None and size.quads > max_quads:
         raise CaseError(f"the mesh would have {size.quads:,} quads, more than "
@@ -130,11 +139,6 @@ def refine(topo: Topology, *, max_quads: int | None = None,
     n, L = topo.divisions, topo.layers
     n_v = topo.vertex_ids.size
 
-    if topo.curved is not None and scheme != "paper":
-        # curved.bend blends along the paper lattice's own coordinates
-        raise CaseError("curved boundaries are bent along the paper scheme's lattice; "
-                        "--scheme blocks does not support curves: yet",
-                        file=topo.case.file, key="curves")
     interior, centroids, patch_quads = patch_counts(topo, scheme)
     kernel = lattice.kernel if scheme == "paper" else blocks.kernel
     edge_start = n_v + _exclusive_cumsum(topo.edge_divisions - 1)
@@ -160,7 +164,8 @@ def refine(topo: Topology, *, max_quads: int | None = None,
                         points, quads, patch)
     if topo.curved is not None:
         from .curved import bend
-        bend(topo, points, quads, patch, quad_start)
+        bend(topo, points, quads, patch, quad_start,
+             lattice.template if scheme == "paper" else blocks.template)
     sets = mesh_sets(topo, quad_start, patch, kernel)
     mesh = QuadMesh(points=points, quads=quads, patch=patch, name=topo.case.name,
                     coarse=topo,

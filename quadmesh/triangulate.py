@@ -53,6 +53,8 @@ SMOOTH_STEPS = 3
 FLIP_ROUNDS = 3
 #: Smallest angle (degrees) a flip may create; the smoothing after it repairs.
 FLIP_MIN_ANGLE = 20.0
+#: Smallest angle (degrees) a flip that only hands a vertex's surplus on may create.
+HANDOVER_MIN_ANGLE = 22.0
 #: Points within this many spacings of the boundary are smoothed.
 SMOOTH_BAND = 3.0
 
@@ -127,8 +129,9 @@ def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
     tri = np.concatenate([remap, lattice_tri])
     movable = np.zeros(points.shape[0], dtype=bool)
     movable[n_b:n_b + n_band] = sub.movable
+    turn = _tangent_turn(bs)
     for _ in range(FLIP_ROUNDS):
-        tri = _flip_for_corners(points, tri, n_b)
+        tri = _flip_for_corners(points, tri, n_b, turn)
         points = _relax(points, tri, movable)
     return CoarseMesh(points=points, triangles=tri, boundary=bs)
 
@@ -374,8 +377,29 @@ def _corner_scores(theta: np.ndarray, k: np.ndarray) -> np.ndarray:
     return np.sin(theta / np.maximum(k, 1))
 
 
+def _tangent_turn(bs: BoundarySample) -> np.ndarray:
+    """What to add (B,) to the chord angle at each boundary point to get the
+    angle between the curve's own tangents there, radians.
+
+    The mesh puts its boundary nodes on the true curve, so at a refined
+    coarse vertex the quads share the tangent angle, not the chord angle: a
+    point inside an arc has 180 degrees whatever its chords.  An arc edge
+    turning by ``phi`` (signed, counter-clockwise positive) leaves the
+    tangent by ``phi / 2`` at each end.
+    """
+    sweep = np.zeros(bs.edges.shape[0])
+    for s, segment in enumerate(bs.segments):        # a handful of segments
+        if segment.kind == "arc":
+            sel = bs.segment == s
+            sweep[sel] = (bs.t1[sel] - bs.t0[sel]) * (segment.theta1 - segment.theta0)
+    turn = np.zeros(bs.points.shape[0])
+    np.add.at(turn, bs.edges[:, 0], 0.5 * sweep)
+    np.add.at(turn, bs.edges[:, 1], 0.5 * sweep)
+    return turn
+
+
 def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
-                      passes: int = 8) -> np.ndarray:
+                      turn: np.ndarray | None = None, passes: int = 8) -> np.ndarray:
     """Edge flips near the boundary that raise the worst vertex's corner score.
 
     The lattice kernel puts one quad corner at each coarse vertex per triangle
@@ -383,17 +407,23 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
     boundary vertex with four triangles on a straight boundary gets 45 degree
     quad corners.  Flipping an edge at it moves a triangle to the neighbours;
     a flip is taken when it raises the smallest ``sin(angle / triangles)`` of
-    its four vertices and leaves both new triangles with angles of at least
+    its four vertices (at a boundary point the angle between the curve's
+    tangents, ``turn`` (B,) added to the chord angle: see :func:`_tangent_turn`) and leaves both new triangles with angles of at least
     ``MIN_ANGLE``.  Flips sharing a triangle or a vertex are never taken in
     the same pass.
     """
     n = points.shape[0]
     k = np.bincount(tri.ravel(), minlength=n).astype(np.float64)
-    near = np.flatnonzero((tri < n_b).any(axis=1))   # flips keep a boundary vertex
+    # the triangles within two rings of the boundary: a boundary vertex's
+    # surplus can be handed inwards, and spread there
+    ring = np.zeros(n, dtype=bool)
+    ring[:n_b] = True
+    ring[tri[ring[tri].any(axis=1)]] = True
+    near = np.flatnonzero(ring[tri].any(axis=1))
     for _ in range(passes):
         ang = _angles(points, tri[near])
         theta = np.full(n, 2 * np.pi)
-        theta[:n_b] = 0.0
+        theta[:n_b] = 0.0 if turn is None else turn
         bmask = tri[near] < n_b
         np.add.at(theta, tri[near][bmask], ang[bmask])
         # interior edges among the triangles near the boundary
@@ -417,10 +447,41 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
         ok = (_signed(points, new1) > 0) & (_signed(points, new2) > 0)
         ok &= np.degrees(np.minimum(_angles(points, new1).min(1),
                                     _angles(points, new2).min(1))) >= FLIP_MIN_ANGLE
-        before = _corner_scores(theta[quad], k[quad]).min(axis=1)
         dk = np.array([-1.0, 1.0, -1.0, 1.0])
-        after = _corner_scores(theta[quad], k[quad] + dk).min(axis=1)
+        score0 = _corner_scores(theta[quad], k[quad])
+        score1 = _corner_scores(theta[quad], k[quad] + dk)
+        before, after = score0.min(axis=1), score1.min(axis=1)
         gain = np.where(ok, after - before, -1.0)
+        # a flip that keeps the worst score but hands it from a boundary
+        # vertex to an interior one is taken too (with a token gain): inside,
+        # later flips can spread a surplus that no flip at the boundary can
+        on_b = quad < n_b
+        level = before[:, None] + 1e-9
+        inward = (np.abs(gain) <= 1e-9) & (on_b & (score0 <= level)).any(axis=1) \
+            & ~(on_b & (score1 <= level)).any(axis=1)
+        # ... and one that hands it along the boundary to a vertex that can
+        # then hand it inwards (three interior neighbours: a flip there has
+        # two interior ends; next to a corner's lone triangle there is no such
+        # flip)
+        uniq = np.unique(key)
+        ends = np.stack([uniq // n, uniq % n], axis=1)
+        inner = np.zeros(n, dtype=np.int64)
+        for x, y in ((0, 1), (1, 0)):
+            sel = ends[:, y] >= n_b
+            np.add.at(inner, ends[sel, x], 1)
+        gets = np.stack([quad[:, 1], quad[:, 3]], axis=1)            # b, a
+        other = np.stack([quad[:, 3], quad[:, 1]], axis=1)
+        heirs = (gets < n_b) & (score1[:, [1, 3]] <= level) \
+            & (inner[gets] + (other >= n_b) >= 3)
+        givers = on_b[:, [0, 2]] & (score0[:, [0, 2]] <= level)
+        settled = ~(on_b[:, [0, 2]] & (score1[:, [0, 2]] <= level)).any(axis=1)
+        along = (np.abs(gain) <= 1e-9) & givers.any(axis=1) & heirs.any(axis=1) & settled \
+            & ~(on_b[:, [1, 3]] & (score1[:, [1, 3]] <= level) & ~heirs).any(axis=1)
+        # (neither may make a triangle worse than the refinement allows)
+        fine = np.degrees(np.minimum(_angles(points, new1).min(1),
+                                     _angles(points, new2).min(1))) >= HANDOVER_MIN_ANGLE
+        gain = np.where(ok & fine & along, 5e-7, gain)
+        gain = np.where(ok & fine & inward, 1e-6, gain)
         cand = np.flatnonzero(gain > 1e-9)
         if cand.size == 0:
             break

@@ -55,8 +55,10 @@ def _patch_quads(n: int, L: int, scheme: str) -> int:
 
 
 def check_mesh(mesh: QuadMesh, topo: Topology, *, holes: int | None = None,
-               scheme: str = "paper", patch_areas: bool = True) -> None:
+               scheme: str | None = None, patch_areas: bool = True) -> None:
     """Assert every invariant of the core issue on ``mesh`` built from ``topo``.
+
+    ``scheme`` is the one the mesh was built with (default: the case's).
 
     ``patch_areas=False`` (for a smoothed mesh, whose interior nodes have left
     the coarse edges) checks the total area only.
@@ -67,6 +69,7 @@ def check_mesh(mesh: QuadMesh, topo: Topology, *, holes: int | None = None,
     assert np.isfinite(pts).all()
 
     # counts: closed forms per patch, and the documented numbering
+    scheme = scheme or topo.case.scheme
     size = counts(topo, scheme)
     per = [_patch_quads(int(n), int(L), scheme)
            for n, L in zip(topo.divisions, topo.layers)]

@@ -223,10 +223,6 @@ def test_case_meshes(path, factor, scheme):
     case = load_case(path)
     if factor != 1:
         case = case.with_divisions(factor * case.divisions)
-    if scheme == "blocks" and case.curves:
-        with pytest.raises(CaseError, match="does not support curves"):
-            refine(coarse_topology(case), scheme=scheme)
-        return
     _mesh_and_check(case, expect, f"{path.stem} n={case.divisions} {scheme}", scheme)
 
 

@@ -378,8 +378,12 @@ def test_poisson_on_the_true_annulus_converges():
     bent, chords = [], []
     for n in (4, 8, 16):
         topo = coarse_topology(case.with_divisions(n))
-        bent.append(_annulus_poisson_error(refine(topo)))
-        chords.append(_annulus_poisson_error(refine(dataclasses.replace(topo, curved=None))))
+        # the paper's scheme: its nodal error is superconvergent everywhere
+        # (the blocks scheme's is largest at its valence-7 coarse vertices,
+        # far from the circles, and converges there at a lower rate)
+        bent.append(_annulus_poisson_error(refine(topo, scheme="paper")))
+        chords.append(_annulus_poisson_error(refine(dataclasses.replace(topo, curved=None),
+                                                    scheme="paper")))
     rates = np.log2(np.array(bent[:-1]) / np.array(bent[1:]))
     assert rates.min() >= 1.7 and rates[-1] >= 1.85, (bent, rates)
     assert chords[-1] > 10 * bent[-1]                   # the chords' error stays
@@ -392,3 +396,150 @@ def test_outline_meshing_is_deterministic(path):
     b = refine(coarse_topology(load_case(path)))
     for name in ("points", "quads", "patch"):
         assert np.array_equal(getattr(a, name), getattr(b, name)), name
+
+
+# --------------------------------------------------------------------------
+# the blocks scheme on curves, and the outline defaults
+
+
+@pytest.mark.parametrize("path", CURVED, ids=lambda p: p.stem)
+def test_blocks_on_curves(path):
+    """Blocks grids bent onto the circles keep every invariant and put every
+    boundary node (and second-order mid-side node) on its circle."""
+    from quadmesh.curved import curved_sides
+    from quadmesh.highorder import elevate
+
+    case = load_case(path)
+    case = case.with_divisions(4 * case.divisions)
+    topo = coarse_topology(case)
+    mesh = refine(topo, scheme="blocks")
+    check_mesh(mesh, topo, scheme="blocks")
+    ids, centre, radius = _curved_nodes(topo)
+    assert np.abs(np.hypot(*(mesh.points[ids] - centre).T) / radius - 1).max() <= 1e-12
+    signed, bound = _chord_error(topo)
+    if case.domain is not None:
+        true = case.domain.area()
+        assert abs(mesh.area - true) <= bound * (1 + 1e-9) + 1e-13 * true
+    paper = refine(topo, scheme="paper")
+    # the same boundary nodes, so the same bent area
+    assert mesh.area == pytest.approx(paper.area, rel=1e-12)
+    shared = topo.vertex_ids.size + int((topo.edge_divisions - 1).sum())
+    assert np.array_equal(mesh.points[:shared], paper.points[:shared])
+    # curved sides are sides of the blocks mesh; their mid-side nodes on the circle
+    pairs, mid = curved_sides(topo)
+    high = elevate(mesh)
+    a, b = high.quads, np.roll(high.quads, -1, axis=1)
+    n = mesh.n_nodes
+    key = np.minimum(a, b).astype(np.int64) * n + np.maximum(a, b)
+    on = np.isin(key, pairs.min(axis=1) * n + pairs.max(axis=1))
+    assert on.sum() == pairs.shape[0]
+    got = high.points[high.higher[:, :4][on]]
+    assert np.allclose(np.sort(got, axis=0), np.sort(mid, axis=0), rtol=0, atol=1e-12)
+    assert {k: v.shape for k, v in mesh.boundary_sets.items()} == \
+        {k: v.shape for k, v in paper.boundary_sets.items()}
+
+
+def test_bent_blocks_refuse_inversion_with_a_located_error():
+    """An arc of 170 degrees bulging past the apex folds both schemes' quads."""
+    from quadmesh import CaseError
+
+    a = [1.0, 0.0]
+    b = [math.cos(math.radians(170)), math.sin(math.radians(170))]
+    data = {"divisions": 4, "points": {1: a, 2: [0.0, 0.3], 3: b},
+            "fans": [{"n1": [1], "n2": [2], "n3": [3]}],
+            "curves": [{"circle": {"center": [0, 0], "radius": 1}, "edges": [[3, 1]]}]}
+    topo = coarse_topology(case_from_data(data, file="c.yaml", marks={("fans", 0): 3}))
+    for scheme in ("paper", "blocks"):
+        with pytest.raises(CaseError, match=r"c\.yaml:3: fans\[0\].*would be inverted"):
+            refine(topo, scheme=scheme)
+    data["points"][2] = [0.0, -0.3]           # the apex beyond the chord: no fold
+    check_mesh(refine(coarse_topology(case_from_data(data)), scheme="blocks"),
+               coarse_topology(case_from_data(data)), scheme="blocks")
+
+
+def test_outline_defaults_and_scheme_key():
+    from quadmesh import CaseError
+    from quadmesh.case import OUTLINE_SMOOTH
+    from quadmesh.decompose import MAX_AUTO_DIVISIONS
+
+    domain = {"outer": [[0, 0], [4, 0], [4, 4], [0, 4]],
+              "holes": [{"circle": {"center": [2, 2], "radius": 0.5}}]}
+    case = case_from_data({"domain": domain, "size": 0.04})
+    assert case.scheme == "blocks" and case.smooth == OUTLINE_SMOOTH
+    # the largest power of two with n * size within a quarter of the hole
+    assert case.divisions == 4 and 2 * 4 * 0.04 > 1.0 / 4 >= 4 * 0.04
+    assert case_from_data({"domain": domain, "size": 0.0039}).divisions == MAX_AUTO_DIVISIONS
+    paper = case_from_data({"domain": domain, "size": 0.04, "scheme": "paper",
+                            "smooth": False})
+    assert (paper.scheme, paper.divisions, paper.smooth) == ("paper", 2, None)
+    given = case_from_data({"domain": domain, "size": 0.04, "divisions": 6})
+    assert given.divisions == 6
+    # size keeps its meaning: the boundary element edge, whatever n
+    for c in (case, paper, given):
+        topo = coarse_topology(c)
+        mesh = refine(topo)
+        check_mesh(mesh, topo)
+        side = mesh.boundary_sets["outer"]
+        a = mesh.points[mesh.quads[side[:, 0], side[:, 1]]]
+        b = mesh.points[mesh.quads[side[:, 0], (side[:, 1] + 1) % 4]]
+        assert np.hypot(*(a - b).T).mean() == pytest.approx(0.04, rel=0.05)
+    explicit = load_case(CASES / "unit-square.yaml")
+    assert explicit.scheme == "paper" and explicit.smooth is None
+    with pytest.raises(CaseError, match=r"scheme: must be one of paper, blocks"):
+        case_from_data({"domain": domain, "size": 0.04, "scheme": "pave"})
+
+
+def test_cli_outline_defaults_and_overrides():
+    path = str(CASES / "outline-quarter-plate.yaml")
+    runner = CliRunner()
+
+    def build(*args):
+        result = runner.invoke(main, ["build", path, "--json", *args])
+        assert result.exit_code == 0, result.output
+        import json
+        return json.loads(result.stdout)
+
+    default = build()
+    assert default["scheme"] == "blocks" and default["smooth"] is not None
+    sm = default["smooth"]
+    assert sm["scaled_jacobian_min"][1] >= sm["scaled_jacobian_min"][0]
+    plain = build("--scheme", "paper", "--no-smooth")
+    assert plain["scheme"] == "paper" and plain["smooth"] is None
+    assert plain["quads"] == default["quads"]          # same coarse triangles, n
+    check = runner.invoke(main, ["check", path, "--json"])
+    import json
+    assert json.loads(check.stdout)["scheme"] == "blocks"
+
+
+def test_tangent_turn_gives_the_curve_angle():
+    """Inside an arc the chords meet at 180 degrees minus the edge's turn; the
+    correction restores the tangents' 180 degrees, on the outer loop and on holes."""
+    from quadmesh.outline import domain_from_data, sample_boundary
+    from quadmesh.triangulate import _tangent_turn
+
+    d = domain_from_data({"outer": {"circle": {"center": [0, 0], "radius": 5}},
+                          "holes": [{"circle": {"center": [0, 0], "radius": 1.25}}]}, 0.5)
+    bs = sample_boundary(d, 0.5)
+    p = bs.points
+    prev = np.empty(p.shape[0], dtype=np.int64)
+    nxt = np.empty(p.shape[0], dtype=np.int64)
+    nxt[bs.edges[:, 0]] = bs.edges[:, 1]
+    prev[bs.edges[:, 1]] = bs.edges[:, 0]
+    u, w = p[nxt] - p, p[prev] - p
+    # the domain is on the left: interior angle from the next edge round to the previous
+    chord = np.mod(np.arctan2(w[:, 1], w[:, 0]) - np.arctan2(u[:, 1], u[:, 0]), 2 * np.pi)
+    assert np.allclose(chord + _tangent_turn(bs), np.pi, atol=1e-12)
+    assert (chord[bs.loop[bs.edges[:, 0]] == 0] < np.pi).all()
+
+
+def test_coarse_outline_hands_boundary_surplus_inwards():
+    """The annulus's coarse triangulation leaves no arc point with four
+    triangles (45 degree quads); the lattice's surplus goes to the interior."""
+    from quadmesh.outline import domain_from_data
+    from quadmesh.triangulate import triangulate
+
+    d = domain_from_data({"outer": {"circle": {"center": [0, 0], "radius": 5}},
+                          "holes": [{"circle": {"center": [0, 0], "radius": 1.25}}]}, 0.434)
+    cm = triangulate(d, 0.434)
+    k = np.bincount(cm.triangles.ravel(), minlength=cm.points.shape[0])
+    assert k[:cm.boundary.points.shape[0]].max() <= 3

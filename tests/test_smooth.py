@@ -73,8 +73,6 @@ def test_every_bundled_case(scheme):
     improved = 0
     for path in CASE_FILES:
         case = load_case(path)
-        if scheme == "blocks" and case.curves:     # curves bend the paper lattice only
-            continue
         topo = coarse_topology(case)
         mesh = refine(topo, scheme=scheme)
         after, report = smooth_mesh(topo, mesh, scheme)          # blocks: multilevel
