@@ -89,7 +89,10 @@ def run_quadmesh(name: str, quads: int, *, scheme: str = "blocks",
     # equilateral coarse triangles of edge n*size give 3 (n/2)^2 quads of
     # area size^2 / sqrt(3) each, whatever n
     size = math.sqrt(math.sqrt(3) * _area(name) / quads)
-    data = {"domain": DOMAINS[name], "size": size, "scheme": scheme, "smooth": smooth}
+    data = {"domain": DOMAINS[name], "size": size, "scheme": scheme}
+    if not smooth:                       # else the outline default smoothing
+        data["smooth"] = False
+    import scipy.spatial  # noqa: F401  (imported once, like gmsh: not timed)
     w0, t0 = time.perf_counter(), time.process_time()
     case = case_from_data(data)
     t1 = time.process_time()

@@ -14,7 +14,11 @@ every neighbour) stay exactly where they were and conformity is untouched:
   ``(1 - s) d(r)``, side ``N2 N4`` by ``r d(s)``, ``N4 N3`` by ``s d(1 - r)``,
   ``N3 N1`` by ``(1 - r) d(1 - s)`` (the displacement part of a Coons patch).
 
-Each term vanishes on the patch's other sides.  The bent patches are then
+Each term vanishes on the patch's other sides.  Only the template nodes'
+corner weights enter (``tpl.weights``: barycentric for a triangle, bilinear
+``(r, s)`` for a trapezium), and a :func:`quadmesh.blocks.template` gives its
+nodes the same weights as the paper's lattice, so both schemes bend alike.
+The bent patches are then
 checked: a quad that would invert is a located error (the coarse edge spans
 too much of its circle for the patch behind it).
 
@@ -182,7 +186,9 @@ def bend(topo, points: np.ndarray, quads: np.ndarray, patch: np.ndarray,
 
     points : (N, 2) float64, modified; quads : (M, 4); patch : (M,) patch of
     each quad; quad_start : (P,) int64, the first quad of each patch (a
-    patch's quads are consecutive).
+    patch's quads are consecutive); template : the scheme's template function
+    ``(n, L) -> LatticeTemplate`` the mesh was built with (the patch's quads
+    are its template's quads, in order).
     """
     curved = topo.curved
     if curved is None or curved.edge.size == 0:
