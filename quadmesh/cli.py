@@ -21,7 +21,7 @@ from .mesher import SCHEMES, counts, refine
 from .case import load_case
 from .errors import QuadmeshError
 from .multilevel import smooth_mesh
-from .smooth import SmoothOptions
+from .smooth import requested as smoothing_requested
 from click import UsageError
 from .topology import coarse_topology
 from ._runtime import prefer_small_pages
@@ -170,11 +170,7 @@ def build(case_file, outputs, divisions, element_type, msh_version, max_quads,
     mesh = refine(topo, max_quads=max_quads, scheme=scheme)
     t2 = time.perf_counter()
     smoothing = None
-    options = case.smooth                       # the case decides unless told
-    if smooth is False:
-        options = None
-    elif smooth and options is None:
-        options = SmoothOptions()
+    options = smoothing_requested(case.smooth, smooth)
     if options is not None:
         mesh, smoothing = smooth_mesh(topo, mesh, scheme, options)
     t3 = time.perf_counter()
@@ -495,11 +491,15 @@ def _int_list(ctx, param, value):
               help="Gmsh file format version for .msh.")
 @click.option("--max-quads", type=int, default=DEFAULT_MAX_QUADS,
               help="Refuse any level with more quads than this.")
+@scheme_option
+@click.option("--smooth/--no-smooth", default=None,
+              help="Smooth every level as 'build' does.  [default: the case's "
+                   "'smooth:' setting, else off; on for outline input]", show_default=False)
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar and no table on stderr.")
 @json_option
 @_report_errors
 def sweep(case_file, divisions, refine, patterns, table_path, jobs, element_type,
-          msh_version, max_quads, quiet, as_json) -> None:
+          msh_version, max_quads, scheme, smooth, quiet, as_json) -> None:
     """Mesh CASE at several refinements and write every level.
 
     Prints a table (nodes, quads, h = sqrt(area/quads), quality, seconds per
@@ -515,7 +515,7 @@ def sweep(case_file, divisions, refine, patterns, table_path, jobs, element_type
     case = load_case(case_file)
     levels = sweeps.levels_from(case, divisions, refine)
     options = {"element_type": element_type, "msh_version": msh_version,
-               "max_quads": max_quads}
+               "max_quads": max_quads, "scheme": scheme, "smooth": smooth}
     show_bar = not quiet and sys.stderr.isatty()
     with click.progressbar(length=len(levels), label=f"{case.name}: meshing",
                            file=sys.stderr if show_bar else _NullFile()) as bar:

@@ -120,6 +120,15 @@ class SmoothOptions:
             raise ValueError(f"boundary must be 'slide' or 'fixed', got {self.boundary!r}")
 
 
+def requested(case_options: SmoothOptions | None, flag: bool | None) -> SmoothOptions | None:
+    """The smoothing a build runs: the case's ``smooth:`` unless the command
+    line's ``--smooth`` / ``--no-smooth`` (``flag`` True / False) says otherwise."""
+    if flag is False:
+        return None
+    if flag and case_options is None:
+        return SmoothOptions()
+    return case_options
+
 @dataclass(frozen=True)
 class SmoothReport:
     """What :func:`smooth` did; ``as_dict()`` is JSON-ready."""

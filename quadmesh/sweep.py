@@ -21,6 +21,8 @@ from . import io, quality
 from .mesher import refine
 from .case import Case
 from .errors import QuadmeshError
+from .multilevel import smooth_mesh
+from .smooth import requested
 from .topology import coarse_topology
 
 #: Placeholders an output pattern may use.
@@ -88,11 +90,21 @@ def check_patterns(patterns: Sequence[str], case: Case, levels: Sequence[Level])
 
 
 def run_level(case: Case, level: Level, patterns: Sequence[str], options: dict) -> dict:
-    """Mesh, measure and write one level; return its table row."""
+    """Mesh, measure and write one level; return its table row.
+
+    ``options``: ``max_quads``, ``element_type``, ``msh_version``, ``scheme``
+    (None: the case's) and ``smooth`` (None: the case's ``smooth:``; True or
+    False: as ``--smooth`` / ``--no-smooth``), so a level is the mesh
+    ``quadmesh build`` makes at its divisions.
+    """
     t0 = time.perf_counter()
     scaled = case.with_divisions(level.divisions)
     topo = coarse_topology(scaled)
-    mesh = refine(topo, max_quads=options.get("max_quads"))
+    scheme = options.get("scheme") or scaled.scheme
+    mesh = refine(topo, max_quads=options.get("max_quads"), scheme=scheme)
+    smoothing = requested(scaled.smooth, options.get("smooth"))
+    if smoothing is not None:                 # the mesh 'quadmesh build' makes
+        mesh, _ = smooth_mesh(topo, mesh, scheme, smoothing)
     t1 = time.perf_counter()
     q = quality.summary(quality.metrics(mesh.points, mesh.quads))
     t2 = time.perf_counter()

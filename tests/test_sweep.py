@@ -78,3 +78,24 @@ def test_library_sweep_rows_in_level_order():
     rows = sweeps.sweep(case, levels, [])
     assert [r["divisions"] for r in rows] == [8, 4]
     assert all(r["outputs"] == [] for r in rows)
+
+
+OUTLINE = CASES / "outline-plate-two-holes.yaml"
+
+
+def test_sweep_levels_are_the_meshes_build_makes(tmp_path):
+    """An outline case smooths by default: each sweep level is byte-identical
+    to 'quadmesh build' at its divisions, and --no-smooth gives the raw mesh."""
+    result = invoke("sweep", OUTLINE, "-n", "2,4", "-o", tmp_path / "s{divisions}.inp",
+                    "--quiet")
+    assert result.exit_code == 0, result.stderr
+    built = invoke("build", OUTLINE, "-n", "4", "-o", tmp_path / "b4.inp")
+    assert built.exit_code == 0, built.stderr
+    assert (tmp_path / "s4.inp").read_bytes() == (tmp_path / "b4.inp").read_bytes()
+    raw = invoke("sweep", OUTLINE, "-n", "4", "-o", tmp_path / "r{divisions}.inp",
+                 "--no-smooth", "--quiet")
+    assert raw.exit_code == 0, raw.stderr
+    assert (tmp_path / "r4.inp").read_bytes() != (tmp_path / "s4.inp").read_bytes()
+    rows = {s: json.loads(invoke("sweep", OUTLINE, "-n", "4", flag, "--json").stdout)
+            for s, flag in (("smooth", "--smooth"), ("raw", "--no-smooth"))}
+    assert rows["smooth"]["levels"][0]["sj_min"] > rows["raw"]["levels"][0]["sj_min"]
