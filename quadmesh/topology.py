@@ -161,7 +161,8 @@ class _Patches:
         sizes = np.array([len(e) for e in entries], dtype=np.int64)
         self.entry = np.repeat(np.arange(len(entries)), sizes)
         self.position = np.arange(sizes.sum()) - np.repeat(np.cumsum(sizes) - sizes, sizes)
-        cat = np.concatenate
+        # one entry (the usual many-patch case): its arrays as they are, no copies
+        cat = (lambda arrays: arrays[0]) if len(entries) == 1 else np.concatenate
         self.n1 = cat([e.n1 for e in entries])
         self.n2 = cat([e.n2 for e in entries])
         self.n3 = cat([e.n3 for e in entries])
@@ -172,6 +173,116 @@ class _Patches:
         self.is_ring = np.repeat([e.kind == "ring" for e in entries], sizes)
 
 
+class _IdLookup:
+    """Index of point ids among the sorted, unique ``ids``; -1 for an unknown id.
+
+    Dense ids (the usual 1..N) use a table, one gather per id; others a binary
+    search, whose every step misses the cache when the ids come in no order
+    (an automatic triangulation's).
+    """
+
+    def __init__(self, ids: np.ndarray) -> None:
+        self.ids, self.table = ids, None
+        if ids.size:
+            low, high = int(ids[0]), int(ids[-1])
+            # |low| <= 2^62: an id minus low then wraps, if at all, outside the table
+            if high - low < 4 * ids.size + 4096 and max(-low, high) <= 2**62:
+                self.low, self.span = low, high - low + 1
+                self.table = np.full(self.span + 1, -1, dtype=np.int64)  # last: unknown
+                self.table[ids - low] = np.arange(ids.size)
+
+    def __call__(self, values: np.ndarray) -> np.ndarray:
+        if self.table is not None:
+            offset = np.subtract(values, self.low, dtype=np.int64)
+            np.clip(offset, -1, self.span, out=offset)        # -1: the last entry too
+            return self.table[offset]
+        if not self.ids.size:
+            return np.full(np.shape(values), -1, dtype=np.int64)
+        at = np.searchsorted(self.ids, values)
+        np.minimum(at, self.ids.size - 1, out=at)
+        return np.where(self.ids[at] == values, at, -1)
+
+
+class _Geometry:
+    """The corner coordinates of all patches, one (P,) float64 array per corner and axis.
+
+    Columns, not a (P, 4, 2) gather: numpy's loops along an axis of length 2
+    or 4 crawl, and every check reads whole columns.  Sides (``side(k)``:
+    from corner k to corner k + 1) are made once, when first asked for.
+    """
+
+    def __init__(self, xy: np.ndarray, corners: np.ndarray) -> None:
+        x, y = np.ascontiguousarray(xy[:, 0]), np.ascontiguousarray(xy[:, 1])
+        self.x = [x[corners[:, k]] for k in range(4)]
+        self.y = [y[corners[:, k]] for k in range(4)]
+        self.triangle = corners[:, 2] == corners[:, 3]
+        self._sides: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    def areas(self) -> np.ndarray:
+        """Signed areas (P,), the same sums in the same order as :func:`_polygon_areas`."""
+        x, y = self.x, self.y
+        total = x[0] * y[1] - x[1] * y[0]
+        for k in (1, 2, 3):
+            j = (k + 1) % 4
+            total += x[k] * y[j] - x[j] * y[k]
+        total *= 0.5
+        return total
+
+    def turn(self, which: np.ndarray) -> None:
+        """Reverse patches ``which`` (P,) bool as N1 N2 N4 N3 -> N2 N1 N3 N4 does."""
+        for c in (self.x, self.y):
+            for i, j in ((0, 1), (2, 3)):
+                c[i], c[j] = np.where(which, c[j], c[i]), np.where(which, c[i], c[j])
+        self._sides.clear()
+
+    def corner_xy(self, rows: np.ndarray) -> np.ndarray:
+        """Corners of patches ``rows`` as (R, 4, 2)."""
+        return np.stack([np.stack([self.x[k][rows], self.y[k][rows]], axis=1)
+                         for k in range(4)], axis=1)
+
+    def side(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """(dx, dy) of side k of every patch, as ``xy[next corner] - xy[corner]``."""
+        if k not in self._sides:
+            j = (k + 1) % 4
+            self._sides[k] = (self.x[j] - self.x[k], self.y[j] - self.y[k])
+        return self._sides[k]
+
+    def boxes(self) -> tuple[np.ndarray, np.ndarray]:
+        """Bounding boxes (lo, hi), (P, 2) each."""
+        n = self.x[0].size
+        lo, hi = np.empty((n, 2)), np.empty((n, 2))
+        # a triangle's N3 repeats its N4
+        used = 3 if self.triangle.all() else 4
+        for axis, c in enumerate((self.x, self.y)):
+            np.minimum(c[0], c[1], out=lo[:, axis])
+            np.maximum(c[0], c[1], out=hi[:, axis])
+            for k in range(2, used):
+                np.minimum(lo[:, axis], c[k], out=lo[:, axis])
+                np.maximum(hi[:, axis], c[k], out=hi[:, axis])
+        return lo, hi
+
+    def first_short_side(self, corners: np.ndarray, tol: float):
+        """``(p, k, length)`` of the first side, row by row, at most ``tol`` long, or None.
+
+        A triangle's collapsed top side (N4 = N3, the same id) has length 0 by
+        design and is skipped.  Lengths are np.hypot's; a side with a
+        coordinate difference over 2 tol is longer than tol whatever the
+        rounding, and needs none.
+        """
+        found = []
+        for k in range(4):
+            if k == 2 and self.triangle.all():
+                continue
+            dx, dy = self.side(k)
+            maybe = np.flatnonzero(~(np.maximum(np.abs(dx), np.abs(dy)) > 2 * tol))
+            maybe = maybe[corners[maybe, (k + 1) % 4] != corners[maybe, k]]
+            length = np.hypot(dx[maybe], dy[maybe])
+            short = np.flatnonzero(length <= tol)
+            if short.size:
+                found.append((int(maybe[short[0]]), k, float(length[short[0]])))
+        return min(found) if found else None
+
+
 def coarse_topology(case: Case) -> Topology:
     """Validate the coarse decomposition of ``case`` and index its topology.
 
@@ -180,34 +291,37 @@ def coarse_topology(case: Case) -> Topology:
     pt = _Patches(case)
     checker = _Checker(case, pt)
     ids, xy, derived = checker.derive_cut_vertices()
-    checker.check_known(ids)
-    corner_ids = np.stack([pt.n1, pt.n2, pt.c4, pt.c3], axis=1)
-    point_of_corner = checker.orient(np.searchsorted(ids, corner_ids), ids, xy)
+    lookup = _IdLookup(ids)
+    point_of_corner, apex = checker.check_known(lookup)
+    point_of_corner, geometry = checker.orient(point_of_corner, ids, xy)
     reoriented = checker.reoriented
 
     # Mesh vertices: the corners only (a ring's apex is a construction point).
     # A mask over the sorted ids, not np.unique: unique hashes, ~50x slower here.
     used = np.zeros(ids.size, dtype=bool)
     used[point_of_corner.ravel()] = True
-    vertex_ids, vertex_xy = ids[used], xy[used]
-    corners = (np.cumsum(used) - 1)[point_of_corner]
+    if used.all():                  # no apex and no spare point: indices stay
+        vertex_ids, vertex_xy, corners = ids, xy, point_of_corner
+    else:
+        vertex_ids, vertex_xy = ids[used], xy[used]
+        corners = (np.cumsum(used) - 1)[point_of_corner]
     warnings = checker.warnings
     referenced = used.copy()
-    referenced[np.searchsorted(ids, pt.n3[pt.is_ring & (pt.n3 >= 0)])] = True
+    referenced[apex[pt.is_ring & (pt.n3 >= 0)]] = True
     unused = ids[~referenced]
     if unused.size:
         shown = ", ".join(map(str, unused[:10].tolist())) + (" ..." if unused.size > 10 else "")
         warnings.append(f"{unused.size} point{'s' if unused.size > 1 else ''} not used "
                         f"by any patch: {shown}")
 
-    side_div = np.stack([pt.divisions, pt.layers, pt.divisions - pt.layers, pt.layers],
-                        axis=1)
-    edges, edge_div, patch_edges, forward, counts = checker.unique_edges(
-        corners, side_div, vertex_ids)
+    edges, edge_div, patch_edges, forward, counts, single = checker.unique_edges(
+        corners, vertex_ids)
     boundary, loop, n_loops, boundary_sides = checker.boundary_loops(
-        corners, side_div, patch_edges, counts, vertex_ids)
-    checker.check_angle_sums(corners, vertex_xy, boundary, vertex_ids)
-    checker.check_overlaps(corners, vertex_xy, boundary, boundary_sides[:, 0], vertex_ids)
+        corners, single, vertex_ids)
+    checker.check_angle_sums(corners, vertex_xy, boundary, vertex_ids, geometry)
+    checker.check_overlaps(corners, vertex_xy, boundary, boundary_sides[:, 0], vertex_ids,
+                           geometry)
+    del geometry
 
     curved = None
     if case.curves:
@@ -239,6 +353,8 @@ class _Checker:
         self.case = case
         self.pt = pt
         self.warnings: list[str] = []
+        shapes = {(e.divisions, e.layers) for e in case.entries}
+        self.uniform = next(iter(shapes)) if len(shapes) == 1 else None
 
     # -- locating errors -------------------------------------------------
     def label(self, p: int) -> str:
@@ -313,16 +429,33 @@ class _Checker:
             np.zeros(0, dtype=np.int64)
         return ids, xy, derived
 
-    def check_known(self, ids: np.ndarray) -> None:
+    def check_known(self, lookup: "_IdLookup") -> tuple[np.ndarray, np.ndarray]:
+        """Refuse unknown point ids; index the known ones.
+
+        Returns ``(point_of_corner, apex)``: (P, 4) int64 indices into the ids
+        of every patch's N1, N2, N4, N3, and (P,) int64 of its n3 (-1 where a
+        ring has none).
+        """
         pt = self.pt
         ring = pt.is_ring
+        n1, n2, n3 = lookup(pt.n1), lookup(pt.n2), lookup(pt.n3)
+        # A fan's cut vertices repeat its n3: one look-up serves all three.
+        same = lambda values: values is pt.n3 or np.array_equal(values, pt.n3)  # noqa: E731
+        c3 = n3 if same(pt.c3) else lookup(pt.c3)
+        c4 = n3 if same(pt.c4) else lookup(pt.c4)
+        any_ring = bool(ring.any())
         # Cut vertices first: their message says how to give them coordinates.
-        for field, values, applies in (
-            ("N3", pt.c3, ring), ("N4", pt.c4, ring),
-            ("n1", pt.n1, np.ones_like(ring)), ("n2", pt.n2, np.ones_like(ring)),
-            ("n3", pt.n3, ~ring | (pt.n3 >= 0)),
+        for field, values, index, applies in (
+            ("N3", pt.c3, c3, ring), ("N4", pt.c4, c4, ring),
+            ("n1", pt.n1, n1, None), ("n2", pt.n2, n2, None),
+            ("n3", pt.n3, n3, (~ring | (pt.n3 >= 0)) if any_ring else None),
         ):
-            bad = np.flatnonzero(applies & ~np.isin(values, ids))
+            if field in ("N3", "N4") and not any_ring:
+                continue
+            unknown = index < 0
+            if applies is not None:
+                unknown &= applies
+            bad = np.flatnonzero(unknown)
             if bad.size:
                 p = int(bad[0])
                 what = f"unknown point id {values[p]}"
@@ -333,18 +466,20 @@ class _Checker:
                              "; give it coordinates in points or give the ring's "
                              "apex n3 so it can be derived")
                 raise self.error_at(p, what, field)
+        return np.stack([n1, n2, c4, c3], axis=1), n3
 
     def orient(self, point_of_corner, ids, xy):
         """Turn clockwise patches round; refuse degenerate and non-convex ones.
 
         point_of_corner : (P, 4) int64 indices into ``ids`` of N1, N2, N4, N3.
-        Returns the same, counter-clockwise; ``self.reoriented`` marks the
-        patches that were turned.
+        Returns the same, counter-clockwise, and the patches' corner
+        coordinates (:class:`_Geometry`, counter-clockwise too);
+        ``self.reoriented`` marks the patches that were turned.
         """
         pt = self.pt
-        pxy = xy[point_of_corner]
-        area = _polygon_areas(pxy)
-        box = float(np.prod(np.ptp(xy, axis=0)))        # of all the case's points
+        geometry = _Geometry(xy, point_of_corner)
+        area = geometry.areas()
+        box = float(np.ptp(xy[:, 0]) * np.ptp(xy[:, 1]))   # of all the case's points
         tiny = np.abs(area) <= DEGENERATE_AREA * max(box, np.finfo(float).tiny)
         bad = np.flatnonzero(tiny)
         if bad.size:
@@ -356,11 +491,12 @@ class _Checker:
             raise self.error_at(p, f"{kind} ({shown}) has zero area (its corners are "
                                    f"collinear or coincide)")
         clockwise = area < 0
+        del area, tiny
         self.reoriented = clockwise
         if clockwise.any():
             point_of_corner = point_of_corner.copy()
             point_of_corner[clockwise] = point_of_corner[clockwise][:, [1, 0, 3, 2]]
-            pxy[clockwise] = pxy[clockwise][:, [1, 0, 3, 2]]
+            geometry.turn(clockwise)
             which = np.flatnonzero(clockwise)
             shown = ", ".join(self.label(int(p)) for p in which[:6])
             more = f" and {which.size - 6} more" if which.size > 6 else ""
@@ -370,7 +506,7 @@ class _Checker:
         # A ring's lattice is a bilinear map of its corners: it needs a convex quad.
         ring = np.flatnonzero(pt.is_ring)
         if ring.size:
-            q = pxy[ring]
+            q = geometry.corner_xy(ring)
             e = np.roll(q, -1, axis=1) - q
             prev = np.roll(e, 1, axis=1)
             turn = prev[..., 0] * e[..., 1] - prev[..., 1] * e[..., 0]
@@ -385,38 +521,79 @@ class _Checker:
                     p, f"trapezium N1 N2 N4 N3 = ({shown}) is not strictly convex; its "
                        f"cut vertices N3/N4 must lie across from the base so the four "
                        f"corners make a convex quadrilateral", "N3")
-        return point_of_corner
+        return point_of_corner, geometry
 
-    def unique_edges(self, corners, side_div, vertex_ids):
-        """Unique coarse edges; check each is shared by <= 2 patches consistently."""
-        n_v = vertex_ids.size
-        a = corners
-        b = np.roll(corners, -1, axis=1)
-        real = side_div > 0            # a triangle's top side has collapsed
-        lo, hi = np.minimum(a, b), np.maximum(a, b)
-        key = np.where(real, lo * n_v + hi, -1)
-        flat = key.ravel()
-        use = np.flatnonzero(flat >= 0)
-        # One argsort groups the sides by edge (np.unique would sort again and,
-        # without return_inverse, hash: both far slower on millions of sides).
-        order = np.argsort(flat[use])
-        sorted_keys = flat[use][order]
-        starts = np.flatnonzero(np.concatenate([[True], sorted_keys[1:] != sorted_keys[:-1]]))
-        counts = np.diff(np.append(starts, sorted_keys.size))
-        uniq = sorted_keys[starts]
-        inverse = np.empty(use.size, dtype=np.int64)
-        inverse[order] = np.repeat(np.arange(uniq.size), counts)
-        patch_edges = np.full(flat.shape, -1, dtype=np.int64)
-        patch_edges[use] = inverse
-        patch_edges = patch_edges.reshape(key.shape)
-        forward = a < b
-        edges = np.stack([uniq // n_v, uniq % n_v], axis=1)
-        sides_patch = use // 4
-        sides_div = side_div.ravel()[use]
-        sides_fwd = forward.ravel()[use]
+    def side_divisions(self, sides: np.ndarray) -> np.ndarray:
+        """Divisions of real sides given as flat indices ``4 p + k`` (n, L, n - L, L by k)."""
+        pt = self.pt
+        if self.uniform is not None:              # one (n, L) for every patch
+            n, L = self.uniform
+            if n == L:                            # triangles: every real side has n
+                return np.full(sides.shape, n, dtype=np.int64)
+            return np.array([n, L, n - L, L], dtype=np.int64)[sides & 3]
+        k, p = sides & 3, sides >> 2
+        n, L = pt.divisions[p], pt.layers[p]
+        return np.where(k == 0, n, np.where(k == 2, n - L, L))
 
-        def patches_of(e: int) -> list[int]:
-            return sorted(set(sides_patch[inverse == e].tolist()))
+    def unique_edges(self, corners, vertex_ids):
+        """Unique coarse edges; check each is shared by <= 2 patches consistently.
+
+        Returns ``edges, edge_divisions, patch_edges, forward, counts`` as in
+        :class:`Topology` (counts: patches per edge) and the boundary sides,
+        flat indices ``4 p + k`` of the sides whose edge is in one patch only,
+        increasing.
+        """
+        pt = self.pt
+        n_p, n_v = corners.shape[0], vertex_ids.size
+        bits = max(1, int(n_v - 1).bit_length())     # n_v < 2^31: a key fits int64
+        div = (pt.divisions, pt.layers, pt.divisions - pt.layers, pt.layers)
+        # The real sides (a triangle's top has collapsed: 0 divisions), column
+        # by column, keyed (low << bits | high): sorting the keys groups sides
+        # by edge in (low, high) order.  One argsort of the keys (np.unique
+        # would sort again and, without return_inverse, hash); the payload,
+        # each side's flat index, cannot share their 64 bits.
+        rows = []
+        for k in range(4):
+            real = div[k] > 0
+            rows.append(None if real.all() else np.flatnonzero(real))
+        offset = np.cumsum([0] + [n_p if r is None else r.size for r in rows])
+        keys = np.empty(int(offset[-1]), dtype=np.int64)
+        small = np.int32 if 4 * n_p < 2**31 else np.int64
+        side = np.empty(keys.size, dtype=small)          # 4 p + k of each key
+        forward = np.empty((n_p, 4), dtype=bool)
+        patch_edges = np.empty((n_p, 4), dtype=np.int64)
+        for k, r in enumerate(rows):
+            a, b = corners[:, k], corners[:, (k + 1) % 4]
+            np.less(a, b, out=forward[:, k])
+            at = slice(offset[k], offset[k + 1])
+            if r is None:
+                side[at] = np.arange(k, 4 * n_p, 4, dtype=small)
+            else:
+                a, b = a[r], b[r]
+                side[at] = 4 * r + k
+                collapsed = np.ones(n_p, dtype=bool)
+                collapsed[r] = False
+                patch_edges[collapsed, k] = -1
+            key = keys[at]
+            np.minimum(a, b, out=key)
+            key <<= bits
+            key |= np.maximum(a, b)
+        order = np.argsort(keys)
+        keys = keys[order]
+        side = side[order]                           # sides by edge
+        del order
+        new = np.empty(keys.size, dtype=bool)
+        new[:1] = True
+        np.not_equal(keys[1:], keys[:-1], out=new[1:])
+        starts = np.flatnonzero(new)
+        del new
+        counts = np.diff(starts, append=keys.size)
+        edges = np.empty((starts.size, 2), dtype=np.int64)
+        uniq = keys[starts]
+        del keys
+        np.right_shift(uniq, bits, out=edges[:, 0])
+        np.bitwise_and(uniq, (1 << bits) - 1, out=edges[:, 1])
+        del uniq
 
         def edge_name(e: int) -> str:
             return f"({vertex_ids[edges[e, 0]]}, {vertex_ids[edges[e, 1]]})"
@@ -424,43 +601,51 @@ class _Checker:
         crowded = np.flatnonzero(counts > 2)
         if crowded.size:
             e = int(crowded[0])
-            ps = patches_of(e)
+            ps = np.unique(side[starts[e]:starts[e] + counts[e]] >> 2).tolist()
             raise self.error_at(ps[-1], f"edge {edge_name(e)} is used by {counts[e]} "
                                         f"patches ({', '.join(self.label(p) for p in ps)}); "
                                         f"an edge belongs to at most two")
         # For each edge: the two sides (or the one) mentioning it, in patch order.
-        first, last = order[starts], order[starts + counts - 1]
-        first, last = np.minimum(first, last), np.maximum(first, last)
+        first, last = side[starts], side[starts + counts - 1]
+        del side, starts
+        first, last = np.minimum(first, last).astype(np.int64), np.maximum(first, last)
+        index = np.arange(counts.size)
+        flat = patch_edges.ravel()
+        flat[first] = index
+        flat[last] = index
+        del index
         shared = counts == 2
-        same_side = shared & (sides_fwd[first] == sides_fwd[last])
+        flat_forward = forward.ravel()
+        same_side = shared & (flat_forward[first] == flat_forward[last])
         bad = np.flatnonzero(same_side)
         if bad.size:
             e = int(bad[0])
-            p, q = int(sides_patch[first[e]]), int(sides_patch[last[e]])
+            p, q = int(first[e] >> 2), int(last[e] >> 2)
             raise self.error_at(q, f"{self.label(p)} and {self.label(q)} lie on the "
                                    f"same side of edge {edge_name(e)} (they overlap)")
-        mismatch = shared & (sides_div[first] != sides_div[last])
+        del same_side
+        first_div = self.side_divisions(first)
+        mismatch = shared & (first_div != self.side_divisions(last))
         bad = np.flatnonzero(mismatch)
         if bad.size:
             e = int(bad[0])
-            p, q = int(sides_patch[first[e]]), int(sides_patch[last[e]])
+            p, q = int(first[e] >> 2), int(last[e] >> 2)
             own = [r for r in (q, p) if
                    self.case.entries[int(self.pt.entry[r])].divisions != self.case.divisions]
             raise self.error_at(
                 own[0] if own else q,
-                f"edge {edge_name(e)} has {sides_div[first[e]]} divisions in "
-                f"{self.label(p)} but {sides_div[last[e]]} in {self.label(q)}; a "
-                f"shared edge needs the same count from both sides",
+                f"edge {edge_name(e)} has {first_div[e]} divisions in "
+                f"{self.label(p)} but {self.side_divisions(last[e:e + 1])[0]} in "
+                f"{self.label(q)}; a shared edge needs the same count from both sides",
                 "divisions" if own else None)
-        return edges, sides_div[first], patch_edges, forward, counts
+        single = np.sort(first[counts == 1])
+        return edges, first_div, patch_edges, forward, counts, single
 
-    def boundary_loops(self, corners, side_div, patch_edges, counts, vertex_ids):
-        """Boundary edges (in one patch only), chained into closed loops."""
-        on_boundary = np.zeros(patch_edges.shape, dtype=bool)
-        real = patch_edges >= 0
-        on_boundary[real] = counts[patch_edges[real]] == 1
-        a = corners[on_boundary]
-        b = np.roll(corners, -1, axis=1)[on_boundary]
+    def boundary_loops(self, corners, single, vertex_ids):
+        """Boundary edges (``single``: the sides in one patch only), chained into loops."""
+        patch, side = single >> 2, single & 3
+        a = corners[patch, side]
+        b = corners[patch, (side + 1) & 3]
         boundary = np.stack([a, b], axis=1)
         n_b = boundary.shape[0]
         if n_b == 0:
@@ -490,42 +675,45 @@ class _Checker:
             jump = jump[jump]
         heads = label == np.arange(n_b)       # each loop's smallest edge index
         loop = (np.cumsum(heads) - 1)[label]
-        sides = np.stack(np.nonzero(on_boundary), axis=1).astype(np.int64)
-        return boundary, loop, int(heads.sum()), sides
+        return boundary, loop, int(heads.sum()), np.stack([patch, side], axis=1)
 
-    def check_angle_sums(self, corners, vertex_xy, boundary, vertex_ids) -> None:
+    def check_angle_sums(self, corners, vertex_xy, boundary, vertex_ids, geometry) -> None:
         """Patches around an interior vertex must turn exactly once around it.
 
         With every patch counter-clockwise and every edge shared at most twice
         on opposite sides, angles summing to 720 degrees (or more) around a
         vertex mean the patches fold over each other there.
+
+        The angles are added up (arctan2) only around boundary vertices and
+        the few interior ones :func:`_wraps` cannot settle; around the others
+        the sum is 360 degrees times an exact integer count, see there.
         """
-        x, y = vertex_xy[corners, 0], vertex_xy[corners, 1]     # (P, 4) each
-        nxt, prv = [1, 2, 3, 0], [3, 0, 1, 2]
-        ax, ay = x[:, nxt] - x, y[:, nxt] - y                   # towards the next corner
-        bx, by = x[:, prv] - x, y[:, prv] - y                   # towards the previous
-        # A triangle's apex is stored twice (N4 = N3), each copy with one null
-        # side: give the whole apex angle to the first copy, nothing to the other.
-        tri = corners[:, 2] == corners[:, 3]
-        ax[tri, 2], ay[tri, 2] = ax[tri, 3], ay[tri, 3]
-        angle = np.arctan2(ax * by - ay * bx, ax * bx + ay * by)
-        angle[tri, 3] = 0.0
-        total = np.bincount(corners.ravel(), weights=angle.ravel(),
-                            minlength=vertex_ids.size)
-        inner = np.ones(vertex_ids.size, dtype=bool)
+        n_v = vertex_ids.size
+        inner = np.ones(n_v, dtype=bool)
         inner[boundary.ravel()] = False
+        wraps, summed = _wraps(corners, vertex_xy, geometry)
+        summed |= ~inner
+        rows = summed[corners[:, 0]]
+        for k in (1, 2, 3):
+            rows |= summed[corners[:, k]]
+        total = _angle_sums(corners, vertex_xy, np.flatnonzero(rows))
         folded = np.flatnonzero(
-            (inner & (np.abs(total - 2 * np.pi) > 1e-6))
-            | (~inner & (total > 2 * np.pi + 1e-6)))
+            (summed & inner & (np.abs(total - 2 * np.pi) > 1e-6))
+            | (~inner & (total > 2 * np.pi + 1e-6))
+            | (~summed & (wraps != 1)))
         if folded.size:
             v = int(folded[0])
-            p = int(np.flatnonzero((corners == v).any(axis=1))[-1])
+            around = np.flatnonzero((corners == v).any(axis=1))
+            if not summed[v]:
+                total = _angle_sums(corners, vertex_xy, around)
+            p = int(around[-1])
             raise self.error_at(
                 p, f"the patches around point {vertex_ids[v]} overlap: their angles "
                    f"there sum to {np.degrees(total[v]):.1f} degrees "
                    f"({'at most ' if not inner[v] else ''}360 expected)")
 
-    def check_overlaps(self, corners, vertex_xy, boundary, owner, vertex_ids) -> None:
+    def check_overlaps(self, corners, vertex_xy, boundary, owner, vertex_ids,
+                       geometry) -> None:
         """No two patches overlap; no boundary crosses or touches itself.
 
         The checks above see ids only; these look at coordinates, so that
@@ -543,20 +731,17 @@ class _Checker:
 
         ``owner`` (B,) is the patch of each boundary edge.  Candidate pairs
         come from a uniform grid of bounding boxes, so the work grows linearly
-        with the boundary for evenly spread geometry.
+        with the boundary for evenly spread geometry.  ``geometry`` holds the
+        patches' corner coordinates (:class:`_Geometry`).
         """
         tol = COINCIDENT * _domain_size(vertex_xy)
-        side = vertex_xy[np.roll(corners, -1, axis=1)] - vertex_xy[corners]   # (P, 4, 2)
-        length = np.hypot(side[..., 0], side[..., 1])
-        # A triangle's collapsed top side (N4 = N3, the same id) has length 0 by design.
-        short = (length <= tol) & (np.roll(corners, -1, axis=1) != corners)
-        bad = np.argwhere(short)
-        if bad.size:
-            p, k = (int(i) for i in bad[0])
+        short = geometry.first_short_side(corners, tol)
+        if short is not None:
+            p, k, length = short
             ends = vertex_ids[[corners[p, k], corners[p, (k + 1) % 4]]]
             raise self.error_at(
                 p, f"the side ({ends[0]}, {ends[1]}) of {self.label(p)} is "
-                   f"{length[p, k]:.3g} long, less than {COINCIDENT:g} of the domain: "
+                   f"{length:.3g} long, less than {COINCIDENT:g} of the domain: "
                    f"its two points are one place (give them one id, or move one)")
         a, b = vertex_xy[boundary[:, 0]], vertex_xy[boundary[:, 1]]
         first, second = _box_pairs(np.minimum(a, b) - tol, np.maximum(a, b) + tol)
@@ -564,17 +749,18 @@ class _Checker:
             self._segment_pairs(first[lo:lo + PAIR_CHUNK], second[lo:lo + PAIR_CHUNK],
                                 boundary, owner, vertex_xy, vertex_ids, tol)
 
-        pxy = vertex_xy[corners]                                  # (P, 4, 2)
-        centroid = pxy.mean(axis=1)
+        # Corners, centroids and side lines only of the patches that matter: the
+        # boundary edges' owners here, the candidate coverers below (millions
+        # of patches, few near probes).
+        owner_xy = vertex_xy[corners[owner]]                      # (B, 4, 2)
+        centroid = owner_xy.mean(axis=1)
         middle = 0.5 * (a + b)
-        probe = middle + INSIDE_STEP * (centroid[owner] - middle)
-        # Side lines only of the patches that matter: the boundary edges' owners
-        # here, the candidate coverers below (millions of patches, few near probes).
-        normal_o, offset_o = _side_lines(pxy[owner])
+        probe = middle + INSIDE_STEP * (centroid - middle)
+        normal_o, offset_o = _side_lines(owner_xy)
         # No other patch comes nearer to the probe than the owner's sides.
         margin = 0.5 * INSIDE_STEP * _side_distances(normal_o, offset_o,
-                                                     centroid[owner]).min(axis=1)
-        box_lo, box_hi = pxy.min(axis=1), pxy.max(axis=1)
+                                                     centroid).min(axis=1)
+        box_lo, box_hi = geometry.boxes()
         edge, patch = _points_in_boxes(probe, box_lo, box_hi)
         for lo in range(0, edge.size, PAIR_CHUNK):
             e, q = edge[lo:lo + PAIR_CHUNK], patch[lo:lo + PAIR_CHUNK]
@@ -582,7 +768,7 @@ class _Checker:
             near = (q != owner[e]) & (x >= box_lo[q] - m).all(axis=1) & \
                 (x <= box_hi[q] + m).all(axis=1)
             e, q = e[near], q[near]
-            normal_q, offset_q = _side_lines(pxy[q])
+            normal_q, offset_q = _side_lines(vertex_xy[corners[q]])
             covered = _side_distances(normal_q, offset_q, probe[e]).min(axis=1) \
                 >= -margin[e]
             hit = np.flatnonzero(covered)
@@ -650,6 +836,107 @@ class _Checker:
             f"share the edge, with the same point ids at both ends")
 
 
+def _angle_sums(corners: np.ndarray, vertex_xy: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """Sum of the corner angles (arctan2) at every vertex (V,), over patches ``rows``.
+
+    A vertex's sum is exact (the same additions in the same order as over all
+    patches) when ``rows`` holds every patch that has it as a corner.
+    """
+    c = corners[rows]
+    x, y = vertex_xy[c, 0], vertex_xy[c, 1]                 # (R, 4) each
+    nxt, prv = [1, 2, 3, 0], [3, 0, 1, 2]
+    ax, ay = x[:, nxt] - x, y[:, nxt] - y                   # towards the next corner
+    bx, by = x[:, prv] - x, y[:, prv] - y                   # towards the previous
+    # A triangle's apex is stored twice (N4 = N3), each copy with one null
+    # side: give the whole apex angle to the first copy, nothing to the other.
+    tri = c[:, 2] == c[:, 3]
+    ax[tri, 2], ay[tri, 2] = ax[tri, 3], ay[tri, 3]
+    angle = np.arctan2(ax * by - ay * bx, ax * bx + ay * by)
+    angle[tri, 3] = 0.0
+    return np.bincount(c.ravel(), weights=angle.ravel(), minlength=vertex_xy.shape[0])
+
+
+def _wraps(corners: np.ndarray, vertex_xy: np.ndarray, geometry: "_Geometry"):
+    """How often the patches' corner angles wrap round each interior vertex.
+
+    Returns ``(wraps, doubtful)``, (V,) int64 and (V,) bool: where a vertex is
+    not doubtful, the arctan2 sum of its corner angles is ``2 pi wraps`` to
+    within 1e-6, so ``wraps != 1`` is exactly the verdict
+    ``|sum - 2 pi| > 1e-6`` -- without an arctan2 per corner.
+
+    Why.  Let every edge at an interior vertex v be shared by two patches on
+    opposite sides (``unique_edges`` and ``boundary_loops`` have made sure).
+    A corner at v turns from a = (next corner - v) to b = (previous corner -
+    v); the patch across the edge towards the next corner has, at v, b' = a,
+    the same floating-point subtraction.  So the corners at v form cycles and
+    the b's are the a's.  Write the computed angle alpha = arctan2(cross,
+    dot) as theta(b) - theta(a) + 2 pi w + delta, with theta in [0, 2 pi) the
+    exact direction of a float vector and w an integer: the thetas cancel
+    over v, leaving sum(alpha) = 2 pi sum(w) + sum(delta).  If the exact turn
+    t = cross(a, b) is positive and the computed cross has its sign, alpha is
+    in (0, pi), within ~1e-15 of the true angle, and w = 1 exactly when
+    theta(a) >= pi > theta(b) -- a wrap past direction 0 -- else 0.  With d_in
+    = v - previous corner (b = -d_in, exactly) and d_out = a this reads: both
+    d_in and d_out point into the lower half plane [pi, 2 pi).  A corner is
+    trusted when its computed turn exceeds 1e-15 reach^2 (reach >= the L1
+    length of any side): the rounding of either cross product is below 3e-16
+    reach^2, so both signs are exact and positive.  Summing n angles each
+    positive then errs by at most n * 1.5e-15, under 1e-6 for n < 6e8 corners;
+    the coordinates are bounded (< 1e100) so nothing overflows.  Any corner
+    not trusted (nearly straight or flat, turning the wrong way, a null side)
+    makes its vertex doubtful: its angles are summed with arctan2 as before.
+    """
+    n_v, n_p = vertex_xy.shape[0], corners.shape[0]
+    wraps = np.zeros(n_v, dtype=np.int64)
+    doubtful = np.zeros(n_v, dtype=bool)
+    reach = float(np.ptp(vertex_xy[:, 0]) + np.ptp(vertex_xy[:, 1])) if n_v else 0.0
+    if not reach < 1e100 or 4 * n_p >= 6e8:
+        doubtful[:] = True
+        return wraps, doubtful
+    least = 1e-15 * reach * reach + 1e-300            # a trusted turn exceeds this
+    tri = geometry.triangle
+    every_tri, no_tri = bool(tri.all()), not tri.any()
+
+    lows: dict[int, np.ndarray] = {}
+
+    def lower(k):               # side k points into [pi, 2 pi)
+        if k not in lows:
+            dx, dy = geometry.side(k)
+            lows[k] = (dy < 0) | ((dy == 0) & (dx < 0))
+        return lows[k]
+
+    def corner(k, s_in, out, low_out, skip=None):
+        in_x, in_y = geometry.side(s_in)
+        out_x, out_y = out
+        turn = in_x * out_y
+        turn -= in_y * out_x
+        trusted = turn > least
+        del turn
+        if skip is not None:
+            trusted |= skip
+        doubtful[corners[~trusted, k]] = True
+        wrap = lower(s_in) & low_out
+        wrap &= trusted
+        if skip is not None:
+            wrap &= ~skip
+        wraps[:] += np.bincount(corners[wrap, k], minlength=n_v)
+
+    corner(0, 3, geometry.side(0), lower(0))
+    corner(1, 0, geometry.side(1), lower(1))
+    # A triangle's apex is corner 2 (N4 = N3): its out side is N3 -> N1.
+    if every_tri:
+        corner(2, 1, geometry.side(3), lower(3))
+    elif no_tri:
+        corner(2, 1, geometry.side(2), lower(2))
+    else:
+        s2, s3 = geometry.side(2), geometry.side(3)
+        corner(2, 1, (np.where(tri, s3[0], s2[0]), np.where(tri, s3[1], s2[1])),
+               np.where(tri, lower(3), lower(2)))
+    if not every_tri:           # a triangle's second copy of its apex has no angle
+        corner(3, 2, geometry.side(3), lower(3), skip=tri if not no_tri else None)
+    return wraps, doubtful
+
+
 def _side_lines(pxy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Inward unit normals (P, 4, 2) and offsets (P, 4) of the sides of patches.
 
@@ -680,14 +967,17 @@ def _grid(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, float, int]:
     cells in all (a few long edges): then the smallest size for which they
     cover 4 K.  At most 2^30 cells a side, so that cell keys fit int64.
     """
-    origin = lo.min(axis=0)
-    spread = float((hi.max(axis=0) - origin).max())
+    # Column by column: numpy's reductions over an axis of length 2 crawl.
+    origin = np.array([lo[:, 0].min(), lo[:, 1].min()])
+    spread = float(max(hi[:, 0].max() - origin[0], hi[:, 1].max() - origin[1]))
     if not spread > 0:
         return origin, 1.0, 2
     extent = (hi - lo) / spread           # in units of the spread: no under/overflow
     k = lo.shape[0]
-    size = max(0.5 * float(np.median(extent.max(axis=1))), 2.0**-30)
-    area, perimeter = float(extent.prod(axis=1).sum()), float(extent.sum())
+    size = max(0.5 * float(np.median(np.maximum(extent[:, 0], extent[:, 1]))), 2.0**-30)
+    area = float((extent[:, 0] * extent[:, 1]).sum())
+    perimeter = float(extent.sum())
+    del extent
     if area / size**2 + perimeter / size > 3 * k:
         # area / c^2 + perimeter / c + k = 4 k
         size = (perimeter + np.sqrt(perimeter**2 + 12 * k * area)) / (6 * k)
@@ -742,7 +1032,10 @@ def _points_in_boxes(points, lo, hi) -> tuple[np.ndarray, np.ndarray]:
     qkey = cell[:, 0] * rows + cell[:, 1]
     order = np.argsort(qkey, kind="stable")
     qkey = qkey[order]
-    key, box = _box_cells(lo, hi, *grid)
+    # Only the boxes near a point can meet one's cell; the rest never make cells.
+    near = _boxes_near(qkey, lo, hi, grid)
+    key, box = _box_cells(lo[near], hi[near], *grid)
+    box = near[box]
     left = np.searchsorted(qkey, key, side="left")
     n = np.searchsorted(qkey, key, side="right") - left
     hit = np.flatnonzero(n)
@@ -753,8 +1046,52 @@ def _points_in_boxes(points, lo, hi) -> tuple[np.ndarray, np.ndarray]:
     return point[by_point], box[by_point]
 
 
+def _boxes_near(qkey: np.ndarray, lo: np.ndarray, hi: np.ndarray, grid) -> np.ndarray:
+    """Indices of the boxes lo, hi (K, 2) that may hold a cell with a key in ``qkey``.
+
+    A superset of the boxes :func:`_box_cells` gives such a cell, found without
+    making any box's cells: points are counted on a coarse grid (cells of
+    ``F >= 4`` grid cells a side), and a summed-area table tells how many lie
+    in the coarse cells under each box, widened by one coarse cell on every
+    side.  The widening covers the rounding: a box's first grid cell
+    ``(lo - origin) // size`` is within one cell of the exact quotient, a
+    quarter coarse cell, and the coarse estimate ``(lo - origin) / (size F)``
+    errs by far less than the rest (cells number at most 2^30 a side).
+    """
+    origin, size, rows = grid
+    # The cell a key names: keys alias past the top row, as _box_cells' do.
+    qx, qy = np.divmod(qkey, rows)
+    columns = float(hi[:, 0].max() - origin[0]) / size + 2
+    shift = 2
+    while (columns / 2**shift + 3) * (rows / 2**shift + 3) > 1 << 18:
+        shift += 1
+    nx, ny = int(columns) // 2**shift + 3, rows // 2**shift + 3
+    # Clipping into the coarse grid keeps a point inside every box range
+    # that held it (clip is monotone), so the test stays a superset.
+    count = np.bincount(np.clip(qx >> shift, 0, nx - 1) * ny + np.clip(qy >> shift, 0, ny - 1),
+                        minlength=nx * ny).reshape(nx, ny)
+    table = np.zeros((nx + 1, ny + 1), dtype=np.int64)
+    np.cumsum(np.cumsum(count, axis=0), axis=1, out=table[1:, 1:])
+    scale = 1.0 / (size * 2**shift)
+
+    def coarse(v, axis, widen, bottom, top):
+        c = v[:, axis] - origin[axis]
+        c *= scale
+        np.floor(c, out=c)
+        c += widen
+        np.clip(c, bottom, top, out=c)
+        return c.astype(np.int64)
+
+    x0, x1 = coarse(lo, 0, -1, 0, nx - 1), coarse(hi, 0, 2, 1, nx)
+    y0, y1 = coarse(lo, 1, -1, 0, ny - 1), coarse(hi, 1, 2, 1, ny)
+    # points in coarse cells [x0, x1) x [y0, y1)
+    inside = table[x1, y1] - table[x0, y1] - table[x1, y0] + table[x0, y0]
+    return np.flatnonzero(inside)
+
+
 def _domain_size(xy: np.ndarray) -> float:
-    return float(np.ptp(xy, axis=0).max()) if xy.shape[0] else 0.0
+    # column by column: a reduction over an axis of length 2 crawls
+    return float(max(np.ptp(xy[:, 0]), np.ptp(xy[:, 1]))) if xy.shape[0] else 0.0
 
 
 def _fmt_xy(p) -> str:
