@@ -195,17 +195,42 @@ def _exclusive_cumsum(values: np.ndarray) -> np.ndarray:
 
 
 def _edge_nodes(topo: Topology, edge_start: np.ndarray, points: np.ndarray) -> None:
-    """Uniform nodes inside each coarse edge, from its low id to its high id."""
-    inner = topo.edge_divisions - 1
-    total = int(inner.sum())
-    if total == 0:
+    """Uniform nodes inside each coarse edge, from its low id to its high id.
+
+    Edges are taken by division count (a handful of counts): node ``t`` of an
+    edge with ``d`` divisions is ``a + (b - a) * (t / d)``, one coordinate at a
+    time (an inner axis of length 2 crawls), in chunks of edges.  When every
+    edge has the same count, the nodes are written straight into ``points``.
+    """
+    divisions = topo.edge_divisions
+    if not divisions.size or int(divisions.max()) < 2:
         return
-    edge = np.repeat(np.arange(inner.size), inner)
-    t = np.arange(total) - np.repeat(edge_start - edge_start[0], inner) + 1
-    frac = (t / topo.edge_divisions[edge])[:, None]
-    a = topo.vertex_xy[topo.edges[edge, 0]]
-    b = topo.vertex_xy[topo.edges[edge, 1]]
-    points[edge_start[0]:edge_start[0] + total] = a + (b - a) * frac
+    uniform = int(divisions.min()) == int(divisions.max())
+    x, y = (np.ascontiguousarray(topo.vertex_xy[:, c]) for c in (0, 1))
+    for d in np.unique(divisions):            # sorted: a small array, unique is cheap
+        d = int(d)
+        if d < 2:
+            continue
+        edges = None if uniform else np.flatnonzero(divisions == d)
+        count = divisions.size if uniform else edges.size
+        frac = np.arange(1, d) / d
+        per_chunk = max(1, CHUNK_ENTRIES // (4 * (d - 1)))
+        for lo in range(0, count, per_chunk):
+            rows = slice(lo, min(count, lo + per_chunk)) if uniform else \
+                edges[lo:lo + per_chunk]
+            ends = topo.edges[rows]
+            if uniform:
+                first = int(edge_start[0]) + (d - 1) * lo
+                out = points[first:first + ends.shape[0] * (d - 1)].reshape(-1, d - 1, 2)
+            else:
+                out = np.empty((ends.shape[0], d - 1, 2))
+            for c, coord in enumerate((x, y)):
+                a, b = coord[ends[:, 0]], coord[ends[:, 1]]
+                b -= a
+                np.multiply(b[:, None], frac, out=out[..., c])
+                out[..., c] += a[:, None]
+            if not uniform:
+                points[edge_start[rows][:, None] + np.arange(d - 1)] = out
 
 
 def _fill_group(topo, kern, group, edge_start, block_start, quad_start,
@@ -322,8 +347,12 @@ def _check_positive(topo: Topology, mesh: QuadMesh) -> None:
     checked.
     """
     case = topo.case
-    cut = topo.vertex_ids[topo.corners[:, 2:]]
-    given = ~np.isin(cut, topo.derived_ids).all(axis=1) & ~topo.is_triangle
+    given = ~topo.is_triangle
+    ring = np.flatnonzero(given)
+    if not ring.size:                 # only triangles (the many-patch case)
+        return
+    cut = topo.vertex_ids[topo.corners[ring, 2:]]
+    given[ring] = ~np.isin(cut, topo.derived_ids).all(axis=1)
     if not given.any():
         return
     suspect = np.flatnonzero(given[mesh.patch])
