@@ -159,10 +159,20 @@ class _Patches:
     def __init__(self, case: Case) -> None:
         entries = case.entries
         sizes = np.array([len(e) for e in entries], dtype=np.int64)
+        if len(entries) == 1:
+            # The usual many-patch case: the entry's arrays as they are, and
+            # its counts as read-only broadcasts (no memory for P copies).
+            (e,), p = entries, int(sizes[0])
+            self.entry = np.broadcast_to(np.int64(0), (p,))
+            self.position = np.arange(p)
+            self.n1, self.n2, self.n3, self.c3, self.c4 = e.n1, e.n2, e.n3, e.cut3, e.cut4
+            self.divisions = np.broadcast_to(np.int64(e.divisions), (p,))
+            self.layers = np.broadcast_to(np.int64(e.layers), (p,))
+            self.is_ring = np.broadcast_to(e.kind == "ring", (p,))
+            return
         self.entry = np.repeat(np.arange(len(entries)), sizes)
         self.position = np.arange(sizes.sum()) - np.repeat(np.cumsum(sizes) - sizes, sizes)
-        # one entry (the usual many-patch case): its arrays as they are, no copies
-        cat = (lambda arrays: arrays[0]) if len(entries) == 1 else np.concatenate
+        cat = np.concatenate
         self.n1 = cat([e.n1 for e in entries])
         self.n2 = cat([e.n2 for e in entries])
         self.n3 = cat([e.n3 for e in entries])
@@ -191,16 +201,22 @@ class _IdLookup:
                 self.table = np.full(self.span + 1, -1, dtype=np.int64)  # last: unknown
                 self.table[ids - low] = np.arange(ids.size)
 
-    def __call__(self, values: np.ndarray) -> np.ndarray:
+    def __call__(self, values: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """Indices (int64, shaped like ``values``), into ``out`` if given."""
         if self.table is not None:
             offset = np.subtract(values, self.low, dtype=np.int64)
             np.clip(offset, -1, self.span, out=offset)        # -1: the last entry too
-            return self.table[offset]
+            return np.take(self.table, offset, out=out)
         if not self.ids.size:
-            return np.full(np.shape(values), -1, dtype=np.int64)
-        at = np.searchsorted(self.ids, values)
-        np.minimum(at, self.ids.size - 1, out=at)
-        return np.where(self.ids[at] == values, at, -1)
+            found = np.full(np.shape(values), -1, dtype=np.int64)
+        else:
+            at = np.searchsorted(self.ids, values)
+            np.minimum(at, self.ids.size - 1, out=at)
+            found = np.where(self.ids[at] == values, at, -1)
+        if out is None:
+            return found
+        out[...] = found
+        return out
 
 
 class _Geometry:
@@ -213,16 +229,30 @@ class _Geometry:
 
     def __init__(self, xy: np.ndarray, corners: np.ndarray) -> None:
         x, y = np.ascontiguousarray(xy[:, 0]), np.ascontiguousarray(xy[:, 1])
-        self.x = [x[corners[:, k]] for k in range(4)]
-        self.y = [y[corners[:, k]] for k in range(4)]
         self.triangle = corners[:, 2] == corners[:, 3]
+        self.all_triangles = bool(self.triangle.all())
+        # a triangle's N3 is its N4: only triangles, and the column is shared
+        used = 3 if self.all_triangles else 4
+        self.x = [x[corners[:, k]] for k in range(used)]
+        self.y = [y[corners[:, k]] for k in range(used)]
+        if self.all_triangles:
+            self.x.append(self.x[2])
+            self.y.append(self.y[2])
+        # no product of two coordinates overflows (nor is nan)
+        self.moderate = bool(np.abs(xy).max() < 1e150) if xy.size else True
         self._sides: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def areas(self) -> np.ndarray:
-        """Signed areas (P,), the same sums in the same order as :func:`_polygon_areas`."""
+        """Signed areas (P,), the same sums in the same order as :func:`_polygon_areas`.
+
+        For triangles the N4 -> N3 term is x2 y2 - x2 y2 = +0 exactly (unless
+        the products overflow), which adding leaves the sum as it is (but for
+        the sign of a zero sum, which no test below can see): it is skipped.
+        """
         x, y = self.x, self.y
         total = x[0] * y[1] - x[1] * y[0]
-        for k in (1, 2, 3):
+        skip = self.all_triangles and self.moderate
+        for k in ((1, 3) if skip else (1, 2, 3)):
             j = (k + 1) % 4
             total += x[k] * y[j] - x[j] * y[k]
         total *= 0.5
@@ -247,12 +277,17 @@ class _Geometry:
             self._sides[k] = (self.x[j] - self.x[k], self.y[j] - self.y[k])
         return self._sides[k]
 
+    def release(self) -> None:
+        """Drop the coordinates and sides (a few hundred MB for millions of patches)."""
+        self.x, self.y = [], []
+        self._sides.clear()
+
     def boxes(self) -> tuple[np.ndarray, np.ndarray]:
         """Bounding boxes (lo, hi), (P, 2) each."""
         n = self.x[0].size
         lo, hi = np.empty((n, 2)), np.empty((n, 2))
         # a triangle's N3 repeats its N4
-        used = 3 if self.triangle.all() else 4
+        used = 3 if self.all_triangles else 4
         for axis, c in enumerate((self.x, self.y)):
             np.minimum(c[0], c[1], out=lo[:, axis])
             np.maximum(c[0], c[1], out=hi[:, axis])
@@ -271,7 +306,7 @@ class _Geometry:
         """
         found = []
         for k in range(4):
-            if k == 2 and self.triangle.all():
+            if k == 2 and self.all_triangles:
                 continue
             dx, dy = self.side(k)
             maybe = np.flatnonzero(~(np.maximum(np.abs(dx), np.abs(dy)) > 2 * tol))
@@ -438,7 +473,9 @@ class _Checker:
         """
         pt = self.pt
         ring = pt.is_ring
-        n1, n2, n3 = lookup(pt.n1), lookup(pt.n2), lookup(pt.n3)
+        point_of_corner = np.empty((pt.n1.size, 4), dtype=np.int64)
+        n1, n2 = lookup(pt.n1, point_of_corner[:, 0]), lookup(pt.n2, point_of_corner[:, 1])
+        n3 = lookup(pt.n3)
         # A fan's cut vertices repeat its n3: one look-up serves all three.
         same = lambda values: values is pt.n3 or np.array_equal(values, pt.n3)  # noqa: E731
         c3 = n3 if same(pt.c3) else lookup(pt.c3)
@@ -466,7 +503,8 @@ class _Checker:
                              "; give it coordinates in points or give the ring's "
                              "apex n3 so it can be derived")
                 raise self.error_at(p, what, field)
-        return np.stack([n1, n2, c4, c3], axis=1), n3
+        point_of_corner[:, 2], point_of_corner[:, 3] = c4, c3
+        return point_of_corner, n3
 
     def orient(self, point_of_corner, ids, xy):
         """Turn clockwise patches round; refuse degenerate and non-convex ones.
@@ -578,19 +616,23 @@ class _Checker:
             np.minimum(a, b, out=key)
             key <<= bits
             key |= np.maximum(a, b)
-        order = np.argsort(keys)
+        # Structured generators number the sides in long increasing runs,
+        # which timsort (kind="stable") merges in near-linear time; other
+        # orders sort faster with numpy's default (SIMD) sort.
+        descents = np.count_nonzero(keys[1:] < keys[:-1])
+        order = np.argsort(keys, kind="stable" if descents < keys.size >> 10 else None)
         keys = keys[order]
         side = side[order]                           # sides by edge
         del order
-        new = np.empty(keys.size, dtype=bool)
-        new[:1] = True
-        np.not_equal(keys[1:], keys[:-1], out=new[1:])
-        starts = np.flatnonzero(new)
-        del new
-        counts = np.diff(starts, append=keys.size)
-        edges = np.empty((starts.size, 2), dtype=np.int64)
-        uniq = keys[starts]
-        del keys
+        # the first and the last side of each edge, in sorted order
+        first_mask = np.empty(keys.size, dtype=bool)
+        first_mask[:1] = True
+        np.not_equal(keys[1:], keys[:-1], out=first_mask[1:])
+        last_mask = np.empty_like(first_mask)
+        last_mask[:-1] = first_mask[1:]
+        last_mask[-1:] = True
+        uniq = keys[first_mask]
+        edges = np.empty((uniq.size, 2), dtype=np.int64)
         np.right_shift(uniq, bits, out=edges[:, 0])
         np.bitwise_and(uniq, (1 << bits) - 1, out=edges[:, 1])
         del uniq
@@ -598,23 +640,27 @@ class _Checker:
         def edge_name(e: int) -> str:
             return f"({vertex_ids[edges[e, 0]]}, {vertex_ids[edges[e, 1]]})"
 
-        crowded = np.flatnonzero(counts > 2)
-        if crowded.size:
-            e = int(crowded[0])
+        if not (first_mask | last_mask).all():       # a side between the two
+            starts = np.flatnonzero(first_mask)
+            counts = np.diff(starts, append=keys.size)
+            e = int(np.flatnonzero(counts > 2)[0])
             ps = np.unique(side[starts[e]:starts[e] + counts[e]] >> 2).tolist()
             raise self.error_at(ps[-1], f"edge {edge_name(e)} is used by {counts[e]} "
                                         f"patches ({', '.join(self.label(p) for p in ps)}); "
                                         f"an edge belongs to at most two")
+        del keys
         # For each edge: the two sides (or the one) mentioning it, in patch order.
-        first, last = side[starts], side[starts + counts - 1]
-        del side, starts
+        first, last = side[first_mask], side[last_mask]
+        del side, first_mask, last_mask
+        shared = first != last
         first, last = np.minimum(first, last).astype(np.int64), np.maximum(first, last)
+        counts = shared.astype(np.int64)
+        counts += 1
         index = np.arange(counts.size)
         flat = patch_edges.ravel()
         flat[first] = index
         flat[last] = index
         del index
-        shared = counts == 2
         flat_forward = forward.ravel()
         same_side = shared & (flat_forward[first] == flat_forward[last])
         bad = np.flatnonzero(same_side)
@@ -625,20 +671,22 @@ class _Checker:
                                    f"same side of edge {edge_name(e)} (they overlap)")
         del same_side
         first_div = self.side_divisions(first)
-        mismatch = shared & (first_div != self.side_divisions(last))
-        bad = np.flatnonzero(mismatch)
-        if bad.size:
-            e = int(bad[0])
-            p, q = int(first[e] >> 2), int(last[e] >> 2)
-            own = [r for r in (q, p) if
-                   self.case.entries[int(self.pt.entry[r])].divisions != self.case.divisions]
-            raise self.error_at(
-                own[0] if own else q,
-                f"edge {edge_name(e)} has {first_div[e]} divisions in "
-                f"{self.label(p)} but {self.side_divisions(last[e:e + 1])[0]} in "
-                f"{self.label(q)}; a shared edge needs the same count from both sides",
-                "divisions" if own else None)
-        single = np.sort(first[counts == 1])
+        if self.uniform is None or self.uniform[0] != self.uniform[1]:
+            # (one count for every real side cannot mismatch)
+            mismatch = shared & (first_div != self.side_divisions(last))
+            bad = np.flatnonzero(mismatch)
+            if bad.size:
+                e = int(bad[0])
+                p, q = int(first[e] >> 2), int(last[e] >> 2)
+                own = [r for r in (q, p) if self.case.entries[int(self.pt.entry[r])].divisions
+                       != self.case.divisions]
+                raise self.error_at(
+                    own[0] if own else q,
+                    f"edge {edge_name(e)} has {first_div[e]} divisions in "
+                    f"{self.label(p)} but {self.side_divisions(last[e:e + 1])[0]} in "
+                    f"{self.label(q)}; a shared edge needs the same count from both sides",
+                    "divisions" if own else None)
+        single = np.sort(first[~shared])
         return edges, first_div, patch_edges, forward, counts, single
 
     def boundary_loops(self, corners, single, vertex_ids):
@@ -743,6 +791,8 @@ class _Checker:
                 p, f"the side ({ends[0]}, {ends[1]}) of {self.label(p)} is "
                    f"{length:.3g} long, less than {COINCIDENT:g} of the domain: "
                    f"its two points are one place (give them one id, or move one)")
+        box_lo, box_hi = geometry.boxes()
+        geometry.release()              # the coordinates' last use: free them now
         a, b = vertex_xy[boundary[:, 0]], vertex_xy[boundary[:, 1]]
         first, second = _box_pairs(np.minimum(a, b) - tol, np.maximum(a, b) + tol)
         for lo in range(0, first.size, PAIR_CHUNK):
@@ -760,7 +810,6 @@ class _Checker:
         # No other patch comes nearer to the probe than the owner's sides.
         margin = 0.5 * INSIDE_STEP * _side_distances(normal_o, offset_o,
                                                      centroid).min(axis=1)
-        box_lo, box_hi = geometry.boxes()
         edge, patch = _points_in_boxes(probe, box_lo, box_hi)
         for lo in range(0, edge.size, PAIR_CHUNK):
             e, q = edge[lo:lo + PAIR_CHUNK], patch[lo:lo + PAIR_CHUNK]
@@ -895,7 +944,7 @@ def _wraps(corners: np.ndarray, vertex_xy: np.ndarray, geometry: "_Geometry"):
         return wraps, doubtful
     least = 1e-15 * reach * reach + 1e-300            # a trusted turn exceeds this
     tri = geometry.triangle
-    every_tri, no_tri = bool(tri.all()), not tri.any()
+    every_tri, no_tri = geometry.all_triangles, not tri.any()
 
     lows: dict[int, np.ndarray] = {}
 
@@ -969,7 +1018,7 @@ def _grid(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, float, int]:
     """
     # Column by column: numpy's reductions over an axis of length 2 crawl.
     origin = np.array([lo[:, 0].min(), lo[:, 1].min()])
-    spread = float(max(hi[:, 0].max() - origin[0], hi[:, 1].max() - origin[1]))
+    spread = float(np.maximum(hi[:, 0].max() - origin[0], hi[:, 1].max() - origin[1]))
     if not spread > 0:
         return origin, 1.0, 2
     extent = (hi - lo) / spread           # in units of the spread: no under/overflow
@@ -1059,6 +1108,8 @@ def _boxes_near(qkey: np.ndarray, lo: np.ndarray, hi: np.ndarray, grid) -> np.nd
     errs by far less than the rest (cells number at most 2^30 a side).
     """
     origin, size, rows = grid
+    if not 1e-290 < size < 1e280:       # far from the rounding assumed above
+        return np.arange(lo.shape[0])
     # The cell a key names: keys alias past the top row, as _box_cells' do.
     qx, qy = np.divmod(qkey, rows)
     columns = float(hi[:, 0].max() - origin[0]) / size + 2
@@ -1075,23 +1126,29 @@ def _boxes_near(qkey: np.ndarray, lo: np.ndarray, hi: np.ndarray, grid) -> np.nd
     scale = 1.0 / (size * 2**shift)
 
     def coarse(v, axis, widen, bottom, top):
-        c = v[:, axis] - origin[axis]
+        c = v[:, axis] - origin[axis]             # >= 0: truncation is floor
         c *= scale
-        np.floor(c, out=c)
+        c = c.astype(np.int32)                    # at most 2^30 / F
         c += widen
         np.clip(c, bottom, top, out=c)
-        return c.astype(np.int64)
+        return c
 
     x0, x1 = coarse(lo, 0, -1, 0, nx - 1), coarse(hi, 0, 2, 1, nx)
     y0, y1 = coarse(lo, 1, -1, 0, ny - 1), coarse(hi, 1, 2, 1, ny)
-    # points in coarse cells [x0, x1) x [y0, y1)
-    inside = table[x1, y1] - table[x0, y1] - table[x1, y0] + table[x0, y0]
+    # points in coarse cells [x0, x1) x [y0, y1), from the flat table
+    x0 *= ny + 1
+    x1 *= ny + 1
+    flat = table.ravel()
+    inside = flat[x1 + y1]
+    inside -= flat[x0 + y1]
+    inside -= flat[x1 + y0]
+    inside += flat[x0 + y0]
     return np.flatnonzero(inside)
 
 
 def _domain_size(xy: np.ndarray) -> float:
     # column by column: a reduction over an axis of length 2 crawls
-    return float(max(np.ptp(xy[:, 0]), np.ptp(xy[:, 1]))) if xy.shape[0] else 0.0
+    return float(np.maximum(np.ptp(xy[:, 0]), np.ptp(xy[:, 1]))) if xy.shape[0] else 0.0
 
 
 def _fmt_xy(p) -> str:
