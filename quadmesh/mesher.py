@@ -207,8 +207,8 @@ def _edge_nodes(topo: Topology, edge_start: np.ndarray, points: np.ndarray) -> N
         return
     uniform = int(divisions.min()) == int(divisions.max())
     x, y = (np.ascontiguousarray(topo.vertex_xy[:, c]) for c in (0, 1))
-    for d in np.unique(divisions):            # sorted: a small array, unique is cheap
-        d = int(d)
+    # (np.unique of millions of counts would hash them)
+    for d in [int(divisions[0])] if uniform else np.unique(divisions).tolist():
         if d < 2:
             continue
         edges = None if uniform else np.flatnonzero(divisions == d)
