@@ -290,16 +290,18 @@ class PatchKernel:
                 if isinstance(arr, np.ndarray):
                     arr.setflags(write=False)
 
-    def place(self, corners: np.ndarray, out: np.ndarray) -> np.ndarray:
+    def place(self, vertex_xy: np.ndarray, corners: np.ndarray,
+              out: np.ndarray) -> np.ndarray:
         """Coordinates of the own nodes of each patch of a group.
 
-        corners : (G, 4, 2) float64 (N1, N2, N4, N3); out : (G, n_own, 2)
+        vertex_xy : (V, 2) float64; corners : (G, 4) int, each patch's
+        corners N1, N2, N4, N3 as rows of ``vertex_xy``; out : (G, n_own, 2)
         float64, C-contiguous (may be a view into the mesh's points).
         """
         if self.own_weights_t is None:
-            _place_lattice(self.n, self.layers, corners, out)
+            _place_lattice(self.n, self.layers, vertex_xy, corners, out)
         else:
-            map_nodes(self.own_weights_t, corners, out=out, transposed=True)
+            map_nodes(self.own_weights_t, vertex_xy[corners], out=out, transposed=True)
         return out
 
 
@@ -403,7 +405,8 @@ def kernel(n: int, layers: int) -> PatchKernel:
     )
 
 
-def _place_lattice(n: int, layers: int, corners: np.ndarray, out: np.ndarray) -> None:
+def _place_lattice(n: int, layers: int, vertex_xy: np.ndarray, corners: np.ndarray,
+                   out: np.ndarray) -> None:
     """The paper's own nodes of each patch, row by row in closed form.
 
     On lattice row ``k`` the bilinear map is linear in the column ``j``:
@@ -418,16 +421,22 @@ def _place_lattice(n: int, layers: int, corners: np.ndarray, out: np.ndarray) ->
     """
     g = corners.shape[0]
     own = out.view(np.complex128).reshape(g, -1)                # (G, n_own)
-    # patches in chunks, so the per-row tables (chunk, L + 1) stay in cache
-    # when there are many small patches
+    xy = vertex_xy.view(np.complex128).ravel() if vertex_xy.flags.c_contiguous \
+        else vertex_xy[:, 0] + 1j * vertex_xy[:, 1]             # (V,) x + iy
+    # patches in chunks, so the corners and per-row tables (chunk, L + 1)
+    # stay in cache when there are many small patches
     per_chunk = max(1, PLACE_CHUNK // (layers + 1))
     for p0 in range(0, g, per_chunk):
-        _place_rows(n, layers, corners[p0:p0 + per_chunk], own[p0:p0 + per_chunk])
+        chunk = slice(p0, p0 + per_chunk)
+        _place_rows(n, layers, xy[corners[chunk]], own[chunk])
 
 
-def _place_rows(n: int, L: int, corners: np.ndarray, own: np.ndarray) -> None:
-    """:func:`_place_lattice` for one chunk; own : (G, n_own) complex128."""
-    c = corners[..., 0] + 1j * corners[..., 1]                  # (G, 4)
+def _place_rows(n: int, L: int, c: np.ndarray, own: np.ndarray) -> None:
+    """:func:`_place_lattice` for one chunk: corners c (G, 4) and own nodes
+    (G, n_own), complex128."""
+    if n == 2:          # one own node: the centroid (many small patches)
+        own[:, 0] = (c[:, 0] + c[:, 1] + c[:, 3]) * (1.0 / 3.0)
+        return
     s = np.arange(L + 1) / L
     start = np.multiply.outer(c[:, 0], 1 - s) + np.multiply.outer(c[:, 3], s)
     end = np.multiply.outer(c[:, 1], 1 - s) + np.multiply.outer(c[:, 2], s)

@@ -72,7 +72,15 @@ def patch_counts(topo: Topology, scheme: str | None = None):
     after all interior lattice nodes); the blocks scheme has none.
     """
     n, L = topo.divisions, topo.layers
-    if _checked_scheme(scheme, topo) == "paper":
+    if n.size and (n == n[0]).all() and (L == L[0]).all():
+        # one shape (the usual case): read-only broadcasts, not P-long arrays
+        one = _shape_counts(_checked_scheme(scheme, topo), n[:1], L[:1])
+        return tuple(np.broadcast_to(a, n.shape) for a in one)
+    return _shape_counts(_checked_scheme(scheme, topo), n, L)
+
+
+def _shape_counts(scheme: str, n: np.ndarray, L: np.ndarray):
+    if scheme == "paper":
         six = lattice.six_node_count(n, L)
         return lattice.interior_node_count(n, L), six, 3 * six
     return (blocks.interior_node_count(n, L), np.zeros_like(n),
@@ -263,7 +271,7 @@ def _fill_group(topo, kern, group, edge_start, block_start, quad_start,
         col += d - 1
 
     nb, per = kern.n_own, kern.block_quads.shape[0]
-    corners_xy = topo.vertex_xy[topo.corners[rows]]
+    corner_ids = topo.corners[rows]
     start = block_start[rows].astype(index)
     placing = None
     if consecutive:
@@ -272,14 +280,14 @@ def _fill_group(topo, kern, group, edge_start, block_start, quad_start,
         if g * nb >= PARALLEL_NODES:
             # nodes and quads are independent outputs: place the nodes on the
             # second core (numpy releases the GIL in its loops)
-            placing = _worker().submit(kern.place, corners_xy, own)
+            placing = _worker().submit(kern.place, topo.vertex_xy, corner_ids, own)
         else:
-            kern.place(corners_xy, own)
+            kern.place(topo.vertex_xy, corner_ids, own)
         q0 = int(quad_start[group[0]])
         dest = quads[q0:q0 + g * per].reshape(g, per, 4)
     else:
         points[block_start[group][:, None] + np.arange(nb)] = kern.place(
-            corners_xy, np.empty((g, nb, 2)))
+            topo.vertex_xy, corner_ids, np.empty((g, nb, 2)))
         dest = np.empty((g, per, 4), dtype=index)
     _connect(kern, start, boundary, dest)
     if consecutive:

@@ -90,8 +90,11 @@ def test_kernel_is_the_templates_block_layout(n, L):
 def test_kernel_places_own_nodes_like_the_weights(n, L):
     """Row progressions give the bilinear map of every own node (to rounding)."""
     rng = np.random.default_rng(n * 100 + L)
-    corners = rng.uniform(-3, 3, size=(5, 4, 2))
-    ref = map_nodes(template(n, L).block_weights, corners)
+    vertex_xy = rng.uniform(-3, 3, size=(20, 2))
+    ids = rng.permutation(20)[:20].reshape(5, 4)
+    if n == L:
+        ids[:, 2] = ids[:, 3]                  # a triangle repeats its apex
+    ref = map_nodes(template(n, L).block_weights, vertex_xy[ids])
     out = np.full_like(ref, np.nan)
-    kernel(n, L).place(corners, out)
+    kernel(n, L).place(vertex_xy, ids, out)
     np.testing.assert_allclose(out, ref, rtol=0, atol=1e-14)
