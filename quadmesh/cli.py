@@ -190,13 +190,17 @@ def build(case_file, outputs, divisions, element_type, msh_version, max_quads,
     t4 = time.perf_counter()
     fields = metrics.as_dict() if quality_fields else None
     written: list[str] = []
+    rows = mesh.n_nodes + mesh.n_quads
+    show_bar = sys.stderr.isatty() and rows >= PROGRESS_ROWS
     for out in outputs:
         if fields and Path(out).suffix.lower() not in io.CELL_DATA_FORMATS:
             _warn([f"{out}: the format has no per-element data; written without "
                    f"the quality fields"])
-        written += [str(p) for p in io.write(out, mesh, element_type=element_type,
-                                             msh_version=msh_version,
-                                             cell_data=fields)]
+        with click.progressbar(length=rows, label=f"writing {out}",
+                               file=sys.stderr if show_bar else _NullFile()) as bar:
+            written += [str(p) for p in io.write(out, mesh, element_type=element_type,
+                                                 msh_version=msh_version,
+                                                 cell_data=fields, progress=bar.update)]
     if plot_path is not None:
         from .plot import plot_mesh
         written.append(str(plot_mesh(mesh, plot_path)))
@@ -527,6 +531,11 @@ def sweep(case_file, divisions, refine, patterns, table_path, jobs, element_type
         click.echo(json.dumps({"name": case.name, "levels": rows}))
     elif not quiet:
         click.echo(sweeps.table_text(rows), err=True)
+
+
+#: Outputs of at least this many node + element rows show a progress bar
+#: (on a terminal): a few seconds of writing.
+PROGRESS_ROWS = 2_000_000
 
 
 class _NullFile:

@@ -24,7 +24,7 @@ import contextlib
 import errno
 import os
 import secrets
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from types import MappingProxyType, ModuleType
 from typing import Any, BinaryIO
@@ -130,6 +130,7 @@ def write(
     element_type: str = "CPS4",
     msh_version: str = "4.1",
     cell_data: Mapping[str, np.ndarray] | None = None,
+    progress: Callable[[int], None] | None = None,
 ) -> list[Path]:
     """Write ``mesh`` in the format named by the extension of ``path``.
 
@@ -152,6 +153,10 @@ def write(
         ``patch`` in the formats of :data:`CELL_DATA_FORMATS` (VTK cell data,
         Gmsh ``$ElementData``); ``.inp`` and ``.csv`` have no place for them
         and are written without.
+    progress : callable, optional
+        Called with the number of node and element rows just written, as the
+        writer streams them (``n_nodes + n_elements`` in all; for a progress
+        bar); meshio's formats report everything at the end.
 
     Returns
     -------
@@ -174,25 +179,32 @@ def write(
     _checked_msh_version(path, msh_version)
     points, elements, patch = _checked_arrays(mesh)
     fields = _checked_cell_data(cell_data, elements.shape[0])
+    progress = progress or _no_progress
     if ext == ".inp":
         element_type = _checked_element_type(path, element_type, elements.shape[1])
-        _write_inp(path, mesh, points, elements, element_type)
+        _write_inp(path, mesh, points, elements, element_type, progress)
     else:
         _checked_element_type(path, element_type, 4)
         if ext == ".csv":
-            _write_csv(output_paths(path), mesh, points, elements)
+            _write_csv(output_paths(path), mesh, points, elements, progress)
         elif ext == ".msh":
             with atomic_output(path) as staged, open(staged, "wb") as fh:
-                write_msh(fh, mesh, msh_version, fields)
+                write_msh(fh, mesh, msh_version, fields, progress=progress)
         elif ext == ".vtu":
             # Our streaming writer: meshio's holds several copies of a big mesh.
             cell_data, point_data = _vtk_data(mesh, patch, points.shape[0])
             with atomic_output(path) as staged, open(staged, "wb") as fh:
                 write_vtu(fh, points, elements, cell_data={**cell_data, **fields},
-                          point_data=point_data, field_data=_field_data(mesh))
+                          point_data=point_data, field_data=_field_data(mesh),
+                          progress=progress)
         else:
             _write_with_meshio(path, ext, mesh, points, elements, patch, fields)
+            progress(points.shape[0] + elements.shape[0])
     return output_paths(path)
+
+
+def _no_progress(rows: int) -> None:
+    pass
 
 
 def check_output(
@@ -567,7 +579,8 @@ _IDS_PER_LINE = 16
 
 
 def _write_inp(
-    path: Path, mesh: QuadMesh, points: np.ndarray, elements: np.ndarray, element_type: str
+    path: Path, mesh: QuadMesh, points: np.ndarray, elements: np.ndarray, element_type: str,
+    progress: Callable[[int], None] = _no_progress,
 ) -> None:
     """Abaqus/CalculiX deck: nodes 1..N in NSET=NALL, elements 1..M in ELSET=EALL,
     then the sets.
@@ -587,9 +600,9 @@ def _write_inp(
     head = f"*HEADING\nquadmesh mesh {title}: {counts}\n*NODE, NSET=NALL\n"
     with atomic_output(path) as staged, open(staged, "wb") as fh:
         fh.write(head.encode("ascii"))
-        _write_node_rows(fh, points, _INP_FIELD_WIDTH)
+        _write_node_rows(fh, points, _INP_FIELD_WIDTH, progress)
         fh.write(f"*ELEMENT, TYPE={element_type}, ELSET=EALL\n".encode("ascii"))
-        _write_element_rows(fh, elements)
+        _write_element_rows(fh, elements, progress)
         for name, sides in mesh.boundary_sets.items():
             fh.write(f"*NSET, NSET={name}\n".encode("ascii"))
             _write_id_lines(fh, mesh.set_nodes(name) + 1)
@@ -637,7 +650,7 @@ def _write_id_lines(fh: BinaryIO, ids: np.ndarray) -> None:
 
 
 def _write_csv(paths: list[Path], mesh: QuadMesh, points: np.ndarray,
-               elements: np.ndarray) -> None:
+               elements: np.ndarray, progress: Callable[[int], None] = _no_progress) -> None:
     """``<stem>.nodes.csv``, ``<stem>.elements.csv``, ``<stem>.sets.csv``, published
     together.
 
@@ -658,10 +671,10 @@ def _write_csv(paths: list[Path], mesh: QuadMesh, points: np.ndarray,
             with atomic_output(nodes_path) as staged_nodes:
                 with open(staged_nodes, "wb") as fh:
                     fh.write(b"id,x,y\n")
-                    _write_node_rows(fh, points, None)
+                    _write_node_rows(fh, points, None, progress)
                 with open(staged_elements, "wb") as fh:
                     fh.write(f"id,{columns}\n".encode("ascii"))
-                    _write_element_rows(fh, elements)
+                    _write_element_rows(fh, elements, progress)
                 with open(staged_sets, "wb") as fh:
                     fh.write(b"set,kind,id\n")
                     _write_set_rows(fh, mesh)
@@ -690,7 +703,8 @@ def _write_set_rows(fh: BinaryIO, mesh: QuadMesh) -> None:
                                  _int_field(ids[start:stop].astype(np.int64))]))
 
 
-def _write_node_rows(fh: BinaryIO, points: np.ndarray, max_width: int | None) -> None:
+def _write_node_rows(fh: BinaryIO, points: np.ndarray, max_width: int | None,
+                     progress: Callable[[int], None] = _no_progress) -> None:
     """Rows ``id,x,y`` (1-based ids) for points (N, 2) float64, chunk by chunk."""
     for start in range(0, points.shape[0], _CHUNK_ROWS):
         xy = points[start : start + _CHUNK_ROWS]
@@ -698,15 +712,18 @@ def _write_node_rows(fh: BinaryIO, points: np.ndarray, max_width: int | None) ->
         texts = _real_texts(xy.ravel(), max_width).reshape(xy.shape)
         fields = [_int_field(ids), _text_field(texts[:, 0]), _text_field(texts[:, 1])]
         fh.write(_join_rows(fields))
+        progress(xy.shape[0])
 
 
-def _write_element_rows(fh: BinaryIO, elements: np.ndarray) -> None:
+def _write_element_rows(fh: BinaryIO, elements: np.ndarray,
+                        progress: Callable[[int], None] = _no_progress) -> None:
     """Rows ``id,n1,...,nk`` (all 1-based) for elements (M, k) int, chunk by chunk."""
     for start in range(0, elements.shape[0], _CHUNK_ROWS):
         block = elements[start : start + _CHUNK_ROWS].astype(np.int64) + 1
         ids = np.arange(start + 1, start + 1 + block.shape[0], dtype=np.int64)
         fields = [_int_field(ids)] + [_int_field(block[:, j]) for j in range(block.shape[1])]
         fh.write(_join_rows(fields))
+        progress(block.shape[0])
 
 
 # --------------------------------------------------------------------------

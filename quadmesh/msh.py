@@ -28,7 +28,7 @@ Entities
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import BinaryIO
 
@@ -59,14 +59,17 @@ def physical_groups(mesh: QuadMesh) -> list[PhysicalGroup]:
 
 
 def write_msh(fh: BinaryIO, mesh: QuadMesh, version: str,
-              element_data: Mapping[str, np.ndarray] | None = None) -> None:
+              element_data: Mapping[str, np.ndarray] | None = None,
+              progress: Callable[[int], None] | None = None) -> None:
     """Write ``mesh`` as binary MSH ``version`` ("4.1" or "2.2") to ``fh``.
 
     ``element_data`` (name -> (M,) float64, one value per quad) become
     ``$ElementData`` views, which Gmsh shows as post-processing views and
     meshio reads as cell data; the boundary line and node-group point
-    elements carry the value of a quad they belong to.
+    elements carry the value of a quad they belong to.  ``progress(rows)`` is
+    told of every chunk of nodes and of quads written.
     """
+    progress = progress or (lambda rows: None)
     groups = physical_groups(mesh)
     fh.write(f"$MeshFormat\n{version} 1 8\n".encode())
     fh.write(np.array([1], dtype=np.int32).tobytes() + b"\n$EndMeshFormat\n")
@@ -74,9 +77,9 @@ def write_msh(fh: BinaryIO, mesh: QuadMesh, version: str,
     fh.write("".join(f'{g.dim} {g.tag} "{g.name}"\n' for g in groups).encode())
     fh.write(b"$EndPhysicalNames\n")
     if version == "4.1":
-        sources = _write_41(fh, mesh, groups)
+        sources = _write_41(fh, mesh, groups, progress)
     elif version == "2.2":
-        sources = _write_22(fh, mesh, groups)
+        sources = _write_22(fh, mesh, groups, progress)
     else:  # pragma: no cover - io checks the version first
         raise ValueError(f"unknown MSH version {version!r}")
     if element_data:
@@ -107,7 +110,8 @@ def _write_element_data(fh: BinaryIO, name: str, values: np.ndarray) -> None:
 # 4.1
 
 
-def _write_41(fh: BinaryIO, mesh: QuadMesh, groups: list[PhysicalGroup]):
+def _write_41(fh: BinaryIO, mesh: QuadMesh, groups: list[PhysicalGroup],
+              progress: Callable[[int], None]):
     """Write the 4.1 body; return the quad of each line element and the node of
     each point element, in element tag order."""
     size_t, c_int = np.dtype("<u8"), np.dtype("<i4")
@@ -168,6 +172,7 @@ def _write_41(fh: BinaryIO, mesh: QuadMesh, groups: list[PhysicalGroup]):
     for lo in range(0, n, _CHUNK):
         block = xy[lo:lo + _CHUNK]
         fh.write(np.column_stack([block, np.zeros(block.shape[0])]).tobytes())
+        progress(block.shape[0])
     fh.write(b"\n$EndNodes\n")
 
     # $Elements: quads by region, then curves, then points
@@ -193,6 +198,8 @@ def _write_41(fh: BinaryIO, mesh: QuadMesh, groups: list[PhysicalGroup]):
             rows = np.column_stack([index[lo:lo + _CHUNK] + 1,
                                     nodes[lo:lo + _CHUNK].astype(np.int64) + 1])
             fh.write(rows.astype(size_t).tobytes())
+            if dim == 2:
+                progress(rows.shape[0])
     fh.write(b"\n$EndElements\n")
     return (np.concatenate([np.zeros(0, np.int64)] + [sides[:, 0] for sides, _ in curves]),
             np.array([node for node, _ in points], dtype=np.int64))
@@ -251,7 +258,8 @@ class _AllRows:
         return np.arange(*rows.indices(self.size))
 
 
-def _write_22(fh: BinaryIO, mesh: QuadMesh, groups: list[PhysicalGroup]):
+def _write_22(fh: BinaryIO, mesh: QuadMesh, groups: list[PhysicalGroup],
+              progress: Callable[[int], None]):
     """Write the 2.2 body; return as :func:`_write_41` does."""
     c_int = np.dtype("<i4")
     n = mesh.n_nodes
@@ -266,6 +274,7 @@ def _write_22(fh: BinaryIO, mesh: QuadMesh, groups: list[PhysicalGroup]):
         rows["xyz"][:, :2] = block
         rows["xyz"][:, 2] = 0.0
         fh.write(rows.tobytes())
+        progress(block.shape[0])
     fh.write(b"\n$EndNodes\n")
 
     npe = mesh.nodes_per_element
@@ -295,6 +304,8 @@ def _write_22(fh: BinaryIO, mesh: QuadMesh, groups: list[PhysicalGroup]):
             rows = np.column_stack([np.arange(tag + lo, tag + hi), physical[lo:hi],
                                     elementary[lo:hi], nodes[lo:hi].astype(np.int64) + 1])
             fh.write(rows.astype(c_int).tobytes())
+            if etype == QUAD_TYPE[npe]:
+                progress(hi - lo)
         tag += k
     fh.write(b"\n$EndElements\n")
     return (np.concatenate([np.zeros(0, np.int64)]

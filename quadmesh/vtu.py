@@ -10,7 +10,7 @@ meshio writes with ``binary=True, compression=None`` (``header_type="UInt64"``,
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import BinaryIO
 
 import numpy as np
@@ -33,14 +33,16 @@ _VTK_NAMES = {
 def write_vtu(fh: BinaryIO, points: np.ndarray, cells: np.ndarray, *,
               cell_data: Mapping[str, np.ndarray] | None = None,
               point_data: Mapping[str, np.ndarray] | None = None,
-              field_data: Mapping[str, np.ndarray] | None = None) -> None:
+              field_data: Mapping[str, np.ndarray] | None = None,
+              progress: Callable[[int], None] | None = None) -> None:
     """Write an unstructured grid of one cell kind to the binary file ``fh``.
 
     points : (N, 2) or (N, 3) float64 (2-D points are written with z = 0);
     cells : (M, 4), (M, 8) or (M, 9) integer node indices (quad, quad8, quad9);
     cell_data, point_data : name -> (M,) / (N,) or (M, c) / (N, c) arrays;
     field_data : name -> small integer array (K,), written inline as ASCII in
-    the grid's ``<FieldData>`` (quadmesh: set name -> [physical tag, dim]).
+    the grid's ``<FieldData>`` (quadmesh: set name -> [physical tag, dim]);
+    progress(rows) is told of every block of points and of cells written.
     """
     cell_data = dict(cell_data or {})
     point_data = dict(point_data or {})
@@ -92,10 +94,14 @@ def write_vtu(fh: BinaryIO, points: np.ndarray, cells: np.ndarray, *,
             head += [f"<{section}>", *xml[section], f"</{section}>"]
     head += ["</Piece>", "</UnstructuredGrid>", '<AppendedData encoding="raw">', "_"]
     fh.write("\n".join(head).encode("ascii"))
-    for _, _, dtype, comps, rows, blocks in arrays:
+    for _, name, dtype, comps, rows, blocks in arrays:
         fh.write(np.uint64(rows * comps * dtype.itemsize).tobytes())
+        # points and connectivity (blocks of rows) are the bulk: the progress
+        bulk = progress is not None and name in ("Points", "connectivity")
         for block in blocks:
             fh.write(memoryview(np.ascontiguousarray(block)).cast("B"))
+            if bulk:
+                progress(len(block))
     fh.write(b"\n</AppendedData>\n</VTKFile>\n")
 
 

@@ -502,7 +502,7 @@ def test_writer_failure_midway_keeps_old_files(tmp_path, monkeypatch, atomic_mod
         Path(path).write_bytes(b"half a mesh")
         raise RuntimeError("writer crashed midway")
 
-    def broken_msh_write(fh, *args):
+    def broken_msh_write(fh, *args, **kwargs):
         fh.write(b"half a mesh")
         raise RuntimeError("writer crashed midway")
 
@@ -721,3 +721,19 @@ def test_streaming_vtu_blocks_do_not_change_the_file(tmp_path, monkeypatch):
     small = tmp_path / "small.vtu"
     io.write(small, mesh)
     assert whole.read_bytes() == small.read_bytes()
+
+
+@pytest.mark.parametrize("ext", [".vtu", ".msh", ".inp", ".csv", ".vtk"])
+def test_writers_report_progress_of_every_row(tmp_path, ext):
+    """The progress callback adds up to nodes + elements, in several steps for a
+    streamed format (a progress bar of a big write moves)."""
+    import quadmesh
+
+    mesh = quadmesh.build(quadmesh.load_case(REPO / "cases" / "annulus-16.yaml"),
+                          divisions=64)
+    steps = []
+    io.write(tmp_path / f"m{ext}", mesh, progress=steps.append)
+    assert sum(steps) == mesh.n_nodes + mesh.n_quads
+    assert all(s > 0 for s in steps)
+    if ext != ".vtk":                  # meshio's writer reports once, at the end
+        assert len(steps) >= 2
