@@ -132,7 +132,15 @@ def start_build(*args) -> subprocess.Popen:
     """A real ``python -m quadmesh build`` process (its own pid to signal)."""
     return subprocess.Popen([sys.executable, "-m", "quadmesh", "build", *map(str, args)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env={**os.environ, "PYTHONPATH": str(REPO)})
+                            env={**os.environ, "PYTHONPATH": str(REPO)},
+                            preexec_fn=_default_sigint)
+
+
+def _default_sigint() -> None:
+    # A test run started in the background by a non-interactive shell inherits
+    # SIGINT ignored, and Python then keeps ignoring it: give the child the
+    # terminal's default, as a user pressing Ctrl-C has.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def wait_until(child: subprocess.Popen, ready) -> None:
