@@ -130,12 +130,7 @@ class LatticeTemplate:
     side_faces: tuple
 
     def __post_init__(self) -> None:
-        # templates are cached and shared: make every array read-only
-        for f in fields(self):
-            value = getattr(self, f.name)
-            for arr in (value if isinstance(value, tuple) else (value,)):
-                if isinstance(arr, np.ndarray):
-                    arr.setflags(write=False)
+        _freeze(self)
 
     @property
     def lattice_nodes(self) -> int:
@@ -144,6 +139,15 @@ class LatticeTemplate:
     @property
     def local_nodes(self) -> int:
         return self.lattice_nodes + int(self.six_node.shape[0])
+
+
+def _freeze(shape_description) -> None:
+    """Make every array of a cached, shared dataclass read-only."""
+    for f in fields(shape_description):
+        value = getattr(shape_description, f.name)
+        for arr in (value if isinstance(value, tuple) else (value,)):
+            if isinstance(arr, np.ndarray):
+                arr.setflags(write=False)
 
 
 def bilinear_weights(n: int, layers: int, k: np.ndarray, j: np.ndarray) -> np.ndarray:
@@ -284,11 +288,7 @@ class PatchKernel:
     own_weights_t: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            value = getattr(self, f.name)
-            for arr in (value if isinstance(value, tuple) else (value,)):
-                if isinstance(arr, np.ndarray):
-                    arr.setflags(write=False)
+        _freeze(self)
 
     def place(self, vertex_xy: np.ndarray, corners: np.ndarray,
               out: np.ndarray) -> np.ndarray:
