@@ -1030,7 +1030,8 @@ def _grid(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, float, int]:
     if area / size**2 + perimeter / size > 3 * k:
         # area / c^2 + perimeter / c + k = 4 k
         size = (perimeter + np.sqrt(perimeter**2 + 12 * k * area)) / (6 * k)
-    size *= spread
+    # A subnormal spread would round the cell to zero.
+    size = max(size * spread, float(np.finfo(float).smallest_subnormal))
     rows = int((hi[:, 1].max() - origin[1]) // size) + 2
     return origin, size, rows
 

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from quadmesh import CaseError, coarse_topology
@@ -144,6 +144,7 @@ def test_id_lookup_is_isin_and_searchsorted(ids, others, shift, dense):
                           st.floats(0, 3)), min_size=1, max_size=80),
        st.lists(st.tuples(st.floats(-5, 60), st.floats(-5, 60)), min_size=1, max_size=40),
        st.sampled_from([1.0, 1e-7, 1e9]))
+@example(boxes=[(0.0, 0.0, 5e-324, 0.0)], points=[(0.0, 0.0)], scale=1.0)  # subnormal spread
 def test_boxes_near_keep_every_box_with_a_point_cell(boxes, points, scale):
     b = np.array(boxes) * scale
     lo, hi = b[:, :2], b[:, :2] + b[:, 2:]
