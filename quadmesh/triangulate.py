@@ -55,6 +55,22 @@ FLIP_ROUNDS = 3
 FLIP_MIN_ANGLE = 20.0
 #: Smallest angle (degrees) a flip that only hands a vertex's surplus on may create.
 HANDOVER_MIN_ANGLE = 22.0
+#: Convex corners with an angle (degrees) in this range get a single triangle.
+CORNER_MIN_ANGLE = 45.0
+CORNER_MAX_ANGLE = 100.0
+#: Lattice points nearer a corner seed than this many corner chords are dropped.
+CORNER_CLEAR = 0.6
+#: No point is added or moved within this many circumradii of a corner triangle.
+GUARD = 1.15
+#: Vertices whose corner score (sin of angle per triangle) is below this are
+#: repaired by chains of at most REPAIR_DEPTH flips, in up to REPAIR_ROUNDS rounds.
+REPAIR_SCORE = math.sin(math.radians(50.0))
+REPAIR_DEPTH = 3
+REPAIR_ROUNDS = 3
+#: Smallest angle (degrees) a repair flip may create (the relaxing repairs it).
+REPAIR_MIN_ANGLE = 8.0
+#: Rounds of dropping a band point beside an overloaded boundary point.
+UNLOAD_ROUNDS = 2
 #: Points within this many spacings of the boundary are smoothed.
 SMOOTH_BAND = 3.0
 
@@ -97,6 +113,8 @@ def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
     grid, pts = _lattice(bs, h)                 # grid: (rows, cols) lattice ids or -1
     dist, local = boundary_distance(bs, pts)
     keep = dist > PRUNE * local
+    seeds, clear, guard = _corner_seeds(bs, pts)
+    keep &= ~clear
     band_w = SMOOTH_BAND * h
     core = keep & (dist >= band_w + 2 * h)
     context = core & (dist < band_w + 4 * h)
@@ -107,12 +125,13 @@ def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
     core_xy = pts[core]
     ctx_xy = pts[context]
     ctx_core = core_ids[context]
-    band = pts[noncore]
-    movable = dist[noncore] < band_w
-    sub = _Band(bs, band, movable, ctx_xy)
+    band = np.concatenate([pts[noncore], seeds])
+    movable = np.concatenate([dist[noncore] < band_w, np.zeros(seeds.shape[0], dtype=bool)])
+    sub = _Band(bs, band, movable, ctx_xy, guard)
     sub.conform()
     sub.refine(h)
     sub.smooth(h)
+    sub.unload()
     bs, band = sub.bs, sub.band
     n_b, n_band = bs.points.shape[0], band.shape[0]
     # band triangles: those touching a boundary or band point
@@ -132,7 +151,13 @@ def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
     turn = _tangent_turn(bs)
     for _ in range(FLIP_ROUNDS):
         tri = _flip_for_corners(points, tri, n_b, turn)
-        points = _relax(points, tri, movable)
+        points = _relax(points, tri, movable, guard)
+    theta = _interior_angles(bs)[0]
+    for _ in range(REPAIR_ROUNDS):
+        tri, fixed = _repair_valence(points, tri, theta)
+        if not fixed:
+            break
+        points = _relax(points, tri, movable, guard)
     return CoarseMesh(points=points, triangles=tri, boundary=bs)
 
 
@@ -162,6 +187,77 @@ def _lattice(bs: BoundarySample, h: float):
     grid = np.full(pts.shape[0], -1, dtype=np.int64)
     grid[ok] = np.arange(int(ok.sum()))
     return grid.reshape(x.shape), pts[ok]
+
+
+def _interior_angles(bs: BoundarySample) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The domain's angle (B,) at each boundary point between the curve's
+    tangents (radians), and each point's successor and predecessor (B,)
+    along its loop."""
+    p = bs.points
+    nxt = np.empty(p.shape[0], dtype=np.int64)
+    prev = np.empty(p.shape[0], dtype=np.int64)
+    nxt[bs.edges[:, 0]] = bs.edges[:, 1]
+    prev[bs.edges[:, 1]] = bs.edges[:, 0]
+    u, w = p[nxt] - p, p[prev] - p
+    # the domain is on the left: from the next edge round to the previous one
+    chord = np.mod(np.arctan2(w[:, 1], w[:, 0]) - np.arctan2(u[:, 1], u[:, 0]), 2 * np.pi)
+    return chord + _tangent_turn(bs), nxt, prev
+
+
+def _corner_seeds(bs: BoundarySample, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Fixed interior points that make each convex corner a single triangle.
+
+    A corner whose angle is at most ``CORNER_MAX_ANGLE`` should carry one
+    coarse triangle, the one spanned by its two boundary neighbours ``b1``,
+    ``b2``: with two, its quads share the corner angle (45 degrees at a right
+    angle).  The lattice knows nothing of the corner, and its point nearest
+    the corner often sits inside that triangle's circumcircle, so Delaunay
+    splits the corner.  Here the lattice points near the corner are cleared
+    and one point is put at the apex of the equilateral triangle on
+    ``b1 b2`` (away from the corner): the corner triangle is then Delaunay,
+    and ``b1``, ``b2`` keep about 60 degrees per triangle beside it.
+
+    Returns the seed points (S, 2), which of ``pts`` (K, 2) to drop, and the
+    guard: the corner triangles' circumcircles (centres (S, 2), radii (S,)),
+    where refinement and smoothing must not put a point later.
+    """
+    theta, nxt, prev = _interior_angles(bs)
+    c = np.flatnonzero((theta >= np.radians(CORNER_MIN_ANGLE))
+                       & (theta <= np.radians(CORNER_MAX_ANGLE)))
+    clear = np.zeros(pts.shape[0], dtype=bool)
+    if c.size == 0:
+        return np.zeros((0, 2)), clear, (np.zeros((0, 2)), np.zeros(0))
+    p, b1, b2 = bs.points[c], bs.points[nxt[c]], bs.points[prev[c]]
+    mid = 0.5 * (b1 + b2)
+    chord = np.hypot(*(b1 - b2).T)
+    out = mid - p
+    out /= np.maximum(np.hypot(*out.T), 1e-300)[:, None]
+    seed = mid + (0.5 * math.sqrt(3) * chord)[:, None] * out
+    dist, local = boundary_distance(bs, seed)
+    # not where the seed would crowd another boundary (a thin part, a hole)
+    ok = inside(bs, seed) & (dist > 0.6 * chord)
+    seed, mid, chord = seed[ok], mid[ok], chord[ok]
+    if seed.shape[0] and pts.shape[0]:
+        from scipy.spatial import cKDTree
+
+        tree = cKDTree(pts)
+        for centre, radius in ((seed, CORNER_CLEAR * chord), (mid, 0.6 * chord)):
+            for near in tree.query_ball_point(centre, radius):     # one per corner
+                clear[near] = True
+    return seed, clear, (mid, 0.5 * chord)
+
+
+def _guarded(guard: tuple[np.ndarray, np.ndarray], x: np.ndarray) -> np.ndarray:
+    """Whether each point (K, 2) lies in a guarded corner circle, (K,) bool."""
+    centre, radius = guard
+    if centre.shape[0] == 0 or x.shape[0] == 0:
+        return np.zeros(x.shape[0], dtype=bool)
+    from scipy.spatial import cKDTree
+
+    k = min(4, centre.shape[0])
+    d, near = cKDTree(centre).query(x, k=k)
+    d, near = d.reshape(x.shape[0], k), near.reshape(x.shape[0], k)
+    return (d < GUARD * radius[near]).any(axis=1)
 
 
 def _lattice_triangles(grid: np.ndarray, ids: np.ndarray) -> np.ndarray:
@@ -502,11 +598,170 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
     return tri
 
 
+def _vertex_scores(theta: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """The corner score of each vertex, ``sin(angle / triangles)``, with
+    ``theta`` (B,) the boundary points' angles (interior points: 360
+    degrees); ``sin`` is taken no further than 180 degrees per corner."""
+    full = np.full(k.size, 2 * np.pi)
+    full[:theta.size] = theta
+    per = full / np.maximum(k, 1)
+    return np.where(per <= np.pi, np.sin(per), -1.0)
+
+
+def _repair_valence(points: np.ndarray, tri: np.ndarray, theta: np.ndarray):
+    """Fix the vertices whose quads cannot reach ``REPAIR_SCORE`` by a short
+    chain of edge flips; returns the triangles and how many were fixed.
+
+    The lattice kernel gives each coarse triangle one quad corner at each of
+    its vertices, and smoothing shares a vertex's angle evenly among them:
+    a vertex with ``k`` triangles in an angle ``A`` caps the scaled Jacobian
+    at ``sin(A / k)`` (:func:`_vertex_scores`) whatever the triangles' shapes.
+    :func:`_flip_for_corners` spreads surpluses with flips that keep every
+    angle above a bound; the few vertices it leaves (typically a straight
+    boundary point beside a corner's lone triangle, with four triangles:
+    45 degrees) are searched here one by one: every chain of up to
+    ``REPAIR_DEPTH`` flips, each at the vertex the previous one burdened,
+    scored by the worst vertex score it touches, then its smallest triangle
+    angle.  A chain is taken if it raises the worst score and keeps every
+    new triangle's angles above ``REPAIR_MIN_ANGLE``: the smoothing that
+    follows (here with the connectivity fixed, then on the refined mesh)
+    evens out shapes, not valences.  The loop is over the defects only.
+    """
+    n = points.shape[0]
+    k = np.bincount(tri.ravel(), minlength=n)
+    score = _vertex_scores(theta, k)
+    bad = np.flatnonzero(score < REPAIR_SCORE)
+    if bad.size == 0:
+        return tri, 0
+    # the triangles within a few rings of the defects: a small local problem
+    near = np.zeros(n, dtype=bool)
+    near[bad] = True
+    for _ in range(REPAIR_DEPTH + 1):
+        near[tri[near[tri].any(axis=1)]] = True
+    local = np.flatnonzero(near[tri].all(axis=1))
+    state = _LocalTriangles(points, tri, local, k, theta)
+    fixed = 0
+    for v in bad.tolist():                      # a handful of defects
+        if state.score(v) >= REPAIR_SCORE:
+            continue                            # an earlier chain fixed it
+        chain = state.best_chain(v)
+        if chain is not None:
+            for edge in chain:
+                state.flip(*edge)
+            fixed += 1
+    out = tri.copy()
+    ids = np.fromiter(state.tri.keys(), dtype=np.int64, count=len(state.tri))
+    out[ids] = np.array([state.tri[i] for i in ids.tolist()], dtype=np.int64).reshape(-1, 3)
+    return out, fixed
+
+
+class _LocalTriangles:
+    """Triangles near the defects as mutable dicts, for :func:`_repair_valence`.
+
+    ``tri`` maps a triangle's global index to its (counter-clockwise) vertex
+    triple; ``at`` a vertex to the set of its triangles.  Vertices touched by
+    a chain are all interior to the region, so their triangle sets are whole.
+    """
+
+    def __init__(self, points, tri, local, k, theta) -> None:
+        self.points = points
+        self.theta = theta
+        self.k = k.copy()
+        self.tri = {int(t): tuple(int(x) for x in tri[t]) for t in local.tolist()}
+        self.at: dict = {}
+        for t, abc in self.tri.items():
+            for x in abc:
+                self.at.setdefault(x, set()).add(t)
+        self.inner = set(self.at)           # vertices whose whole fan is local
+        kk = np.bincount(tri[local].ravel(), minlength=k.size)
+        self.inner = {x for x in self.at if kk[x] == k[x]}
+
+    def score(self, v: int) -> float:
+        full = self.theta[v] if v < self.theta.size else 2 * math.pi
+        per = full / max(int(self.k[v]), 1)
+        return math.sin(per) if per <= math.pi else -1.0
+
+    def _flip_of(self, u: int, v: int):
+        """The flip of edge (u, v): its two triangles and the new ones, or None."""
+        both = [t for t in self.at.get(u, ()) if v in self.tri[t]]
+        if len(both) != 2:
+            return None                      # a boundary edge (or not local)
+        t1, t2 = both
+        a1 = self.tri[t1]
+        i = a1.index(u)
+        if a1[(i + 1) % 3] != v:             # orient so (u, v, a) is t1
+            t1, t2 = t2, t1
+            a1 = self.tri[t1]
+            i = a1.index(u)
+        a = a1[(i + 2) % 3]
+        b = next(x for x in self.tri[t2] if x != u and x != v)
+        return t1, t2, (u, b, a), (b, v, a)
+
+    def _valid(self, new1, new2) -> float:
+        """The smallest angle (degrees) of the new triangles, or -1 if one is
+        turned over."""
+        t = np.array([new1, new2])
+        if (_signed(self.points, t) <= 0).any():
+            return -1.0
+        return float(np.degrees(_angles(self.points, t).min()))
+
+    def flip(self, u: int, v: int) -> None:
+        t1, t2, new1, new2 = self._flip_of(u, v)
+        a, b = new1[2], new1[1]
+        self.at[u].discard(t2)
+        self.at[v].discard(t1)
+        self.at[a].add(t2)
+        self.at[b].add(t1)
+        self.tri[t1], self.tri[t2] = new1, new2
+        for x, d in ((u, -1), (v, -1), (a, 1), (b, 1)):
+            self.k[x] += d
+
+    def best_chain(self, v: int):
+        """The best chain of flips starting at ``v`` (see _repair_valence)."""
+        start = self.score(v)
+        best = [None, (start, -1.0)]
+        touched0 = {v}
+
+        def search(chain, touched, low_angle):
+            worst = min(self.score(x) for x in touched)
+            if chain:
+                key = (round(worst, 9), low_angle)
+                if worst > start + 1e-9 and key > best[1]:
+                    best[0], best[1] = list(chain), key
+            if len(chain) == REPAIR_DEPTH:
+                return
+            # the next flip starts at a vertex the chain left (or found) worst
+            carriers = sorted(x for x in touched if self.score(x) <= worst + 1e-9)
+            for carrier in carriers:
+                if carrier not in self.inner:
+                    continue
+                for w in sorted({x for t in self.at[carrier] for x in self.tri[t]}
+                                - {carrier}):
+                    f = self._flip_of(carrier, w)
+                    if f is None or w not in self.inner:
+                        continue
+                    _, _, new1, new2 = f
+                    a, b = new1[2], new1[1]
+                    if a not in self.inner or b not in self.inner:
+                        continue
+                    angle = self._valid(new1, new2)
+                    if angle < REPAIR_MIN_ANGLE:
+                        continue
+                    self.flip(carrier, w)
+                    search(chain + [(carrier, w)], touched | {carrier, w, a, b},
+                           min(low_angle, angle))
+                    self.flip(a, b)              # undo: the new edge flips back
+
+        search([], touched0, 180.0)
+        return best[0]
+
+
 def _relax(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
-           steps: int = 4) -> np.ndarray:
+           guard=None, steps: int = 4) -> np.ndarray:
     """Laplacian steps for ``movable`` points with the connectivity fixed; a
     step is kept only where no triangle at a moved point turns over or gets
-    an angle below 15 degrees."""
+    an angle below 15 degrees, and no point enters a ``guard`` circle (see
+    :func:`_corner_seeds`)."""
     n = points.shape[0]
     near = np.flatnonzero(movable[tri].any(axis=1))
     tri = tri[near]                     # every edge at a movable point is in here
@@ -522,6 +777,8 @@ def _relax(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
         bad = (_signed(new, t) <= 0) | (np.degrees(_angles(new, t).min(axis=1)) < 15.0)
         stuck = np.zeros(n, dtype=bool)
         stuck[t[bad].ravel()] = True
+        if guard is not None:
+            stuck |= movable & _guarded(guard, new)
         new[stuck] = points[stuck]
         t_bad = (_signed(new, t) <= 0)
         if t_bad.any():          # a neighbour's move alone can still fold one
@@ -539,8 +796,9 @@ class _Band:
     the context (core lattice points that never move).
     """
 
-    def __init__(self, bs, band, movable, context) -> None:
+    def __init__(self, bs, band, movable, context, guard) -> None:
         self.bs = bs
+        self.guard = guard
         self.band = band
         self.movable = movable
         self.context = context
@@ -592,6 +850,7 @@ class _Band:
                 ok = inside(self.bs, c)
                 dist, _ = boundary_distance(self.bs, c)
                 ok &= dist < SMOOTH_BAND * h
+                ok &= ~_guarded(self.guard, c)
                 c, r = c[ok], r[ok]
             # an independent set: no two new points closer than half the
             # smaller circumradius (the worse triangle, listed first, wins)
@@ -616,6 +875,41 @@ class _Band:
             self.movable = np.concatenate([self.movable, np.ones(c.shape[0], dtype=bool)])
             self.conform()
 
+    def unload(self) -> None:
+        """Drop a band point beside each boundary point that carries too many
+        triangles for its angle, and re-triangulate.
+
+        Next to a corner's lone triangle the band's first row of points is
+        out of step with the boundary points (it came from a lattice that
+        knows nothing of the corner), and a boundary point there gets four
+        triangles on a straight line: 45-degree quads.  Without its nearest
+        band neighbour the point's fan closes over the gap with one triangle
+        fewer; no flip can do that without moving the surplus elsewhere.
+        """
+        for _ in range(UNLOAD_ROUNDS):
+            n_b, n_band = self.bs.points.shape[0], self.band.shape[0]
+            pts = self.points()
+            tri = self.tri
+            theta = _interior_angles(self.bs)[0]
+            k = np.bincount(tri.ravel(), minlength=pts.shape[0])
+            bad = np.flatnonzero(_vertex_scores(theta, k[:n_b]) < REPAIR_SCORE)
+            if bad.size == 0:
+                return
+            # each defect's nearest movable band neighbour
+            e = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
+            e = e[np.isin(e[:, 0], bad) & (e[:, 1] >= n_b) & (e[:, 1] < n_b + n_band)]
+            e = e[self.movable[e[:, 1] - n_b]]
+            if e.shape[0] == 0:
+                return
+            d = np.hypot(*(pts[e[:, 0]] - pts[e[:, 1]]).T)
+            order = np.lexsort((d, e[:, 0]))
+            e = e[order]
+            first = np.r_[True, e[1:, 0] != e[:-1, 0]]
+            drop = np.zeros(n_band, dtype=bool)
+            drop[e[first, 1] - n_b] = True
+            self.band, self.movable = self.band[~drop], self.movable[~drop]
+            self.conform()
+
     def smooth(self, h: float) -> None:
         """Laplacian smoothing of the movable band points, re-triangulated
         after every ``SMOOTH_STEPS`` steps (moves are a fraction of a spacing,
@@ -637,6 +931,7 @@ class _Band:
             ok = inside(self.bs, moved)
             dist, local = boundary_distance(self.bs, moved)
             ok &= dist > 0.3 * local
+            ok &= ~_guarded(self.guard, moved)
             self.band = np.where(ok[:, None], moved, self.band)
             if (step + 1) % SMOOTH_STEPS == 0 or step == SMOOTH_ROUNDS - 1:
                 self.conform()
