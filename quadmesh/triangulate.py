@@ -630,7 +630,8 @@ def _repair_valence(points: np.ndarray, tri: np.ndarray, theta: np.ndarray):
     n = points.shape[0]
     k = np.bincount(tri.ravel(), minlength=n)
     score = _vertex_scores(theta, k)
-    bad = np.flatnonzero(score < REPAIR_SCORE)
+    # (a sharp corner's one triangle is as good as it gets)
+    bad = np.flatnonzero((score < REPAIR_SCORE) & (k > 1))
     if bad.size == 0:
         return tri, 0
     # the triangles within a few rings of the defects: a small local problem
