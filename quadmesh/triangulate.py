@@ -69,6 +69,8 @@ REPAIR_DEPTH = 3
 REPAIR_ROUNDS = 3
 #: Smallest angle (degrees) a repair flip may create (the relaxing repairs it).
 REPAIR_MIN_ANGLE = 8.0
+#: ... and the smallest angle (degrees) the mesh may keep after that relaxing.
+REPAIR_KEEP_ANGLE = 15.0
 #: Rounds of dropping a band point beside an overloaded boundary point.
 UNLOAD_ROUNDS = 2
 #: Points within this many spacings of the boundary are smoothed.
@@ -113,7 +115,7 @@ def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
     grid, pts = _lattice(bs, h)                 # grid: (rows, cols) lattice ids or -1
     dist, local = boundary_distance(bs, pts)
     keep = dist > PRUNE * local
-    seeds, clear, guard = _corner_seeds(bs, pts)
+    seeds, clear, guard, corners = _corner_seeds(bs, pts)
     keep &= ~clear
     band_w = SMOOTH_BAND * h
     core = keep & (dist >= band_w + 2 * h)
@@ -127,7 +129,7 @@ def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
     ctx_core = core_ids[context]
     band = np.concatenate([pts[noncore], seeds])
     movable = np.concatenate([dist[noncore] < band_w, np.zeros(seeds.shape[0], dtype=bool)])
-    sub = _Band(bs, band, movable, ctx_xy, guard)
+    sub = _Band(bs, band, movable, ctx_xy, guard, corners)
     sub.conform()
     sub.refine(h)
     sub.smooth(h)
@@ -154,10 +156,18 @@ def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
         points = _relax(points, tri, movable, guard)
     theta = _interior_angles(bs)[0]
     for _ in range(REPAIR_ROUNDS):
-        tri, fixed = _repair_valence(points, tri, theta)
+        new_tri, fixed = _repair_valence(points, tri, theta)
         if not fixed:
             break
-        points = _relax(points, tri, movable, guard)
+        new_points = _relax(points, new_tri, movable, guard)
+        # a repair flip may go down to REPAIR_MIN_ANGLE for the relaxing to
+        # mend; a round whose relaxed mesh is still worse than REPAIR_KEEP_ANGLE
+        # (and than before) is not taken: between fixed points nothing mends
+        worst = _angles(new_points, new_tri).min()
+        if np.degrees(worst) < min(REPAIR_KEEP_ANGLE,
+                                   np.degrees(_angles(points, tri).min())):
+            break
+        tri, points = new_tri, new_points
     return CoarseMesh(points=points, triangles=tri, boundary=bs)
 
 
@@ -226,7 +236,7 @@ def _corner_seeds(bs: BoundarySample, pts: np.ndarray) -> tuple[np.ndarray, np.n
                        & (theta <= np.radians(CORNER_MAX_ANGLE)))
     clear = np.zeros(pts.shape[0], dtype=bool)
     if c.size == 0:
-        return np.zeros((0, 2)), clear, (np.zeros((0, 2)), np.zeros(0))
+        return np.zeros((0, 2)), clear, (np.zeros((0, 2)), np.zeros(0)), c
     p, b1, b2 = bs.points[c], bs.points[nxt[c]], bs.points[prev[c]]
     mid = 0.5 * (b1 + b2)
     chord = np.hypot(*(b1 - b2).T)
@@ -236,15 +246,24 @@ def _corner_seeds(bs: BoundarySample, pts: np.ndarray) -> tuple[np.ndarray, np.n
     dist, local = boundary_distance(bs, seed)
     # not where the seed would crowd another boundary (a thin part, a hole)
     ok = inside(bs, seed) & (dist > 0.6 * chord)
-    seed, mid, chord = seed[ok], mid[ok], chord[ok]
-    if seed.shape[0] and pts.shape[0]:
-        from scipy.spatial import cKDTree
+    seed, mid, chord, c = seed[ok], mid[ok], chord[ok], c[ok]
+    from scipy.spatial import cKDTree
 
+    if seed.shape[0] > 1:
+        # nor where two corners' seeds would crowd each other (a short edge
+        # between two corners): the later of each close pair goes
+        pairs = cKDTree(seed).query_pairs(r=float(chord.max()), output_type="ndarray")
+        i, j = pairs.min(axis=1), pairs.max(axis=1)
+        close = np.hypot(*(seed[i] - seed[j]).T) < np.maximum(chord[i], chord[j])
+        ok = np.ones(seed.shape[0], dtype=bool)
+        ok[j[close]] = False
+        seed, mid, chord, c = seed[ok], mid[ok], chord[ok], c[ok]
+    if seed.shape[0] and pts.shape[0]:
         tree = cKDTree(pts)
         for centre, radius in ((seed, CORNER_CLEAR * chord), (mid, 0.6 * chord)):
             for near in tree.query_ball_point(centre, radius):     # one per corner
                 clear[near] = True
-    return seed, clear, (mid, 0.5 * chord)
+    return seed, clear, (mid, 0.5 * chord), c
 
 
 def _guarded(guard: tuple[np.ndarray, np.ndarray], x: np.ndarray) -> np.ndarray:
@@ -797,9 +816,10 @@ class _Band:
     the context (core lattice points that never move).
     """
 
-    def __init__(self, bs, band, movable, context, guard) -> None:
+    def __init__(self, bs, band, movable, context, guard, corners) -> None:
         self.bs = bs
         self.guard = guard
+        self.corners = corners
         self.band = band
         self.movable = movable
         self.context = context
@@ -891,9 +911,12 @@ class _Band:
             n_b, n_band = self.bs.points.shape[0], self.band.shape[0]
             pts = self.points()
             tri = self.tri
-            theta = _interior_angles(self.bs)[0]
+            theta, nxt, prev = _interior_angles(self.bs)
             k = np.bincount(tri.ravel(), minlength=pts.shape[0])
-            bad = np.flatnonzero(_vertex_scores(theta, k[:n_b]) < REPAIR_SCORE)
+            # only beside a seeded corner: elsewhere the flips hand a surplus inwards
+            beside = np.zeros(n_b, dtype=bool)
+            beside[nxt[self.corners]] = beside[prev[self.corners]] = True
+            bad = np.flatnonzero((_vertex_scores(theta, k[:n_b]) < REPAIR_SCORE) & beside)
             if bad.size == 0:
                 return
             # each defect's nearest movable band neighbour
