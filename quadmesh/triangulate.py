@@ -692,7 +692,7 @@ class _LocalTriangles:
         for t, abc in self.tri.items():
             for x in abc:
                 self.at.setdefault(x, set()).add(t)
-        self.inner = set(self.at)           # vertices whose whole fan is local
+        # vertices whose whole fan is local
         kk = np.bincount(tri[local].ravel(), minlength=k.size)
         self.inner = {x for x in self.at if kk[x] == k[x]}
 

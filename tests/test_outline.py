@@ -515,21 +515,31 @@ def test_tangent_turn_gives_the_curve_angle():
     """Inside an arc the chords meet at 180 degrees minus the edge's turn; the
     correction restores the tangents' 180 degrees, on the outer loop and on holes."""
     from quadmesh.outline import domain_from_data, sample_boundary
-    from quadmesh.triangulate import _tangent_turn
+    from quadmesh.triangulate import _interior_angles, _tangent_turn
 
     d = domain_from_data({"outer": {"circle": {"center": [0, 0], "radius": 5}},
                           "holes": [{"circle": {"center": [0, 0], "radius": 1.25}}]}, 0.5)
     bs = sample_boundary(d, 0.5)
-    p = bs.points
-    prev = np.empty(p.shape[0], dtype=np.int64)
-    nxt = np.empty(p.shape[0], dtype=np.int64)
-    nxt[bs.edges[:, 0]] = bs.edges[:, 1]
-    prev[bs.edges[:, 1]] = bs.edges[:, 0]
-    u, w = p[nxt] - p, p[prev] - p
-    # the domain is on the left: interior angle from the next edge round to the previous
-    chord = np.mod(np.arctan2(w[:, 1], w[:, 0]) - np.arctan2(u[:, 1], u[:, 0]), 2 * np.pi)
-    assert np.allclose(chord + _tangent_turn(bs), np.pi, atol=1e-12)
-    assert (chord[bs.loop[bs.edges[:, 0]] == 0] < np.pi).all()
+    theta = _interior_angles(bs)[0]
+    chord = theta - _tangent_turn(bs)
+    assert np.allclose(theta, np.pi, atol=1e-12)
+    loop = np.empty(bs.points.shape[0], dtype=np.int64)
+    loop[bs.edges[:, 0]] = bs.loop                   # each point's loop
+    assert (chord[loop == 0] < np.pi).all()
+    # polygons: 90 degrees at the outer corners, 270 at a hole's, 180 between
+    d = domain_from_data({"outer": [[0, 0], [1, 0], [1, 1], [0, 1]],
+                          "holes": [[[0.25, 0.25], [0.75, 0.25], [0.75, 0.75],
+                                     [0.25, 0.75]]]}, 0.125)
+    bs = sample_boundary(d, 0.125)
+    theta = np.degrees(_interior_angles(bs)[0])
+    x, y = bs.points.T
+    x, y = np.round(x, 9), np.round(y, 9)
+    corner = (np.isin(x, [0, 1]) & np.isin(y, [0, 1])) \
+        | (np.isin(x, [0.25, 0.75]) & np.isin(y, [0.25, 0.75]))
+    hole = np.zeros(bs.points.shape[0], dtype=bool)
+    hole[bs.edges[:, 0]] = bs.loop == 1
+    assert np.allclose(theta[corner & ~hole], 90) and np.allclose(theta[corner & hole], 270)
+    assert np.allclose(theta[~corner], 180)
 
 
 def test_coarse_outline_hands_boundary_surplus_inwards():
