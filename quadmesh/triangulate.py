@@ -214,7 +214,7 @@ def _interior_angles(bs: BoundarySample) -> tuple[np.ndarray, np.ndarray, np.nda
     return chord + _tangent_turn(bs), nxt, prev
 
 
-def _corner_seeds(bs: BoundarySample, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _corner_seeds(bs: BoundarySample, pts: np.ndarray):
     """Fixed interior points that make each convex corner a single triangle.
 
     A corner whose angle is at most ``CORNER_MAX_ANGLE`` should carry one
@@ -227,9 +227,15 @@ def _corner_seeds(bs: BoundarySample, pts: np.ndarray) -> tuple[np.ndarray, np.n
     ``b1 b2`` (away from the corner): the corner triangle is then Delaunay,
     and ``b1``, ``b2`` keep about 60 degrees per triangle beside it.
 
-    Returns the seed points (S, 2), which of ``pts`` (K, 2) to drop, and the
-    guard: the corner triangles' circumcircles (centres (S, 2), radii (S,)),
-    where refinement and smoothing must not put a point later.
+    Where the corner has room (its own sides are the boundary nearest the
+    seed) the *flank* triangles, each neighbour's next boundary edge with the
+    seed, are guarded too: otherwise refinement puts a point in one (or splits
+    that edge) and the neighbour ends with four triangles on a straight line.
+
+    Returns the seed points (S, 2), which of ``pts`` (K, 2) to drop, the
+    guard: the corner and flank triangles' circumcircles (centres (G, 2),
+    radii (G,)), where refinement and smoothing must not put a point later,
+    and the seeded corners' boundary indices (S,).
     """
     theta, nxt, prev = _interior_angles(bs)
     c = np.flatnonzero((theta >= np.radians(CORNER_MIN_ANGLE))
@@ -258,12 +264,32 @@ def _corner_seeds(bs: BoundarySample, pts: np.ndarray) -> tuple[np.ndarray, np.n
         ok = np.ones(seed.shape[0], dtype=bool)
         ok[j[close]] = False
         seed, mid, chord, c = seed[ok], mid[ok], chord[ok], c[ok]
+    # the flanks: each neighbour's next triangle, over its next boundary
+    # point and the seed, so that it keeps three triangles in all -- where
+    # the corner has room, i.e. its own sides are the boundary nearest the seed
+    dist, _ = boundary_distance(bs, seed)
+    own = np.minimum(_line_distance(seed, bs.points[c], bs.points[nxt[c]]),
+                     _line_distance(seed, bs.points[c], bs.points[prev[c]]))
+    room = dist >= (1 - 1e-6) * own
+    b1, b2 = nxt[c[room]], prev[c[room]]
+    flanks = np.concatenate([np.stack([b1, nxt[b1]], 1), np.stack([prev[b2], b2], 1)])
+    s2 = np.concatenate([seed[room]] * 2)
+    f_centre, f_radius = _circumcentres(np.concatenate([bs.points, s2]), np.concatenate(
+        [flanks, bs.points.shape[0] + np.arange(s2.shape[0])[:, None]], axis=1))
+    guard = (np.concatenate([mid, f_centre]), np.concatenate([0.5 * chord, f_radius]))
     if seed.shape[0] and pts.shape[0]:
         tree = cKDTree(pts)
         for centre, radius in ((seed, CORNER_CLEAR * chord), (mid, 0.6 * chord)):
             for near in tree.query_ball_point(centre, radius):     # one per corner
                 clear[near] = True
-    return seed, clear, (mid, 0.5 * chord), c
+    return seed, clear, guard, c
+
+
+def _line_distance(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance (K,) from each point ``x`` (K, 2) to the line through ``a``, ``b`` (K, 2)."""
+    ab = b - a
+    cross = ab[:, 0] * (x - a)[:, 1] - ab[:, 1] * (x - a)[:, 0]
+    return np.abs(cross) / np.maximum(np.hypot(*ab.T), 1e-300)
 
 
 def _guarded(guard: tuple[np.ndarray, np.ndarray], x: np.ndarray) -> np.ndarray:

@@ -553,3 +553,47 @@ def test_coarse_outline_hands_boundary_surplus_inwards():
     cm = triangulate(d, 0.434)
     k = np.bincount(cm.triangles.ravel(), minlength=cm.points.shape[0])
     assert k[:cm.boundary.points.shape[0]].max() <= 3
+
+
+# --------------------------------------------------------------------------
+# corners: valence of the coarse triangulation, and what it costs the quads
+
+
+@st.composite
+def rectangles_with_holes(draw):
+    """A rectangle of random aspect with a rectangular hole of random aspect
+    and size, at least three coarse spacings from the outer edges (room for
+    each corner to get its own triangles), and the coarse spacing."""
+    width = draw(st.floats(1.0, 2.5))
+    spacing = draw(st.floats(0.07, 0.11))
+    margin = 3 * spacing
+    # (fractions of the room left, so every draw is valid)
+    hw, hh, fx, fy = draw(st.tuples(*[st.floats(0.0, 1.0)] * 4))
+    hw = 2 * spacing + hw * (width - 2 * margin - 2 * spacing)
+    hh = 2 * spacing + hh * (1.0 - 2 * margin - 2 * spacing)
+    x0 = margin + fx * (width - 2 * margin - hw)
+    y0 = margin + fy * (1.0 - 2 * margin - hh)
+    hole = [[x0, y0], [x0 + hw, y0], [x0 + hw, y0 + hh], [x0, y0 + hh]]
+    return {"outer": [[0, 0], [width, 0], [width, 1], [0, 1]], "holes": [hole]}, spacing
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(rectangles_with_holes())
+def test_rectangle_outlines_have_no_valence_defects(data):
+    """In the blocks scheme a coarse vertex with ``d`` triangles in an angle ``A``
+    caps the quads there at ``sin(A / d)``: every boundary vertex keeps that at
+    sin 50 degrees or more (one triangle at a 90-degree corner, at most three on
+    a straight edge, five at a hole's 270-degree corner), and no interior
+    vertex has more than seven triangles."""
+    from quadmesh.outline import domain_from_data
+    from quadmesh.triangulate import _interior_angles, triangulate
+
+    domain, spacing = data
+    cm = triangulate(domain_from_data(domain, spacing), spacing)
+    n_b = cm.boundary.points.shape[0]
+    d = np.bincount(cm.triangles.ravel(), minlength=cm.points.shape[0])
+    theta = _interior_angles(cm.boundary)[0]
+    score = np.sin(theta / d[:n_b])
+    assert score.min() >= math.sin(math.radians(50)) - 1e-12, \
+        [(round(math.degrees(a)), int(k)) for a, k in zip(theta[score < 0.766], d[:n_b][score < 0.766])]
+    assert d[n_b:].max() <= 7
