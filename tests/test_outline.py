@@ -597,3 +597,28 @@ def test_rectangle_outlines_have_no_valence_defects(data):
     assert score.min() >= math.sin(math.radians(50)) - 1e-12, \
         [(round(math.degrees(a)), int(k)) for a, k in zip(theta[score < 0.766], d[:n_b][score < 0.766])]
     assert d[n_b:].max() <= 7
+
+
+SQUARE_HOLE = {"outer": [[0, 0], [1, 0], [1, 1], [0, 1]],
+               "holes": [[[0.25, 0.25], [0.75, 0.25], [0.75, 0.75], [0.25, 0.75]]]}
+
+
+@pytest.mark.parametrize("size", [
+    0.0125,                  # n = 8, coarse spacing 0.1: ~7.6k quads
+    0.005625,                # n = 16, coarse spacing 0.09: ~38k quads
+    pytest.param(0.01, marks=pytest.mark.xfail(
+        strict=True, reason="coarse spacing 0.08: a corner's neighbour keeps four "
+                            "triangles (0.704); the corner seeds do not yet catch it")),
+])
+def test_square_hole_quads_beat_the_corner_cap(size):
+    """With one coarse triangle per corner and no straight boundary vertex with
+    four, the default outline pipeline (blocks + multilevel smoothing) gets the
+    square plate with a square hole above the old 0.707 = sin 45 cap."""
+    from quadmesh.multilevel import smooth_mesh
+
+    case = case_from_data({"domain": SQUARE_HOLE, "size": size})
+    topo, mesh = _mesh(case)
+    mesh, _ = smooth_mesh(topo, mesh, case.scheme, case.smooth)
+    # (smoothed: interior nodes have left their patches' straight lines)
+    check_mesh(mesh, topo, holes=1, scheme=case.scheme, patch_areas=False)
+    assert metrics(mesh.points, mesh.quads).scaled_jacobian.min() >= 0.75
