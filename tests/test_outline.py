@@ -593,9 +593,8 @@ def test_rectangle_outlines_have_no_valence_defects(data):
     n_b = cm.boundary.points.shape[0]
     d = np.bincount(cm.triangles.ravel(), minlength=cm.points.shape[0])
     theta = _interior_angles(cm.boundary)[0]
-    score = np.sin(theta / d[:n_b])
-    assert score.min() >= math.sin(math.radians(50)) - 1e-12, \
-        [(round(math.degrees(a)), int(k)) for a, k in zip(theta[score < 0.766], d[:n_b][score < 0.766])]
+    low = np.sin(theta / d[:n_b]) < math.sin(math.radians(50)) - 1e-12
+    assert not low.any(), list(zip(np.degrees(theta[low]).round(), d[:n_b][low]))
     assert d[n_b:].max() <= 7
 
 
