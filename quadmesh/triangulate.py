@@ -23,7 +23,14 @@ module seeds the interior with the equilateral lattice itself:
 5. drop the triangles outside the domain;
 6. flip edges at boundary vertices that carry too many triangles for their
    angle (each triangle there becomes a quad corner sharing that angle) and
-   relax the band again with the connectivity fixed.
+   relax the band again with the connectivity fixed; repair what is left by
+   short flip chains (:func:`_repair_valence`).
+
+Convex corners of 45-100 degrees get one triangle each: a fixed seed point
+over the corner's two neighbours, with the lattice cleared around it and
+circles that refinement and smoothing keep clear (:func:`_corner_seeds`);
+a corner neighbour still overloaded loses its nearest band point
+(:meth:`_Band.unload`).
 
 Every step is array code over all points or triangles; the loops are over
 rounds (a handful).  Deep inside, the lattice is kept as it is: valence 6,
