@@ -606,8 +606,9 @@ SQUARE_HOLE = {"outer": [[0, 0], [1, 0], [1, 1], [0, 1]],
     0.0125,                  # n = 8, coarse spacing 0.1: ~7.6k quads
     0.005625,                # n = 16, coarse spacing 0.09: ~38k quads
     pytest.param(0.01, marks=pytest.mark.xfail(
-        strict=True, reason="coarse spacing 0.08: a corner's neighbour keeps four "
-                            "triangles (0.704); the corner seeds do not yet catch it")),
+        strict=True, reason="coarse spacing 0.08: a corner's seed gets nine triangles "
+                            "and the flip that relieves it gives the corner's neighbour "
+                            "a fourth (0.704)")),
 ])
 def test_square_hole_quads_beat_the_corner_cap(size):
     """With one coarse triangle per corner and no straight boundary vertex with
