@@ -65,6 +65,9 @@ HANDOVER_MIN_ANGLE = 22.0
 #: Convex corners with an angle (degrees) in this range get a single triangle.
 CORNER_MIN_ANGLE = 45.0
 CORNER_MAX_ANGLE = 100.0
+#: Slack (radians) on those limits: a 100-degree corner computed from its
+#: points' coordinates comes out a few ulps either side.
+CORNER_ANGLE_TOL = 1e-9
 #: Lattice points nearer a corner seed than this many corner chords are dropped.
 CORNER_CLEAR = 0.6
 #: No point is added or moved within this many circumradii of a corner triangle.
@@ -245,8 +248,8 @@ def _corner_seeds(bs: BoundarySample, pts: np.ndarray):
     and the seeded corners' boundary indices (S,).
     """
     theta, nxt, prev = _interior_angles(bs)
-    c = np.flatnonzero((theta >= np.radians(CORNER_MIN_ANGLE))
-                       & (theta <= np.radians(CORNER_MAX_ANGLE)))
+    c = np.flatnonzero((theta >= np.radians(CORNER_MIN_ANGLE) - CORNER_ANGLE_TOL)
+                       & (theta <= np.radians(CORNER_MAX_ANGLE) + CORNER_ANGLE_TOL))
     clear = np.zeros(pts.shape[0], dtype=bool)
     if c.size == 0:
         return np.zeros((0, 2)), clear, (np.zeros((0, 2)), np.zeros(0)), c

@@ -555,6 +555,28 @@ def test_coarse_outline_hands_boundary_surplus_inwards():
     assert k[:cm.boundary.points.shape[0]].max() <= 3
 
 
+def test_corner_seeds_take_corners_at_the_angle_limits():
+    """A parallelogram with 80 and 100 degree corners (100 = CORNER_MAX_ANGLE):
+    its corner angles, computed from the coordinates, come out a few ulps off,
+    and every corner still gets its seed, on every one of a range of lengths."""
+    from quadmesh.outline import domain_from_data, sample_boundary
+    from quadmesh.triangulate import _corner_seeds, _interior_angles, _lattice
+
+    a = math.radians(80.0)
+    off = 0.0
+    for length in np.linspace(1.0, 2.0, 20):
+        outer = [[0, 0], [length, 0], [length + math.cos(a), math.sin(a)],
+                 [math.cos(a), math.sin(a)]]
+        bs = sample_boundary(domain_from_data({"outer": outer}, 0.1), 0.1)
+        theta = np.degrees(_interior_angles(bs)[0])
+        corners = np.flatnonzero(np.abs(theta - 180) > 1)
+        assert np.allclose(theta[corners], [80, 100, 80, 100])
+        off = max(off, float(np.abs(theta[corners] - [80, 100, 80, 100]).max()))
+        seeds, _, _, seeded = _corner_seeds(bs, _lattice(bs, 0.1)[1])
+        assert seeds.shape == (4, 2) and sorted(seeded.tolist()) == corners.tolist()
+    assert off > 0                      # the limit really is met only to rounding
+
+
 # --------------------------------------------------------------------------
 # corners: valence of the coarse triangulation, and what it costs the quads
 
