@@ -77,8 +77,10 @@ GUARD = 1.15
 REPAIR_SCORE = math.sin(math.radians(50.0))
 REPAIR_DEPTH = 3
 REPAIR_ROUNDS = 3
-#: Smallest angle (degrees) a repair flip may create (the relaxing repairs it).
-REPAIR_MIN_ANGLE = 8.0
+#: Smallest angle (degrees) a repair flip may create (the relaxing repairs it;
+#: at 8 a straight-edge point three spacings from a corner kept four triangles,
+#: its one flip inwards making 7.9 degrees).
+REPAIR_MIN_ANGLE = 6.0
 #: ... and the smallest angle (degrees) the mesh may keep after that relaxing.
 REPAIR_KEEP_ANGLE = 15.0
 #: Rounds of dropping a band point beside an overloaded boundary point.
