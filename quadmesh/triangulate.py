@@ -265,17 +265,10 @@ def _corner_seeds(bs: BoundarySample, pts: np.ndarray):
     # not where the seed would crowd another boundary (a thin part, a hole)
     ok = inside(bs, seed) & (dist > 0.6 * chord)
     seed, mid, chord, c = seed[ok], mid[ok], chord[ok], c[ok]
-    from scipy.spatial import cKDTree
-
-    if seed.shape[0] > 1:
-        # nor where two corners' seeds would crowd each other (a short edge
-        # between two corners): the later of each close pair goes
-        pairs = cKDTree(seed).query_pairs(r=float(chord.max()), output_type="ndarray")
-        i, j = pairs.min(axis=1), pairs.max(axis=1)
-        close = np.hypot(*(seed[i] - seed[j]).T) < np.maximum(chord[i], chord[j])
-        ok = np.ones(seed.shape[0], dtype=bool)
-        ok[j[close]] = False
-        seed, mid, chord, c = seed[ok], mid[ok], chord[ok], c[ok]
+    # nor where two corners' seeds would crowd each other (a short edge
+    # between two corners)
+    ok = _drop_later_of_close(seed, chord, np.maximum)
+    seed, mid, chord, c = seed[ok], mid[ok], chord[ok], c[ok]
     # the flanks: each neighbour's next triangle, over its next boundary
     # point and the seed, so that it keeps three triangles in all -- where
     # the corner has room, i.e. its own sides are the boundary nearest the seed
@@ -290,11 +283,27 @@ def _corner_seeds(bs: BoundarySample, pts: np.ndarray):
         [flanks, bs.points.shape[0] + np.arange(s2.shape[0])[:, None]], axis=1))
     guard = (np.concatenate([mid, f_centre]), np.concatenate([0.5 * chord, f_radius]))
     if seed.shape[0] and pts.shape[0]:
+        from scipy.spatial import cKDTree
+
         tree = cKDTree(pts)
         for centre, radius in ((seed, CORNER_CLEAR * chord), (mid, 0.6 * chord)):
             for near in tree.query_ball_point(centre, radius):     # one per corner
                 clear[near] = True
     return seed, clear, guard, c
+
+
+def _drop_later_of_close(x: np.ndarray, size: np.ndarray, combine) -> np.ndarray:
+    """Which points of ``x`` (K, 2) to keep, (K,) bool: of each pair ``i < j``
+    nearer than ``combine(size[i], size[j])`` (``size`` (K,); ``combine``
+    ``np.minimum`` or ``np.maximum``) the later, ``j``, goes."""
+    keep = np.ones(x.shape[0], dtype=bool)
+    if x.shape[0] > 1:
+        from scipy.spatial import cKDTree
+
+        pairs = cKDTree(x).query_pairs(r=float(size.max()), output_type="ndarray")
+        i, j = pairs.min(axis=1), pairs.max(axis=1)
+        keep[j[np.hypot(*(x[i] - x[j]).T) < combine(size[i], size[j])]] = False
+    return keep
 
 
 def _line_distance(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -306,15 +315,26 @@ def _line_distance(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def _guarded(guard: tuple[np.ndarray, np.ndarray], x: np.ndarray) -> np.ndarray:
     """Whether each point (K, 2) lies in a guarded corner circle, (K,) bool."""
-    centre, radius = guard
-    if centre.shape[0] == 0 or x.shape[0] == 0:
-        return np.zeros(x.shape[0], dtype=bool)
+    hold, _ = _circles_holding(guard[0], GUARD * guard[1], x, 4)
+    return hold.any(axis=1)
+
+
+def _circles_holding(centre: np.ndarray, radius: np.ndarray, x: np.ndarray,
+                     k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Which of its ``k`` nearest circles (centres (C, 2), radii (C,)) strictly
+    hold each point of ``x`` (K, 2).
+
+    Returns ``hold`` (K, min(k, C)) bool, column j for the j-th nearest
+    centre, and ``near`` (K, min(k, C)) int64, that centre's index.
+    """
+    k = min(k, centre.shape[0])
+    if k == 0 or x.shape[0] == 0:
+        return np.zeros((x.shape[0], k), dtype=bool), np.zeros((x.shape[0], k), dtype=np.int64)
     from scipy.spatial import cKDTree
 
-    k = min(4, centre.shape[0])
     d, near = cKDTree(centre).query(x, k=k)
     d, near = d.reshape(x.shape[0], k), near.reshape(x.shape[0], k)
-    return (d < GUARD * radius[near]).any(axis=1)
+    return d < radius[near], near
 
 
 def _lattice_triangles(grid: np.ndarray, ids: np.ndarray) -> np.ndarray:
@@ -503,31 +523,33 @@ def _circumcentres(points: np.ndarray, tri: np.ndarray) -> tuple[np.ndarray, np.
 
 
 def _encroached(bs: BoundarySample, c: np.ndarray) -> np.ndarray:
-    """For each point, a boundary edge whose diametral circle holds it, or -1."""
-    from scipy.spatial import cKDTree
-
-    out = np.full(c.shape[0], -1, dtype=np.int64)
-    if c.shape[0] == 0:
-        return out
+    """For each point (K, 2), a boundary edge whose diametral circle holds it,
+    or -1: (K,) int64."""
     a = bs.points[bs.edges[:, 0]]
     b = bs.points[bs.edges[:, 1]]
-    mid = 0.5 * (a + b)
-    rad = 0.5 * np.hypot(*(b - a).T)
-    tree = cKDTree(mid)
-    k = min(6, mid.shape[0])
-    d, near = tree.query(c, k=k)
-    d, near = d.reshape(c.shape[0], k), near.reshape(c.shape[0], k)
-    inside_circle = d < rad[near] * (1 - 1e-9)
-    first = inside_circle.argmax(axis=1)
-    has = inside_circle.any(axis=1)
-    out[has] = near[np.flatnonzero(has), first[has]]
+    hold, near = _circles_holding(0.5 * (a + b), 0.5 * np.hypot(*(b - a).T) * (1 - 1e-9),
+                                  c, 6)
+    out = np.full(c.shape[0], -1, dtype=np.int64)
+    has = hold.any(axis=1)
+    out[has] = near[np.flatnonzero(has), hold.argmax(axis=1)[has]]
     return out
 
 
-def _corner_scores(theta: np.ndarray, k: np.ndarray) -> np.ndarray:
+def _corner_scores(theta, k):
     """The best scaled Jacobian the quads at a vertex can reach: the vertex's
-    angle shared by its ``k`` triangles, ``sin(theta / k)``."""
-    return np.sin(theta / np.maximum(k, 1))
+    angle ``theta`` (radians) shared by its ``k`` triangles, ``sin(theta / k)``,
+    taken no further than 180 degrees per corner (beyond: -1).  Any shape
+    (``theta`` and ``k`` broadcast), float64."""
+    per = theta / np.maximum(k, 1)
+    return np.where(per <= np.pi, np.sin(per), -1.0)
+
+
+def _vertex_angles(theta: np.ndarray, n: int) -> np.ndarray:
+    """Each of ``n`` vertices' angle (n,), radians: ``theta`` (B,) for the
+    boundary points, which come first, and 360 degrees inside."""
+    full = np.full(n, 2 * np.pi)
+    full[:theta.size] = theta
+    return full
 
 
 def _tangent_turn(bs: BoundarySample) -> np.ndarray:
@@ -655,16 +677,6 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
     return tri
 
 
-def _vertex_scores(theta: np.ndarray, k: np.ndarray) -> np.ndarray:
-    """The corner score of each vertex, ``sin(angle / triangles)``, with
-    ``theta`` (B,) the boundary points' angles (interior points: 360
-    degrees); ``sin`` is taken no further than 180 degrees per corner."""
-    full = np.full(k.size, 2 * np.pi)
-    full[:theta.size] = theta
-    per = full / np.maximum(k, 1)
-    return np.where(per <= np.pi, np.sin(per), -1.0)
-
-
 def _repair_valence(points: np.ndarray, tri: np.ndarray, theta: np.ndarray):
     """Fix the vertices whose quads cannot reach ``REPAIR_SCORE`` by a short
     chain of edge flips; returns the triangles and how many were fixed.
@@ -672,7 +684,7 @@ def _repair_valence(points: np.ndarray, tri: np.ndarray, theta: np.ndarray):
     The lattice kernel gives each coarse triangle one quad corner at each of
     its vertices, and smoothing shares a vertex's angle evenly among them:
     a vertex with ``k`` triangles in an angle ``A`` caps the scaled Jacobian
-    at ``sin(A / k)`` (:func:`_vertex_scores`) whatever the triangles' shapes.
+    at ``sin(A / k)`` (:func:`_corner_scores`) whatever the triangles' shapes.
     :func:`_flip_for_corners` spreads surpluses with flips that keep every
     angle above a bound; the few vertices it leaves (typically a straight
     boundary point beside a corner's lone triangle, with four triangles:
@@ -686,7 +698,7 @@ def _repair_valence(points: np.ndarray, tri: np.ndarray, theta: np.ndarray):
     """
     n = points.shape[0]
     k = np.bincount(tri.ravel(), minlength=n)
-    score = _vertex_scores(theta, k)
+    score = _corner_scores(_vertex_angles(theta, n), k)
     # (a sharp corner's one triangle is as good as it gets)
     bad = np.flatnonzero((score < REPAIR_SCORE) & (k > 1))
     if bad.size == 0:
@@ -723,7 +735,7 @@ class _LocalTriangles:
 
     def __init__(self, points, tri, local, k, theta) -> None:
         self.points = points
-        self.theta = theta
+        self.angle = _vertex_angles(theta, k.size)
         self.k = k.copy()
         self.tri = {int(t): tuple(int(x) for x in tri[t]) for t in local.tolist()}
         self.at: dict = {}
@@ -735,9 +747,7 @@ class _LocalTriangles:
         self.inner = {x for x in self.at if kk[x] == k[x]}
 
     def score(self, v: int) -> float:
-        full = self.theta[v] if v < self.theta.size else 2 * math.pi
-        per = full / max(int(self.k[v]), 1)
-        return math.sin(per) if per <= math.pi else -1.0
+        return float(_corner_scores(self.angle[v], self.k[v]))
 
     def _flip_of(self, u: int, v: int):
         """The flip of edge (u, v): its two triangles and the new ones, or None."""
@@ -913,15 +923,8 @@ class _Band:
                 c, r = c[ok], r[ok]
             # an independent set: no two new points closer than half the
             # smaller circumradius (the worse triangle, listed first, wins)
-            if c.shape[0] > 1:
-                pairs = cKDTree(c).query_pairs(r=0.5 * float(r.max()),
-                                               output_type="ndarray")
-                if pairs.size:
-                    i, j = pairs.min(axis=1), pairs.max(axis=1)
-                    close = np.hypot(*(c[i] - c[j]).T) < 0.5 * np.minimum(r[i], r[j])
-                    drop = np.zeros(c.shape[0], dtype=bool)
-                    drop[j[close]] = True
-                    c, r = c[~drop], r[~drop]
+            ok = _drop_later_of_close(c, 0.5 * r, np.minimum)
+            c, r = c[ok], r[ok]
             # ... and none almost on an existing point (scaled to its triangle)
             if c.shape[0]:
                 d, _ = cKDTree(pts).query(c)
@@ -954,7 +957,7 @@ class _Band:
             # only beside a seeded corner: elsewhere the flips hand a surplus inwards
             beside = np.zeros(n_b, dtype=bool)
             beside[nxt[self.corners]] = beside[prev[self.corners]] = True
-            bad = np.flatnonzero((_vertex_scores(theta, k[:n_b]) < REPAIR_SCORE) & beside)
+            bad = np.flatnonzero((_corner_scores(theta, k[:n_b]) < REPAIR_SCORE) & beside)
             if bad.size == 0:
                 return
             # each defect's nearest movable band neighbour
