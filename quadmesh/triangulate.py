@@ -836,6 +836,7 @@ def _relax(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
     near = np.arange(near.size)
     e = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
     deg = np.bincount(e[:, 0], minlength=n).astype(np.float64)
+    moving = np.flatnonzero(movable)     # (only these can enter a guard circle)
     for _ in range(steps):
         sx = np.bincount(e[:, 0], weights=points[e[:, 1], 0], minlength=n)
         sy = np.bincount(e[:, 0], weights=points[e[:, 1], 1], minlength=n)
@@ -846,7 +847,7 @@ def _relax(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
         stuck = np.zeros(n, dtype=bool)
         stuck[t[bad].ravel()] = True
         if guard is not None:
-            stuck |= movable & _guarded(guard, new)
+            stuck[moving] |= _guarded(guard, new[moving])
         new[stuck] = points[stuck]
         t_bad = (_signed(new, t) <= 0)
         if t_bad.any():          # a neighbour's move alone can still fold one
@@ -996,7 +997,8 @@ class _Band:
             ok = inside(self.bs, moved)
             dist, local = boundary_distance(self.bs, moved)
             ok &= dist > 0.3 * local
-            ok &= ~_guarded(self.guard, moved)
+            # (a fixed point stays where it is, guarded or not)
+            ok[self.movable] &= ~_guarded(self.guard, moved[self.movable])
             self.band = np.where(ok[:, None], moved, self.band)
             if (step + 1) % SMOOTH_STEPS == 0 or step == SMOOTH_ROUNDS - 1:
                 self.conform()
