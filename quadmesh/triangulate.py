@@ -32,9 +32,13 @@ circles that refinement and smoothing keep clear (:func:`_corner_seeds`);
 a corner neighbour still overloaded loses its nearest band point
 (:meth:`_Band.unload`).
 
-Every step is array code over all points or triangles; the loops are over
-rounds (a handful).  Deep inside, the lattice is kept as it is: valence 6,
-every angle 60 degrees.
+Every step but the repair is array code over all points or triangles, with
+loops over rounds (a handful).  The repair loops in Python over the defects
+the flips leave, searching each one's flip chains (at most ``REPAIR_DEPTH`` =
+3 flips a chain, in at most ``REPAIR_ROUNDS`` = 3 rounds): 20-70 ms a
+defect, and there are a few per seeded corner, not per triangle (at 1M
+coarse triangles 0-13 on the five bench domains, at most 0.33 s).  Deep
+inside, the lattice is kept as it is: valence 6, every angle 60 degrees.
 """
 
 from __future__ import annotations
