@@ -366,13 +366,20 @@ def inside(bs: BoundarySample, pts: np.ndarray) -> np.ndarray:
 
     The even-odd rule over all loops at once (holes lie inside the outer loop
     and apart, so an odd number of boundary crossings to the right means
-    inside).  Edges are bucketed into horizontal strips, so each point is
-    tested only against the few edges of its strip.
+    inside).
+    """
+    return _even_odd(bs.points[bs.edges[:, 0]], bs.points[bs.edges[:, 1]], pts)
+
+
+def _even_odd(a: np.ndarray, b: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Whether each point (K, 2) is enclosed by the closed loops of edges
+    ``a`` -> ``b`` (E, 2) by the even-odd rule, (K,) bool.
+
+    Edges are bucketed into horizontal strips, so each point is tested only
+    against the few edges of its strip.
     """
     if pts.shape[0] == 0:
         return np.zeros(0, dtype=bool)
-    a = bs.points[bs.edges[:, 0]]
-    b = bs.points[bs.edges[:, 1]]
     lo_y = np.minimum(a[:, 1], b[:, 1])
     hi_y = np.maximum(a[:, 1], b[:, 1])
     y0 = float(lo_y.min())
@@ -472,6 +479,33 @@ def _delaunay(points: np.ndarray) -> np.ndarray:
     flip = area < 0
     tri[flip] = tri[flip][:, [0, 2, 1]]
     return tri[area != 0]
+
+
+def _delaunay_without(points: np.ndarray, tri: np.ndarray, gone: np.ndarray):
+    """The Delaunay triangulation ``tri`` (T, 3) of ``points`` (V, 2) with the
+    points ``gone`` (V,) bool taken out: (T', 3) int64, still indexing
+    ``points`` (no triangle uses a gone point), or None where Qhull's choice
+    among cocircular points does not tile the hole.
+
+    Only the triangles at a gone point (the *cavity*) change: those left are
+    the Delaunay triangles of the cavity's other points that lie inside it
+    (each has an empty circumcircle, so it is one of theirs).
+    """
+    star = gone[tri].any(axis=1)
+    cavity = tri[star]
+    ring = np.unique(cavity[~gone[cavity]])
+    new = ring[_delaunay(points[ring])]
+    # the cavity's outline: its triangles' edges between kept points that no
+    # other cavity triangle shares
+    e = np.concatenate([cavity[:, [0, 1]], cavity[:, [1, 2]], cavity[:, [2, 0]]])
+    e = e[~gone[e].any(axis=1)]
+    n = points.shape[0]
+    rim = e[~np.isin(e[:, 0] * n + e[:, 1], e[:, 1] * n + e[:, 0])]
+    new = new[_even_odd(points[rim[:, 0]], points[rim[:, 1]], points[new].mean(axis=1))]
+    area = _signed(points, cavity).sum()
+    if abs(_signed(points, new).sum() - area) > 1e-9 * area:
+        return None
+    return np.concatenate([tri[~star], new])
 
 
 def _signed(points, tri) -> np.ndarray:
@@ -975,10 +1009,17 @@ class _Band:
             order = np.lexsort((d, e[:, 0]))
             e = e[order]
             first = np.r_[True, e[1:, 0] != e[:-1, 0]]
-            drop = np.zeros(n_band, dtype=bool)
-            drop[e[first, 1] - n_b] = True
+            gone = np.zeros(pts.shape[0], dtype=bool)
+            gone[e[first, 1]] = True
+            drop = gone[n_b:n_b + n_band]
             self.band, self.movable = self.band[~drop], self.movable[~drop]
-            self.conform()
+            # a Delaunay triangulation changes only in the removed points'
+            # stars: re-triangulate those, not the whole band
+            tri = _delaunay_without(pts, self.tri, gone)
+            if tri is None:
+                self.conform()
+            else:
+                self.tri = (np.cumsum(~gone) - 1)[tri]
 
     def smooth(self, h: float) -> None:
         """Laplacian smoothing of the movable band points, re-triangulated

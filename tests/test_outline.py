@@ -542,6 +542,31 @@ def test_tangent_turn_gives_the_curve_angle():
     assert np.allclose(theta[~corner], 180)
 
 
+def test_delaunay_without_points_matches_a_fresh_delaunay():
+    """Taking points out of a Delaunay triangulation by re-triangulating their
+    stars gives the Delaunay triangulation of the rest (random points, so no
+    four are cocircular), neighbouring removed points included."""
+    from quadmesh.triangulate import _delaunay, _delaunay_without
+
+    rng = np.random.default_rng(7)
+    pts = rng.uniform(0.0, 1.0, (400, 2))
+    tri = _delaunay(pts)
+    # away from the hull (a hull point's star is no closed hole)
+    order = np.linalg.norm(pts - 0.5, axis=1).argsort()
+    gone = np.zeros(400, dtype=bool)
+    gone[order[:3]] = True              # the middle three: a chain of neighbours
+    gone[rng.choice(order[3:200], 30, replace=False)] = True
+    got = _delaunay_without(pts, tri, gone)
+    keep = np.flatnonzero(~gone)
+    want = keep[_delaunay(pts[keep])]
+
+    def rows(t):
+        t = np.sort(t, axis=1)                               # as vertex sets
+        return set(map(tuple, t.tolist()))
+    assert got is not None and not gone[got].any()
+    assert rows(got) == rows(want) and got.shape == want.shape
+
+
 def test_coarse_outline_hands_boundary_surplus_inwards():
     """The annulus's coarse triangulation leaves no arc point with four
     triangles (45 degree quads); the lattice's surplus goes to the interior."""
