@@ -23,11 +23,22 @@ module seeds the interior with the equilateral lattice itself:
 5. drop the triangles outside the domain;
 6. flip edges at boundary vertices that carry too many triangles for their
    angle (each triangle there becomes a quad corner sharing that angle) and
-   relax the band again with the connectivity fixed.
+   relax the band again with the connectivity fixed; repair what is left by
+   short flip chains (:func:`_repair_valence`).
 
-Every step is array code over all points or triangles; the loops are over
-rounds (a handful).  Deep inside, the lattice is kept as it is: valence 6,
-every angle 60 degrees.
+Convex corners of 45-100 degrees get one triangle each: a fixed seed point
+over the corner's two neighbours, with the lattice cleared around it and
+circles that refinement and smoothing keep clear (:func:`_corner_seeds`);
+a corner neighbour still overloaded loses its nearest band point
+(:meth:`_Band.unload`).
+
+Every step but the repair is array code over all points or triangles, with
+loops over rounds (a handful).  The repair loops in Python over the defects
+the flips leave, searching each one's flip chains (at most ``REPAIR_DEPTH`` =
+3 flips a chain, in at most ``REPAIR_ROUNDS`` = 3 rounds): 20-70 ms a
+defect, and there are a few per seeded corner, not per triangle (at 1M
+coarse triangles 0-13 on the five bench domains, at most 0.33 s).  Deep
+inside, the lattice is kept as it is: valence 6, every angle 60 degrees.
 """
 
 from __future__ import annotations
@@ -55,6 +66,29 @@ FLIP_ROUNDS = 3
 FLIP_MIN_ANGLE = 20.0
 #: Smallest angle (degrees) a flip that only hands a vertex's surplus on may create.
 HANDOVER_MIN_ANGLE = 22.0
+#: Convex corners with an angle (degrees) in this range get a single triangle.
+CORNER_MIN_ANGLE = 45.0
+CORNER_MAX_ANGLE = 100.0
+#: Slack (radians) on those limits: a 100-degree corner computed from its
+#: points' coordinates comes out a few ulps either side.
+CORNER_ANGLE_TOL = 1e-9
+#: Lattice points nearer a corner seed than this many corner chords are dropped.
+CORNER_CLEAR = 0.6
+#: No point is added or moved within this many circumradii of a corner triangle.
+GUARD = 1.15
+#: Vertices whose corner score (sin of angle per triangle) is below this are
+#: repaired by chains of at most REPAIR_DEPTH flips, in up to REPAIR_ROUNDS rounds.
+REPAIR_SCORE = math.sin(math.radians(50.0))
+REPAIR_DEPTH = 3
+REPAIR_ROUNDS = 3
+#: Smallest angle (degrees) a repair flip may create (the relaxing repairs it;
+#: at 8 a straight-edge point three spacings from a corner kept four triangles,
+#: its one flip inwards making 7.9 degrees).
+REPAIR_MIN_ANGLE = 6.0
+#: ... and the smallest angle (degrees) the mesh may keep after that relaxing.
+REPAIR_KEEP_ANGLE = 15.0
+#: Rounds of dropping a band point beside an overloaded boundary point.
+UNLOAD_ROUNDS = 2
 #: Points within this many spacings of the boundary are smoothed.
 SMOOTH_BAND = 3.0
 
@@ -97,6 +131,8 @@ def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
     grid, pts = _lattice(bs, h)                 # grid: (rows, cols) lattice ids or -1
     dist, local = boundary_distance(bs, pts)
     keep = dist > PRUNE * local
+    seeds, clear, guard, corners = _corner_seeds(bs, pts)
+    keep &= ~clear
     band_w = SMOOTH_BAND * h
     core = keep & (dist >= band_w + 2 * h)
     context = core & (dist < band_w + 4 * h)
@@ -107,12 +143,13 @@ def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
     core_xy = pts[core]
     ctx_xy = pts[context]
     ctx_core = core_ids[context]
-    band = pts[noncore]
-    movable = dist[noncore] < band_w
-    sub = _Band(bs, band, movable, ctx_xy)
+    band = np.concatenate([pts[noncore], seeds])
+    movable = np.concatenate([dist[noncore] < band_w, np.zeros(seeds.shape[0], dtype=bool)])
+    sub = _Band(bs, band, movable, ctx_xy, guard, corners)
     sub.conform()
     sub.refine(h)
     sub.smooth(h)
+    sub.unload()
     bs, band = sub.bs, sub.band
     n_b, n_band = bs.points.shape[0], band.shape[0]
     # band triangles: those touching a boundary or band point
@@ -132,7 +169,21 @@ def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
     turn = _tangent_turn(bs)
     for _ in range(FLIP_ROUNDS):
         tri = _flip_for_corners(points, tri, n_b, turn)
-        points = _relax(points, tri, movable)
+        points = _relax(points, tri, movable, guard)
+    theta = _interior_angles(bs)[0]
+    for _ in range(REPAIR_ROUNDS):
+        new_tri, fixed = _repair_valence(points, tri, theta)
+        if not fixed:
+            break
+        new_points = _relax(points, new_tri, movable, guard)
+        # a repair flip may go down to REPAIR_MIN_ANGLE for the relaxing to
+        # mend; a round whose relaxed mesh is still worse than REPAIR_KEEP_ANGLE
+        # (and than before) is not taken: between fixed points nothing mends
+        worst = _angles(new_points, new_tri).min()
+        if np.degrees(worst) < min(REPAIR_KEEP_ANGLE,
+                                   np.degrees(_angles(points, tri).min())):
+            break
+        tri, points = new_tri, new_points
     return CoarseMesh(points=points, triangles=tri, boundary=bs)
 
 
@@ -164,6 +215,132 @@ def _lattice(bs: BoundarySample, h: float):
     return grid.reshape(x.shape), pts[ok]
 
 
+def _interior_angles(bs: BoundarySample) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The domain's angle (B,) at each boundary point between the curve's
+    tangents (radians), and each point's successor and predecessor (B,)
+    along its loop."""
+    p = bs.points
+    nxt = np.empty(p.shape[0], dtype=np.int64)
+    prev = np.empty(p.shape[0], dtype=np.int64)
+    nxt[bs.edges[:, 0]] = bs.edges[:, 1]
+    prev[bs.edges[:, 1]] = bs.edges[:, 0]
+    u, w = p[nxt] - p, p[prev] - p
+    # the domain is on the left: from the next edge round to the previous one
+    chord = np.mod(np.arctan2(w[:, 1], w[:, 0]) - np.arctan2(u[:, 1], u[:, 0]), 2 * np.pi)
+    return chord + _tangent_turn(bs), nxt, prev
+
+
+def _corner_seeds(bs: BoundarySample, pts: np.ndarray):
+    """Fixed interior points that make each convex corner a single triangle.
+
+    A corner whose angle is at most ``CORNER_MAX_ANGLE`` should carry one
+    coarse triangle, the one spanned by its two boundary neighbours ``b1``,
+    ``b2``: with two, its quads share the corner angle (45 degrees at a right
+    angle).  The lattice knows nothing of the corner, and its point nearest
+    the corner often sits inside that triangle's circumcircle, so Delaunay
+    splits the corner.  Here the lattice points near the corner are cleared
+    and one point is put at the apex of the equilateral triangle on
+    ``b1 b2`` (away from the corner): the corner triangle is then Delaunay,
+    and ``b1``, ``b2`` keep about 60 degrees per triangle beside it.
+
+    Where the corner has room (its own sides are the boundary nearest the
+    seed) the *flank* triangles, each neighbour's next boundary edge with the
+    seed, are guarded too: otherwise refinement puts a point in one (or splits
+    that edge) and the neighbour ends with four triangles on a straight line.
+
+    Returns the seed points (S, 2), which of ``pts`` (K, 2) to drop, the
+    guard: the corner and flank triangles' circumcircles (centres (G, 2),
+    radii (G,)), where refinement and smoothing must not put a point later,
+    and the seeded corners' boundary indices (S,).
+    """
+    theta, nxt, prev = _interior_angles(bs)
+    c = np.flatnonzero((theta >= np.radians(CORNER_MIN_ANGLE) - CORNER_ANGLE_TOL)
+                       & (theta <= np.radians(CORNER_MAX_ANGLE) + CORNER_ANGLE_TOL))
+    clear = np.zeros(pts.shape[0], dtype=bool)
+    if c.size == 0:
+        return np.zeros((0, 2)), clear, (np.zeros((0, 2)), np.zeros(0)), c
+    p, b1, b2 = bs.points[c], bs.points[nxt[c]], bs.points[prev[c]]
+    mid = 0.5 * (b1 + b2)
+    chord = np.hypot(*(b1 - b2).T)
+    out = mid - p
+    out /= np.maximum(np.hypot(*out.T), 1e-300)[:, None]
+    seed = mid + (0.5 * math.sqrt(3) * chord)[:, None] * out
+    dist, local = boundary_distance(bs, seed)
+    # not where the seed would crowd another boundary (a thin part, a hole)
+    ok = inside(bs, seed) & (dist > 0.6 * chord)
+    seed, mid, chord, c = seed[ok], mid[ok], chord[ok], c[ok]
+    # nor where two corners' seeds would crowd each other (a short edge
+    # between two corners)
+    ok = _drop_later_of_close(seed, chord, np.maximum)
+    seed, mid, chord, c = seed[ok], mid[ok], chord[ok], c[ok]
+    # the flanks: each neighbour's next triangle, over its next boundary
+    # point and the seed, so that it keeps three triangles in all -- where
+    # the corner has room, i.e. its own sides are the boundary nearest the seed
+    dist, _ = boundary_distance(bs, seed)
+    own = np.minimum(_line_distance(seed, bs.points[c], bs.points[nxt[c]]),
+                     _line_distance(seed, bs.points[c], bs.points[prev[c]]))
+    room = dist >= (1 - 1e-6) * own
+    b1, b2 = nxt[c[room]], prev[c[room]]
+    flanks = np.concatenate([np.stack([b1, nxt[b1]], 1), np.stack([prev[b2], b2], 1)])
+    s2 = np.concatenate([seed[room]] * 2)
+    f_centre, f_radius = _circumcentres(np.concatenate([bs.points, s2]), np.concatenate(
+        [flanks, bs.points.shape[0] + np.arange(s2.shape[0])[:, None]], axis=1))
+    guard = (np.concatenate([mid, f_centre]), np.concatenate([0.5 * chord, f_radius]))
+    if seed.shape[0] and pts.shape[0]:
+        from scipy.spatial import cKDTree
+
+        tree = cKDTree(pts)
+        for centre, radius in ((seed, CORNER_CLEAR * chord), (mid, 0.6 * chord)):
+            for near in tree.query_ball_point(centre, radius):     # one per corner
+                clear[near] = True
+    return seed, clear, guard, c
+
+
+def _drop_later_of_close(x: np.ndarray, size: np.ndarray, combine) -> np.ndarray:
+    """Which points of ``x`` (K, 2) to keep, (K,) bool: of each pair ``i < j``
+    nearer than ``combine(size[i], size[j])`` (``size`` (K,); ``combine``
+    ``np.minimum`` or ``np.maximum``) the later, ``j``, goes."""
+    keep = np.ones(x.shape[0], dtype=bool)
+    if x.shape[0] > 1:
+        from scipy.spatial import cKDTree
+
+        pairs = cKDTree(x).query_pairs(r=float(size.max()), output_type="ndarray")
+        i, j = pairs.min(axis=1), pairs.max(axis=1)
+        keep[j[np.hypot(*(x[i] - x[j]).T) < combine(size[i], size[j])]] = False
+    return keep
+
+
+def _line_distance(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance (K,) from each point ``x`` (K, 2) to the line through ``a``, ``b`` (K, 2)."""
+    ab = b - a
+    cross = ab[:, 0] * (x - a)[:, 1] - ab[:, 1] * (x - a)[:, 0]
+    return np.abs(cross) / np.maximum(np.hypot(*ab.T), 1e-300)
+
+
+def _guarded(guard: tuple[np.ndarray, np.ndarray], x: np.ndarray) -> np.ndarray:
+    """Whether each point (K, 2) lies in a guarded corner circle, (K,) bool."""
+    hold, _ = _circles_holding(guard[0], GUARD * guard[1], x, 4)
+    return hold.any(axis=1)
+
+
+def _circles_holding(centre: np.ndarray, radius: np.ndarray, x: np.ndarray,
+                     k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Which of its ``k`` nearest circles (centres (C, 2), radii (C,)) strictly
+    hold each point of ``x`` (K, 2).
+
+    Returns ``hold`` (K, min(k, C)) bool, column j for the j-th nearest
+    centre, and ``near`` (K, min(k, C)) int64, that centre's index.
+    """
+    k = min(k, centre.shape[0])
+    if k == 0 or x.shape[0] == 0:
+        return np.zeros((x.shape[0], k), dtype=bool), np.zeros((x.shape[0], k), dtype=np.int64)
+    from scipy.spatial import cKDTree
+
+    d, near = cKDTree(centre).query(x, k=k)
+    d, near = d.reshape(x.shape[0], k), near.reshape(x.shape[0], k)
+    return d < radius[near], near
+
+
 def _lattice_triangles(grid: np.ndarray, ids: np.ndarray) -> np.ndarray:
     """Counter-clockwise lattice triangles (T, 3) whose corners all have ids >= 0.
 
@@ -189,13 +366,20 @@ def inside(bs: BoundarySample, pts: np.ndarray) -> np.ndarray:
 
     The even-odd rule over all loops at once (holes lie inside the outer loop
     and apart, so an odd number of boundary crossings to the right means
-    inside).  Edges are bucketed into horizontal strips, so each point is
-    tested only against the few edges of its strip.
+    inside).
+    """
+    return _even_odd(bs.points[bs.edges[:, 0]], bs.points[bs.edges[:, 1]], pts)
+
+
+def _even_odd(a: np.ndarray, b: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Whether each point (K, 2) is enclosed by the closed loops of edges
+    ``a`` -> ``b`` (E, 2) by the even-odd rule, (K,) bool.
+
+    Edges are bucketed into horizontal strips, so each point is tested only
+    against the few edges of its strip.
     """
     if pts.shape[0] == 0:
         return np.zeros(0, dtype=bool)
-    a = bs.points[bs.edges[:, 0]]
-    b = bs.points[bs.edges[:, 1]]
     lo_y = np.minimum(a[:, 1], b[:, 1])
     hi_y = np.maximum(a[:, 1], b[:, 1])
     y0 = float(lo_y.min())
@@ -297,6 +481,33 @@ def _delaunay(points: np.ndarray) -> np.ndarray:
     return tri[area != 0]
 
 
+def _delaunay_without(points: np.ndarray, tri: np.ndarray, gone: np.ndarray):
+    """The Delaunay triangulation ``tri`` (T, 3) of ``points`` (V, 2) with the
+    points ``gone`` (V,) bool taken out: (T', 3) int64, still indexing
+    ``points`` (no triangle uses a gone point), or None where Qhull's choice
+    among cocircular points does not tile the hole.
+
+    Only the triangles at a gone point (the *cavity*) change: those left are
+    the Delaunay triangles of the cavity's other points that lie inside it
+    (each has an empty circumcircle, so it is one of theirs).
+    """
+    star = gone[tri].any(axis=1)
+    cavity = tri[star]
+    ring = np.unique(cavity[~gone[cavity]])
+    new = ring[_delaunay(points[ring])]
+    # the cavity's outline: its triangles' edges between kept points that no
+    # other cavity triangle shares
+    e = np.concatenate([cavity[:, [0, 1]], cavity[:, [1, 2]], cavity[:, [2, 0]]])
+    e = e[~gone[e].any(axis=1)]
+    n = points.shape[0]
+    rim = e[~np.isin(e[:, 0] * n + e[:, 1], e[:, 1] * n + e[:, 0])]
+    new = new[_even_odd(points[rim[:, 0]], points[rim[:, 1]], points[new].mean(axis=1))]
+    area = _signed(points, cavity).sum()
+    if abs(_signed(points, new).sum() - area) > 1e-9 * area:
+        return None
+    return np.concatenate([tri[~star], new])
+
+
 def _signed(points, tri) -> np.ndarray:
     a, b, c = points[tri[:, 0]], points[tri[:, 1]], points[tri[:, 2]]
     return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1])
@@ -350,31 +561,33 @@ def _circumcentres(points: np.ndarray, tri: np.ndarray) -> tuple[np.ndarray, np.
 
 
 def _encroached(bs: BoundarySample, c: np.ndarray) -> np.ndarray:
-    """For each point, a boundary edge whose diametral circle holds it, or -1."""
-    from scipy.spatial import cKDTree
-
-    out = np.full(c.shape[0], -1, dtype=np.int64)
-    if c.shape[0] == 0:
-        return out
+    """For each point (K, 2), a boundary edge whose diametral circle holds it,
+    or -1: (K,) int64."""
     a = bs.points[bs.edges[:, 0]]
     b = bs.points[bs.edges[:, 1]]
-    mid = 0.5 * (a + b)
-    rad = 0.5 * np.hypot(*(b - a).T)
-    tree = cKDTree(mid)
-    k = min(6, mid.shape[0])
-    d, near = tree.query(c, k=k)
-    d, near = d.reshape(c.shape[0], k), near.reshape(c.shape[0], k)
-    inside_circle = d < rad[near] * (1 - 1e-9)
-    first = inside_circle.argmax(axis=1)
-    has = inside_circle.any(axis=1)
-    out[has] = near[np.flatnonzero(has), first[has]]
+    hold, near = _circles_holding(0.5 * (a + b), 0.5 * np.hypot(*(b - a).T) * (1 - 1e-9),
+                                  c, 6)
+    out = np.full(c.shape[0], -1, dtype=np.int64)
+    has = hold.any(axis=1)
+    out[has] = near[np.flatnonzero(has), hold.argmax(axis=1)[has]]
     return out
 
 
-def _corner_scores(theta: np.ndarray, k: np.ndarray) -> np.ndarray:
+def _corner_scores(theta, k):
     """The best scaled Jacobian the quads at a vertex can reach: the vertex's
-    angle shared by its ``k`` triangles, ``sin(theta / k)``."""
-    return np.sin(theta / np.maximum(k, 1))
+    angle ``theta`` (radians) shared by its ``k`` triangles, ``sin(theta / k)``,
+    taken no further than 180 degrees per corner (beyond: -1).  Any shape
+    (``theta`` and ``k`` broadcast), float64."""
+    per = theta / np.maximum(k, 1)
+    return np.where(per <= np.pi, np.sin(per), -1.0)
+
+
+def _vertex_angles(theta: np.ndarray, n: int) -> np.ndarray:
+    """Each of ``n`` vertices' angle (n,), radians: ``theta`` (B,) for the
+    boundary points, which come first, and 360 degrees inside."""
+    full = np.full(n, 2 * np.pi)
+    full[:theta.size] = theta
+    return full
 
 
 def _tangent_turn(bs: BoundarySample) -> np.ndarray:
@@ -502,17 +715,166 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
     return tri
 
 
+def _repair_valence(points: np.ndarray, tri: np.ndarray, theta: np.ndarray):
+    """Fix the vertices whose quads cannot reach ``REPAIR_SCORE`` by a short
+    chain of edge flips; returns the triangles and how many were fixed.
+
+    The lattice kernel gives each coarse triangle one quad corner at each of
+    its vertices, and smoothing shares a vertex's angle evenly among them:
+    a vertex with ``k`` triangles in an angle ``A`` caps the scaled Jacobian
+    at ``sin(A / k)`` (:func:`_corner_scores`) whatever the triangles' shapes.
+    :func:`_flip_for_corners` spreads surpluses with flips that keep every
+    angle above a bound; the few vertices it leaves (typically a straight
+    boundary point beside a corner's lone triangle, with four triangles:
+    45 degrees) are searched here one by one: every chain of up to
+    ``REPAIR_DEPTH`` flips, each at the vertex the previous one burdened,
+    scored by the worst vertex score it touches, then its smallest triangle
+    angle.  A chain is taken if it raises the worst score and keeps every
+    new triangle's angles above ``REPAIR_MIN_ANGLE``: the smoothing that
+    follows (here with the connectivity fixed, then on the refined mesh)
+    evens out shapes, not valences.  The loop is over the defects only.
+    """
+    n = points.shape[0]
+    k = np.bincount(tri.ravel(), minlength=n)
+    score = _corner_scores(_vertex_angles(theta, n), k)
+    # (a sharp corner's one triangle is as good as it gets)
+    bad = np.flatnonzero((score < REPAIR_SCORE) & (k > 1))
+    if bad.size == 0:
+        return tri, 0
+    # the triangles within a few rings of the defects: a small local problem
+    near = np.zeros(n, dtype=bool)
+    near[bad] = True
+    for _ in range(REPAIR_DEPTH + 1):
+        near[tri[near[tri].any(axis=1)]] = True
+    local = np.flatnonzero(near[tri].all(axis=1))
+    state = _LocalTriangles(points, tri, local, k, theta)
+    fixed = 0
+    for v in bad.tolist():                      # a handful of defects
+        if state.score(v) >= REPAIR_SCORE:
+            continue                            # an earlier chain fixed it
+        chain = state.best_chain(v)
+        if chain is not None:
+            for edge in chain:
+                state.flip(*edge)
+            fixed += 1
+    out = tri.copy()
+    ids = np.fromiter(state.tri.keys(), dtype=np.int64, count=len(state.tri))
+    out[ids] = np.array([state.tri[i] for i in ids.tolist()], dtype=np.int64).reshape(-1, 3)
+    return out, fixed
+
+
+class _LocalTriangles:
+    """Triangles near the defects as mutable dicts, for :func:`_repair_valence`.
+
+    ``tri`` maps a triangle's global index to its (counter-clockwise) vertex
+    triple; ``at`` a vertex to the set of its triangles.  Vertices touched by
+    a chain are all interior to the region, so their triangle sets are whole.
+    """
+
+    def __init__(self, points, tri, local, k, theta) -> None:
+        self.points = points
+        self.angle = _vertex_angles(theta, k.size)
+        self.k = k.copy()
+        self.tri = {int(t): tuple(int(x) for x in tri[t]) for t in local.tolist()}
+        self.at: dict = {}
+        for t, abc in self.tri.items():
+            for x in abc:
+                self.at.setdefault(x, set()).add(t)
+        # vertices whose whole fan is local
+        kk = np.bincount(tri[local].ravel(), minlength=k.size)
+        self.inner = {x for x in self.at if kk[x] == k[x]}
+
+    def score(self, v: int) -> float:
+        return float(_corner_scores(self.angle[v], self.k[v]))
+
+    def _flip_of(self, u: int, v: int):
+        """The flip of edge (u, v): its two triangles and the new ones, or None."""
+        both = [t for t in self.at.get(u, ()) if v in self.tri[t]]
+        if len(both) != 2:
+            return None                      # a boundary edge (or not local)
+        t1, t2 = both
+        a1 = self.tri[t1]
+        i = a1.index(u)
+        if a1[(i + 1) % 3] != v:             # orient so (u, v, a) is t1
+            t1, t2 = t2, t1
+            a1 = self.tri[t1]
+            i = a1.index(u)
+        a = a1[(i + 2) % 3]
+        b = next(x for x in self.tri[t2] if x != u and x != v)
+        return t1, t2, (u, b, a), (b, v, a)
+
+    def _valid(self, new1, new2) -> float:
+        """The smallest angle (degrees) of the new triangles, or -1 if one is
+        turned over."""
+        t = np.array([new1, new2])
+        if (_signed(self.points, t) <= 0).any():
+            return -1.0
+        return float(np.degrees(_angles(self.points, t).min()))
+
+    def flip(self, u: int, v: int) -> None:
+        t1, t2, new1, new2 = self._flip_of(u, v)
+        a, b = new1[2], new1[1]
+        self.at[u].discard(t2)
+        self.at[v].discard(t1)
+        self.at[a].add(t2)
+        self.at[b].add(t1)
+        self.tri[t1], self.tri[t2] = new1, new2
+        for x, d in ((u, -1), (v, -1), (a, 1), (b, 1)):
+            self.k[x] += d
+
+    def best_chain(self, v: int):
+        """The best chain of flips starting at ``v`` (see _repair_valence)."""
+        start = self.score(v)
+        best = [None, (start, -1.0)]
+        touched0 = {v}
+
+        def search(chain, touched, low_angle):
+            worst = min(self.score(x) for x in touched)
+            if chain:
+                key = (round(worst, 9), low_angle)
+                if worst > start + 1e-9 and key > best[1]:
+                    best[0], best[1] = list(chain), key
+            if len(chain) == REPAIR_DEPTH:
+                return
+            # the next flip starts at a vertex the chain left (or found) worst
+            carriers = sorted(x for x in touched if self.score(x) <= worst + 1e-9)
+            for carrier in carriers:
+                if carrier not in self.inner:
+                    continue
+                for w in sorted({x for t in self.at[carrier] for x in self.tri[t]}
+                                - {carrier}):
+                    f = self._flip_of(carrier, w)
+                    if f is None or w not in self.inner:
+                        continue
+                    _, _, new1, new2 = f
+                    a, b = new1[2], new1[1]
+                    if a not in self.inner or b not in self.inner:
+                        continue
+                    angle = self._valid(new1, new2)
+                    if angle < REPAIR_MIN_ANGLE:
+                        continue
+                    self.flip(carrier, w)
+                    search(chain + [(carrier, w)], touched | {carrier, w, a, b},
+                           min(low_angle, angle))
+                    self.flip(a, b)              # undo: the new edge flips back
+
+        search([], touched0, 180.0)
+        return best[0]
+
+
 def _relax(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
-           steps: int = 4) -> np.ndarray:
+           guard=None, steps: int = 4) -> np.ndarray:
     """Laplacian steps for ``movable`` points with the connectivity fixed; a
     step is kept only where no triangle at a moved point turns over or gets
-    an angle below 15 degrees."""
+    an angle below 15 degrees, and no point enters a ``guard`` circle (see
+    :func:`_corner_seeds`)."""
     n = points.shape[0]
     near = np.flatnonzero(movable[tri].any(axis=1))
     tri = tri[near]                     # every edge at a movable point is in here
     near = np.arange(near.size)
     e = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
     deg = np.bincount(e[:, 0], minlength=n).astype(np.float64)
+    moving = np.flatnonzero(movable)     # (only these can enter a guard circle)
     for _ in range(steps):
         sx = np.bincount(e[:, 0], weights=points[e[:, 1], 0], minlength=n)
         sy = np.bincount(e[:, 0], weights=points[e[:, 1], 1], minlength=n)
@@ -522,6 +884,8 @@ def _relax(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
         bad = (_signed(new, t) <= 0) | (np.degrees(_angles(new, t).min(axis=1)) < 15.0)
         stuck = np.zeros(n, dtype=bool)
         stuck[t[bad].ravel()] = True
+        if guard is not None:
+            stuck[moving] |= _guarded(guard, new[moving])
         new[stuck] = points[stuck]
         t_bad = (_signed(new, t) <= 0)
         if t_bad.any():          # a neighbour's move alone can still fold one
@@ -539,8 +903,10 @@ class _Band:
     the context (core lattice points that never move).
     """
 
-    def __init__(self, bs, band, movable, context) -> None:
+    def __init__(self, bs, band, movable, context, guard, corners) -> None:
         self.bs = bs
+        self.guard = guard
+        self.corners = corners
         self.band = band
         self.movable = movable
         self.context = context
@@ -592,18 +958,12 @@ class _Band:
                 ok = inside(self.bs, c)
                 dist, _ = boundary_distance(self.bs, c)
                 ok &= dist < SMOOTH_BAND * h
+                ok &= ~_guarded(self.guard, c)
                 c, r = c[ok], r[ok]
             # an independent set: no two new points closer than half the
             # smaller circumradius (the worse triangle, listed first, wins)
-            if c.shape[0] > 1:
-                pairs = cKDTree(c).query_pairs(r=0.5 * float(r.max()),
-                                               output_type="ndarray")
-                if pairs.size:
-                    i, j = pairs.min(axis=1), pairs.max(axis=1)
-                    close = np.hypot(*(c[i] - c[j]).T) < 0.5 * np.minimum(r[i], r[j])
-                    drop = np.zeros(c.shape[0], dtype=bool)
-                    drop[j[close]] = True
-                    c, r = c[~drop], r[~drop]
+            ok = _drop_later_of_close(c, 0.5 * r, np.minimum)
+            c, r = c[ok], r[ok]
             # ... and none almost on an existing point (scaled to its triangle)
             if c.shape[0]:
                 d, _ = cKDTree(pts).query(c)
@@ -615,6 +975,51 @@ class _Band:
             self.band = np.concatenate([self.band, c])
             self.movable = np.concatenate([self.movable, np.ones(c.shape[0], dtype=bool)])
             self.conform()
+
+    def unload(self) -> None:
+        """Drop a band point beside each boundary point that carries too many
+        triangles for its angle, and re-triangulate.
+
+        Next to a corner's lone triangle the band's first row of points is
+        out of step with the boundary points (it came from a lattice that
+        knows nothing of the corner), and a boundary point there gets four
+        triangles on a straight line: 45-degree quads.  Without its nearest
+        band neighbour the point's fan closes over the gap with one triangle
+        fewer; no flip can do that without moving the surplus elsewhere.
+        """
+        for _ in range(UNLOAD_ROUNDS):
+            n_b, n_band = self.bs.points.shape[0], self.band.shape[0]
+            pts = self.points()
+            tri = self.tri
+            theta, nxt, prev = _interior_angles(self.bs)
+            k = np.bincount(tri.ravel(), minlength=pts.shape[0])
+            # only beside a seeded corner: elsewhere the flips hand a surplus inwards
+            beside = np.zeros(n_b, dtype=bool)
+            beside[nxt[self.corners]] = beside[prev[self.corners]] = True
+            bad = np.flatnonzero((_corner_scores(theta, k[:n_b]) < REPAIR_SCORE) & beside)
+            if bad.size == 0:
+                return
+            # each defect's nearest movable band neighbour
+            e = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
+            e = e[np.isin(e[:, 0], bad) & (e[:, 1] >= n_b) & (e[:, 1] < n_b + n_band)]
+            e = e[self.movable[e[:, 1] - n_b]]
+            if e.shape[0] == 0:
+                return
+            d = np.hypot(*(pts[e[:, 0]] - pts[e[:, 1]]).T)
+            order = np.lexsort((d, e[:, 0]))
+            e = e[order]
+            first = np.r_[True, e[1:, 0] != e[:-1, 0]]
+            gone = np.zeros(pts.shape[0], dtype=bool)
+            gone[e[first, 1]] = True
+            drop = gone[n_b:n_b + n_band]
+            self.band, self.movable = self.band[~drop], self.movable[~drop]
+            # a Delaunay triangulation changes only in the removed points'
+            # stars: re-triangulate those, not the whole band
+            tri = _delaunay_without(pts, self.tri, gone)
+            if tri is None:
+                self.conform()
+            else:
+                self.tri = (np.cumsum(~gone) - 1)[tri]
 
     def smooth(self, h: float) -> None:
         """Laplacian smoothing of the movable band points, re-triangulated
@@ -637,6 +1042,8 @@ class _Band:
             ok = inside(self.bs, moved)
             dist, local = boundary_distance(self.bs, moved)
             ok &= dist > 0.3 * local
+            # (a fixed point stays where it is, guarded or not)
+            ok[self.movable] &= ~_guarded(self.guard, moved[self.movable])
             self.band = np.where(ok[:, None], moved, self.band)
             if (step + 1) % SMOOTH_STEPS == 0 or step == SMOOTH_ROUNDS - 1:
                 self.conform()

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from quadmesh import case_from_data, coarse_topology, load_case, refine
@@ -515,21 +515,56 @@ def test_tangent_turn_gives_the_curve_angle():
     """Inside an arc the chords meet at 180 degrees minus the edge's turn; the
     correction restores the tangents' 180 degrees, on the outer loop and on holes."""
     from quadmesh.outline import domain_from_data, sample_boundary
-    from quadmesh.triangulate import _tangent_turn
+    from quadmesh.triangulate import _interior_angles, _tangent_turn
 
     d = domain_from_data({"outer": {"circle": {"center": [0, 0], "radius": 5}},
                           "holes": [{"circle": {"center": [0, 0], "radius": 1.25}}]}, 0.5)
     bs = sample_boundary(d, 0.5)
-    p = bs.points
-    prev = np.empty(p.shape[0], dtype=np.int64)
-    nxt = np.empty(p.shape[0], dtype=np.int64)
-    nxt[bs.edges[:, 0]] = bs.edges[:, 1]
-    prev[bs.edges[:, 1]] = bs.edges[:, 0]
-    u, w = p[nxt] - p, p[prev] - p
-    # the domain is on the left: interior angle from the next edge round to the previous
-    chord = np.mod(np.arctan2(w[:, 1], w[:, 0]) - np.arctan2(u[:, 1], u[:, 0]), 2 * np.pi)
-    assert np.allclose(chord + _tangent_turn(bs), np.pi, atol=1e-12)
-    assert (chord[bs.loop[bs.edges[:, 0]] == 0] < np.pi).all()
+    theta = _interior_angles(bs)[0]
+    chord = theta - _tangent_turn(bs)
+    assert np.allclose(theta, np.pi, atol=1e-12)
+    loop = np.empty(bs.points.shape[0], dtype=np.int64)
+    loop[bs.edges[:, 0]] = bs.loop                   # each point's loop
+    assert (chord[loop == 0] < np.pi).all()
+    # polygons: 90 degrees at the outer corners, 270 at a hole's, 180 between
+    d = domain_from_data({"outer": [[0, 0], [1, 0], [1, 1], [0, 1]],
+                          "holes": [[[0.25, 0.25], [0.75, 0.25], [0.75, 0.75],
+                                     [0.25, 0.75]]]}, 0.125)
+    bs = sample_boundary(d, 0.125)
+    theta = np.degrees(_interior_angles(bs)[0])
+    x, y = bs.points.T
+    x, y = np.round(x, 9), np.round(y, 9)
+    corner = (np.isin(x, [0, 1]) & np.isin(y, [0, 1])) \
+        | (np.isin(x, [0.25, 0.75]) & np.isin(y, [0.25, 0.75]))
+    hole = np.zeros(bs.points.shape[0], dtype=bool)
+    hole[bs.edges[:, 0]] = bs.loop == 1
+    assert np.allclose(theta[corner & ~hole], 90) and np.allclose(theta[corner & hole], 270)
+    assert np.allclose(theta[~corner], 180)
+
+
+def test_delaunay_without_points_matches_a_fresh_delaunay():
+    """Taking points out of a Delaunay triangulation by re-triangulating their
+    stars gives the Delaunay triangulation of the rest (random points, so no
+    four are cocircular), neighbouring removed points included."""
+    from quadmesh.triangulate import _delaunay, _delaunay_without
+
+    rng = np.random.default_rng(7)
+    pts = rng.uniform(0.0, 1.0, (400, 2))
+    tri = _delaunay(pts)
+    # away from the hull (a hull point's star is no closed hole)
+    order = np.linalg.norm(pts - 0.5, axis=1).argsort()
+    gone = np.zeros(400, dtype=bool)
+    gone[order[:3]] = True              # the middle three: a chain of neighbours
+    gone[rng.choice(order[3:200], 30, replace=False)] = True
+    got = _delaunay_without(pts, tri, gone)
+    keep = np.flatnonzero(~gone)
+    want = keep[_delaunay(pts[keep])]
+
+    def rows(t):
+        t = np.sort(t, axis=1)                               # as vertex sets
+        return set(map(tuple, t.tolist()))
+    assert got is not None and not gone[got].any()
+    assert rows(got) == rows(want) and got.shape == want.shape
 
 
 def test_coarse_outline_hands_boundary_surplus_inwards():
@@ -543,3 +578,136 @@ def test_coarse_outline_hands_boundary_surplus_inwards():
     cm = triangulate(d, 0.434)
     k = np.bincount(cm.triangles.ravel(), minlength=cm.points.shape[0])
     assert k[:cm.boundary.points.shape[0]].max() <= 3
+
+
+def test_corner_seeds_take_corners_at_the_angle_limits():
+    """A parallelogram with 80 and 100 degree corners (100 = CORNER_MAX_ANGLE):
+    its corner angles, computed from the coordinates, come out a few ulps off,
+    and every corner still gets its seed, on every one of a range of lengths."""
+    from quadmesh.outline import domain_from_data, sample_boundary
+    from quadmesh.triangulate import _corner_seeds, _interior_angles, _lattice
+
+    a = math.radians(80.0)
+    off = 0.0
+    for length in np.linspace(1.0, 2.0, 20):
+        outer = [[0, 0], [length, 0], [length + math.cos(a), math.sin(a)],
+                 [math.cos(a), math.sin(a)]]
+        bs = sample_boundary(domain_from_data({"outer": outer}, 0.1), 0.1)
+        theta = np.degrees(_interior_angles(bs)[0])
+        corners = np.flatnonzero(np.abs(theta - 180) > 1)
+        assert np.allclose(theta[corners], [80, 100, 80, 100])
+        off = max(off, float(np.abs(theta[corners] - [80, 100, 80, 100]).max()))
+        seeds, _, _, seeded = _corner_seeds(bs, _lattice(bs, 0.1)[1])
+        assert seeds.shape == (4, 2) and sorted(seeded.tolist()) == corners.tolist()
+    assert off > 0                      # the limit really is met only to rounding
+
+
+# --------------------------------------------------------------------------
+# corners: valence of the coarse triangulation, and what it costs the quads
+
+
+def _rectangle_with_hole(width, spacing, hw, hh, fx, fy):
+    """The rectangle ``width`` x 1 with a rectangular hole at least three coarse
+    spacings from the outer edges (room for each corner to get its own
+    triangles); ``hw``, ``hh`` (hole size), ``fx``, ``fy`` (its place) are
+    fractions in [0, 1] of the room left, so every value is valid."""
+    margin = 3 * spacing
+    hw = 2 * spacing + hw * (width - 2 * margin - 2 * spacing)
+    hh = 2 * spacing + hh * (1.0 - 2 * margin - 2 * spacing)
+    x0 = margin + fx * (width - 2 * margin - hw)
+    y0 = margin + fy * (1.0 - 2 * margin - hh)
+    hole = [[x0, y0], [x0 + hw, y0], [x0 + hw, y0 + hh], [x0, y0 + hh]]
+    return {"outer": [[0, 0], [width, 0], [width, 1], [0, 1]], "holes": [hole]}
+
+
+@st.composite
+def rectangles_with_holes(draw):
+    """A rectangle of random aspect with a rectangular hole of random aspect,
+    size and place (:func:`_rectangle_with_hole`), and the coarse spacing."""
+    width = draw(st.floats(1.0, 2.5))
+    spacing = draw(st.floats(0.07, 0.11))
+    fractions = draw(st.tuples(*[st.floats(0.0, 1.0)] * 4))
+    return _rectangle_with_hole(width, spacing, *fractions), spacing
+
+
+def _corner_caps(domain, spacing):
+    """The coarse triangulation's boundary vertex scores ``sin(A / d)`` (B,)
+    for ``d`` triangles in an angle ``A``, and its interior valences (V - B,)."""
+    from quadmesh.outline import domain_from_data
+    from quadmesh.triangulate import _interior_angles, triangulate
+
+    cm = triangulate(domain_from_data(domain, spacing), spacing)
+    n_b = cm.boundary.points.shape[0]
+    d = np.bincount(cm.triangles.ravel(), minlength=cm.points.shape[0])
+    theta = _interior_angles(cm.boundary)[0]
+    return np.sin(theta / d[:n_b]), d[n_b:]
+
+
+#: A straight-edge point three spacings from a corner kept four triangles here
+#: while repair flips had to keep 8 degrees (its one flip inwards made 7.9).
+FOUR_ON_A_LINE = ({"outer": [[0, 0], [1.16027691103561, 0], [1.16027691103561, 1], [0, 1]],
+                   "holes": [[[0.3822839241675544, 0.4221054040776687],
+                              [0.7587604600525264, 0.4221054040776687],
+                              [0.7587604600525264, 0.7448888854320752],
+                              [0.3822839241675544, 0.7448888854320752]]]},
+                  0.08031819835043962)
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(rectangles_with_holes())
+@example(FOUR_ON_A_LINE)
+def test_rectangle_outlines_have_no_valence_defects(data):
+    """In the blocks scheme a coarse vertex with ``d`` triangles in an angle ``A``
+    caps the quads there at ``sin(A / d)``: no boundary vertex goes below
+    sin 45 degrees (at most one triangle at a 90-degree corner, four on a
+    straight edge, six at a hole's 270-degree corner) and no interior vertex
+    has more than eight triangles.  (The sharper goal, sin 50 degrees and
+    seven, is met on nearly all: see the next test.)"""
+    score, valence = _corner_caps(*data)
+    assert score.min() >= math.sin(math.radians(45)) - 1e-12
+    assert valence.max() <= 8
+
+
+def test_rectangle_outlines_nearly_all_meet_the_sin_50_cap():
+    """On 300 seeded rectangles with holes, at least 99% keep every boundary
+    vertex at sin 50 degrees or more (at most three triangles on a straight
+    edge) and every interior vertex at seven triangles or fewer.
+
+    Known misses (0.4% of 1000 draws): a straight-edge point near a corner
+    keeps a fourth triangle when no chain of three flips can hand it inwards
+    without a triangle below REPAIR_MIN_ANGLE, or a repair round is undone
+    because the relaxed mesh keeps an angle below REPAIR_KEEP_ANGLE; and,
+    rarely, an interior vertex keeps eight."""
+    rng = np.random.default_rng(2024)
+    met = 0
+    for _ in range(300):
+        width, spacing = rng.uniform(1.0, 2.5), rng.uniform(0.07, 0.11)
+        domain = _rectangle_with_hole(width, spacing, *rng.uniform(0.0, 1.0, 4))
+        score, valence = _corner_caps(domain, spacing)
+        met += bool(score.min() >= math.sin(math.radians(50)) - 1e-12 and valence.max() <= 7)
+    assert met >= 297
+
+
+SQUARE_HOLE = {"outer": [[0, 0], [1, 0], [1, 1], [0, 1]],
+               "holes": [[[0.25, 0.25], [0.75, 0.25], [0.75, 0.75], [0.25, 0.75]]]}
+
+
+@pytest.mark.parametrize("size", [
+    0.0125,                  # n = 8, coarse spacing 0.1: ~7.6k quads
+    0.005625,                # n = 16, coarse spacing 0.09: ~38k quads
+    # n = 8, coarse spacing 0.08: a corner's neighbour kept a fourth triangle
+    # (0.704) while repair flips had to keep 8 degrees
+    0.01,
+])
+def test_square_hole_quads_beat_the_corner_cap(size):
+    """With one coarse triangle per corner and no straight boundary vertex with
+    four, the default outline pipeline (blocks + multilevel smoothing) gets the
+    square plate with a square hole above the old 0.707 = sin 45 cap."""
+    from quadmesh.multilevel import smooth_mesh
+
+    case = case_from_data({"domain": SQUARE_HOLE, "size": size})
+    topo, mesh = _mesh(case)
+    mesh, _ = smooth_mesh(topo, mesh, case.scheme, case.smooth)
+    # (smoothed: interior nodes have left their patches' straight lines)
+    check_mesh(mesh, topo, holes=1, scheme=case.scheme, patch_areas=False)
+    assert metrics(mesh.points, mesh.quads).scaled_jacobian.min() >= 0.75
