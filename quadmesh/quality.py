@@ -103,10 +103,13 @@ DBL_MIN = 1.0e-30
 DBL_MAX = 1.0e30
 
 #: Default number of elements processed at once.  The temporaries take about
-#: 60 float64 values (~480 bytes) per element, ~30 MB for 2**16 elements;
+#: 60 float64 values (~480 bytes) per element, ~4 MB for 2**13 elements;
 #: small chunks stay in cache and are faster than large ones (measured:
-#: 10M quads take 3.4 s with 2**15, 3.8 s with 2**16, 5.8 s with 2**20).
-DEFAULT_CHUNK_SIZE = 1 << 16
+#: 10M quads take 3.4 s with 2**15, 3.8 s with 2**16, 5.8 s with 2**20; on a
+#: 2 MB-L2 machine 110k quads take 19 ms with 2**13, 39 ms with 2**16 for
+#: :func:`metrics` and 13 ms against 27 ms for :func:`scaled_jacobian`; below
+#: 2**12 the per-chunk calls start to cost more than the cache saves).
+DEFAULT_CHUNK_SIZE = 1 << 13
 
 METRIC_NAMES = (
     "scaled_jacobian",
