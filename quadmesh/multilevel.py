@@ -109,16 +109,19 @@ def smooth_blocks(topo: Topology, mesh: QuadMesh | None = None,
         level_topo = topo if last else coarse_topology(topo.case.with_divisions(n))
         level_mesh = mesh if last else refine(level_topo, scheme="blocks")
         start, level_options = level_mesh, options
+        start_sj = sj0 if last else None
         classified = classify_boundary(level_mesh.points, level_mesh.quads,
                                        options.boundary == "slide")
         if previous is not None:
             carried = _carry(previous, level_topo, level_mesh, classified)
-            before = sj0 if last else scaled_jacobian(level_mesh.points, level_mesh.quads)
-            if _no_worse(before, carried):
-                start = carried
+            if start_sj is None:
+                start_sj = scaled_jacobian(level_mesh.points, level_mesh.quads)
+            carried_sj = scaled_jacobian(carried.points, carried.quads)
+            if _no_worse(start_sj, carried_sj):
+                start, start_sj = carried, carried_sj
                 if level_mesh.n_quads > FULL_SWEEPS_BELOW:
                     level_options = replace(options, sweeps=min(options.sweeps, options.polish))
-        smoothed, report = smooth(start, level_options, classified=classified)
+        smoothed, report = smooth(start, level_options, classified=classified, sj=start_sj)
         previous = (smoothed, n)
     moved = np.any(smoothed.points != mesh.points, axis=1)
     report = replace(report, min_before=float(sj0.min()), mean_before=float(sj0.mean()),
@@ -127,9 +130,8 @@ def smooth_blocks(topo: Topology, mesh: QuadMesh | None = None,
     return smoothed, report
 
 
-def _no_worse(before: np.ndarray, other: QuadMesh) -> bool:
-    """Whether ``other`` keeps the minimum and the valid quads of scaled Jacobian ``before``."""
-    after = scaled_jacobian(other.points, other.quads)
+def _no_worse(before: np.ndarray, after: np.ndarray) -> bool:
+    """Whether scaled Jacobians ``after`` (M,) keep the minimum and the valid quads of ``before`` (M,)."""
     return bool(after.min() >= before.min()
                 and np.count_nonzero(after <= 0) <= np.count_nonzero(before <= 0))
 

@@ -254,27 +254,50 @@ def _coincident(x, y):
     return out
 
 
+def _any4(flags):
+    """(Q,) bool: whether any of the four entries of each row of ``flags`` is set.
+
+    ``flags`` is a C-contiguous (Q, 4) bool array; its rows are read as one
+    uint32 each, since ``any(axis=1)`` over a length-4 axis costs ~100 times
+    more (numpy's per-row reduction overhead).
+    """
+    return flags.view(np.uint32)[:, 0] != 0
+
+
 def _dilate(mask, quads, rings):
     for _ in range(rings):
-        mask[quads[mask[quads].any(axis=1)]] = True
+        mask[quads[_any4(mask[quads])]] = True
     return mask
 
 
 def _colour(quads, region, n_nodes):
-    """Classes of region nodes, no two in one quad: Luby rounds of local maxima."""
-    prio = np.arange(n_nodes, dtype=np.uint64) * _HASH   # 0 only for node 0: no tie
-    left = region.copy()
-    active = quads[left[quads].any(axis=1)]
-    best = np.zeros(n_nodes, dtype=np.uint64)
+    """Classes of region nodes, no two in one quad: Luby rounds of local maxima.
+
+    A region node joins the round's class when it has the highest priority of
+    the nodes still left in every quad around it.  The rounds work on the
+    nodes of the quads touching the region, renumbered 0..T-1, so their cost
+    follows the region, not the mesh.  Returns the classes, global node ids
+    ascending.
+    """
+    touch = quads[_any4(region[quads])]
+    mark = np.zeros(n_nodes, dtype=bool)
+    mark[touch] = True
+    nodes = np.flatnonzero(mark)                     # (T,)
+    local = np.empty(n_nodes, dtype=np.intp)
+    local[nodes] = np.arange(nodes.size)
+    active = local[touch]                            # (A, 4), quads with a node left
+    prio = nodes.astype(np.uint64) * _HASH           # 0 only for node 0: no tie
+    left = region[nodes]
     classes = []
     while active.shape[0]:
-        top = np.where(left[active], prio[active], np.uint64(0)).max(axis=1)
-        best[active] = 0
-        np.maximum.at(best, active.ravel(), np.repeat(top, 4))
-        chosen = np.flatnonzero(left & (prio == best))
-        classes.append(chosen)
+        p = np.where(left[active], prio[active], np.uint64(0))
+        top = np.maximum(np.maximum(p[:, 0], p[:, 1]), np.maximum(p[:, 2], p[:, 3]))
+        beaten = np.zeros(nodes.size, dtype=bool)
+        beaten[active[p < top[:, None]]] = True
+        chosen = np.flatnonzero(left & ~beaten)
+        classes.append(nodes[chosen])
         left[chosen] = False
-        active = active[left[active].any(axis=1)]
+        active = active[_any4(left[active])]
     return classes
 
 
@@ -322,11 +345,12 @@ def _classes(quads, region, n_nodes):
 class _State:
     """Coordinates, the scaled Jacobian of every quad and the sliding frames."""
 
-    def __init__(self, points, quads, slide_nodes, slide_dirs):
+    def __init__(self, points, quads, slide_nodes, slide_dirs, sj=None):
         self.px = np.ascontiguousarray(points[:, 0], dtype=np.float64).copy()
         self.py = np.ascontiguousarray(points[:, 1], dtype=np.float64).copy()
         self.quads = quads
-        self.sj = scaled_jacobian(points, quads)
+        # updated in place as nodes move: a copy of a given one
+        self.sj = scaled_jacobian(points, quads) if sj is None else np.array(sj, dtype=np.float64)
         n = self.px.shape[0]
         self.tx = np.zeros(n)
         self.ty = np.zeros(n)
@@ -625,19 +649,21 @@ def _sine_gradients(x, y, ax, ay, ox, oy, bx, by):
 
 
 def smooth(mesh: QuadMesh, options: SmoothOptions | None = None, *,
-           classified=None) -> tuple[QuadMesh, SmoothReport]:
+           classified=None, sj=None) -> tuple[QuadMesh, SmoothReport]:
     """Smoothed copy of ``mesh`` and a report (see the module docstring).
 
     The topology, numbering and patches are unchanged; only ``points`` differ.
     Guarantees: the minimum scaled Jacobian does not drop, no valid quad is
     inverted, boundary nodes stay on the boundary (fixed or on their straight
     line), and the result is deterministic.  ``classified`` may pass
-    :func:`classify_boundary` of the mesh (with ``options.boundary``) if it is
-    at hand.
+    :func:`classify_boundary` of the mesh (with ``options.boundary``) and
+    ``sj`` its :func:`~quadmesh.quality.scaled_jacobian` (M,) if they are at
+    hand.
     """
     options = options or SmoothOptions()
     t0 = time.perf_counter()
-    quads = np.ascontiguousarray(mesh.quads)
+    # intp indices: gathers with int32 ones cost ~3 times more
+    quads = np.ascontiguousarray(mesh.quads, dtype=np.intp)
     n = mesh.n_nodes
     points = np.asarray(mesh.points, dtype=np.float64)
     with np.errstate(all="ignore"):
@@ -645,7 +671,7 @@ def smooth(mesh: QuadMesh, options: SmoothOptions | None = None, *,
             classified = _boundary(points[:, 0], points[:, 1], quads, n,
                                    options.boundary == "slide")
         fixed, slide_nodes, slide_dirs = classified
-        st = _State(points, quads, slide_nodes, slide_dirs)
+        st = _State(points, quads, slide_nodes, slide_dirs, sj)
         sj0 = st.sj.copy()
         region, moved_any, sweeps = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool), 0
         if quads.shape[0] and options.sweeps:
@@ -682,6 +708,7 @@ def _run(st: _State, fixed: np.ndarray, options: SmoothOptions):
     sweeps = 0
     for _ in range(options.sweeps):
         sweeps += 1
+        last = sweeps == options.sweeps
         moved = False
         busy = np.zeros(n, dtype=bool)
         for cl in classes:
@@ -692,7 +719,8 @@ def _run(st: _State, fixed: np.ndarray, options: SmoothOptions):
             moved_any[cl.nodes[m]] = True
             busy[cl.nodes[big]] = True
             moved |= bool(m.any())
-        active = _dilate(busy, quads, 1) & region
+        if not last:                # the next Newton sweep's nodes
+            active = _dilate(busy, quads, 1) & region
         worst_percent = float(np.quantile(st.sj, _BAND_QUANTILE))
         for _ in range(_MAXMIN_SWEEPS):
             band = np.zeros(n, dtype=bool)
