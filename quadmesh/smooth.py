@@ -56,8 +56,8 @@ __all__ = ["SmoothOptions", "SmoothReport", "classify_boundary", "smooth"]
 #: Knuth's multiplicative hash: a bijection of uint64, so priorities are unique.
 _HASH = np.uint64(0x9E3779B97F4A7C15)
 #: Newton line search and max-min step lengths (fractions of the shortest edge).
-_ALPHAS = (1.0, 0.5, 0.25)
-_RHOS = (0.3, 0.12, 0.05, 0.02)
+_ALPHAS = np.array([1.0, 0.5, 0.25])
+_RHOS = np.array([0.3, 0.12, 0.05, 0.02])
 #: Soft-minimum sharpness of the max-min direction.
 _BETA = 40.0
 #: A move shorter than this fraction of the node's shortest edge is not made.
@@ -403,10 +403,11 @@ class _Star:
         return np.bincount(self.seg[flags], minlength=self.k)
 
     def trial(self, pick, nx, ny, energy=False):
-        """The picked nodes moved to (nx, ny): each incidence's new quad.
+        """The picked nodes moved to each of R candidate places (nx, ny) (R, K).
 
-        Returns (incidence indices (I,), their quads' new scaled Jacobian (I,),
-        and with ``energy`` the node sums (K,) of the moving corners' kappa).
+        Returns (incidence indices (I,), their quads' new scaled Jacobian
+        (R, I), and with ``energy`` the node sums (R, K) of the moving
+        corners' kappa).
         """
         if pick.all():
             ii = slice(None)
@@ -414,8 +415,8 @@ class _Star:
         else:
             ii = np.flatnonzero(pick[self.seg])
             s = self.seg[ii]
-        x = nx[s]
-        y = ny[s]
+        x = nx[:, s]
+        y = ny[:, s]
         ax, ay, ox, oy, bx, by = (v[ii] for v in (self.ax, self.ay, self.ox, self.oy,
                                                    self.bx, self.by))
         c_x, l_xa, l_bx, j_x = _corner(bx, by, x, y, ax, ay)
@@ -428,21 +429,29 @@ class _Star:
             return ii, sj
         kappa = (_condition(l_xa, l_bx, j_x) + _condition(l_ao, l_xa, j_a)
                  + _condition(l_bx, l_ob, j_b))
-        return ii, sj, np.bincount(s, weights=kappa, minlength=self.k)
+        sums = np.bincount(self.bins(s, nx.shape[0]), weights=kappa.ravel(),
+                           minlength=nx.size)
+        return ii, sj, sums.reshape(nx.shape)
+
+    def bins(self, seg, rows):
+        """Flat (rows * I,) indices into (rows, K) of the incidences ``seg`` (I,) in every row."""
+        return (np.arange(rows)[:, None] * self.k + seg).ravel()
 
     def guard(self, pick, ii, sj, strict):
-        """Picked nodes whose move keeps (or, strict, raises) their star minimum."""
-        m1 = np.full(self.k, np.inf)
-        seg = self.seg[ii]
-        np.minimum.at(m1, seg, sj)
+        """(R, K): picked nodes whose move keeps (or, strict, raises) their star minimum."""
+        rows = sj.shape[0]
+        bins = self.bins(self.seg[ii], rows)
+        m1 = np.full(rows * self.k, np.inf)
+        np.minimum.at(m1, bins, sj.ravel())
+        m1 = m1.reshape(rows, self.k)
         ok = pick & ((m1 > self.m0) if strict else (m1 >= self.m0))
         if self.invalid0 is not None:
-            inv = np.bincount(seg[sj <= 0], minlength=self.k)
-            ok &= inv <= self.invalid0
+            inv = np.bincount(bins[sj.ravel() <= 0], minlength=rows * self.k)
+            ok &= inv.reshape(rows, self.k) <= self.invalid0
         return ok
 
     def target(self, dx, dy):
-        """Positions (x, y) (K,) after moving by (dx, dy), and sliding offsets (K,).
+        """Positions (x, y) (R, K) after moving by (dx, dy) (R, K), and sliding offsets (R, K).
 
         A sliding node moves by the component along its line and lands exactly
         on ``x0 + s t``, the position :func:`_apply` will give it.
@@ -499,14 +508,42 @@ def _kappa(x, y, ax, ay, ox, oy, bx, by):
     return energy, gx, gy, hxx, hxy, hyy
 
 
-def _apply(st: _State, star: _Star, moved, x, y, s, ii, sj):
-    """Make the accepted moves: positions, sliding offsets, quads' scaled Jacobian."""
-    nodes = star.nodes[moved]
-    st.px[nodes] = x[moved]
-    st.py[nodes] = y[moved]
-    st.s[nodes] = s[moved]
-    keep = moved[star.seg[ii]]
-    st.sj[star.quad[ii][keep]] = sj[keep]
+def _apply(st: _State, star: _Star, moved, r, x, y, s, ii, sj):
+    """Make the accepted moves: node k takes candidate ``r[k]`` of (x, y, s)
+    (R, K); positions, sliding offsets and the quads' scaled Jacobian (R, I)."""
+    k = np.flatnonzero(moved)
+    nodes = star.nodes[k]
+    st.px[nodes] = x[r[k], k]
+    st.py[nodes] = y[r[k], k]
+    st.s[nodes] = s[r[k], k]
+    seg = star.seg[ii]
+    keep = np.flatnonzero(moved[seg])
+    st.sj[star.quad[ii][keep]] = sj[r[seg[keep]], keep]
+
+
+def _first_accepted(st: _State, star: _Star, pending, dx, dy, e0=None):
+    """Try the moves (dx, dy) (R, K) of the pending nodes, the R step lengths
+    longest first, and make each node's first one that passes the guard.
+
+    Nodes of a class share no quad, so no node's move changes another's
+    trial: trying every length at once and keeping the first that passes
+    makes the moves of trying them in turn, in one set of array calls.  With
+    energies ``e0`` (K,) a move is a Newton step (guard not strict, energy must
+    drop), else a max-min step (strict guard).  Returns (moved (K,) bool,
+    index (K,) of the length taken).
+    """
+    nx, ny, ns = star.target(dx, dy)
+    if e0 is None:
+        ii, sj = star.trial(pending, nx, ny)
+        accept = star.guard(pending, ii, sj, strict=True)
+    else:
+        ii, sj, e1 = star.trial(pending, nx, ny, energy=True)
+        accept = star.guard(pending, ii, sj, strict=False) & (e1 < e0)
+    moved = accept.any(axis=0)
+    r = np.argmax(accept, axis=0)
+    if moved.any():
+        _apply(st, star, moved, r, nx, ny, ns, ii, sj)
+    return moved, r
 
 
 def _lengths(star: _Star):
@@ -543,19 +580,11 @@ def _newton(st: _State, cl: _Class, pick=None):
     h = _lengths(star)
     step = np.hypot(dx, dy) / h
     pending = ok & (step > _TINY)
-    moved = np.zeros(star.k, dtype=bool)
-    big = np.zeros(star.k, dtype=bool)
-    for alpha in _ALPHAS:
-        if not pending.any():
-            break
-        nx, ny, ns = star.target(alpha * dx, alpha * dy)
-        ii, sj, e1 = star.trial(pending, nx, ny, energy=True)
-        accept = star.guard(pending, ii, sj, strict=False) & (e1 < e0)
-        if accept.any():
-            _apply(st, star, accept, nx, ny, ns, ii, sj)
-            moved |= accept
-            big |= accept & (alpha * step >= _QUIET)
-        pending &= ~accept
+    if not pending.any():
+        return _expand(pending, pick), _expand(pending, pick)
+    moved, r = _first_accepted(st, star, pending, _ALPHAS[:, None] * dx,
+                               _ALPHAS[:, None] * dy, e0)
+    big = moved & (_ALPHAS[r] * step >= _QUIET)
     return _expand(moved, pick), _expand(big, pick)
 
 
@@ -581,18 +610,10 @@ def _maxmin(st: _State, cl: _Class, pick=None) -> np.ndarray:
     norm = np.where(ok, norm, 1.0)
     h = _lengths(star)
     ux, uy = dx / norm, dy / norm
-    pending = ok.copy()
-    moved = np.zeros(star.k, dtype=bool)
-    for rho in _RHOS:
-        if not pending.any():
-            break
-        nx, ny, ns = star.target(rho * h * ux, rho * h * uy)
-        ii, sj = star.trial(pending, nx, ny)
-        accept = star.guard(pending, ii, sj, strict=True)
-        if accept.any():
-            _apply(st, star, accept, nx, ny, ns, ii, sj)
-            moved |= accept
-        pending &= ~accept
+    if not ok.any():
+        return _expand(ok, pick)
+    step = _RHOS[:, None] * h
+    moved, _ = _first_accepted(st, star, ok, step * ux, step * uy)
     return _expand(moved, pick)
 
 
