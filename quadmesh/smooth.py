@@ -521,28 +521,37 @@ def _apply(st: _State, star: _Star, moved, r, x, y, s, ii, sj):
     st.sj[star.quad[ii][keep]] = sj[r[seg[keep]], keep]
 
 
-def _first_accepted(st: _State, star: _Star, pending, dx, dy, e0=None):
+def _first_accepted(st: _State, star: _Star, pending, dx, dy, e0=None, rounds=(slice(None),)):
     """Try the moves (dx, dy) (R, K) of the pending nodes, the R step lengths
     longest first, and make each node's first one that passes the guard.
 
     Nodes of a class share no quad, so no node's move changes another's
-    trial: trying every length at once and keeping the first that passes
-    makes the moves of trying them in turn, in one set of array calls.  With
-    energies ``e0`` (K,) a move is a Newton step (guard not strict, energy must
-    drop), else a max-min step (strict guard).  Returns (moved (K,) bool,
-    index (K,) of the length taken).
+    trial: trying lengths together and keeping the first that passes makes
+    the moves of trying them in turn, in fewer array calls.  ``rounds``
+    slices the lengths tried together, in turn.  With energies ``e0`` (K,)
+    a move is a Newton step (guard not strict, energy must drop), else a
+    max-min step (strict guard).  Returns (moved (K,) bool, index (K,) of
+    the length taken).
     """
-    nx, ny, ns = star.target(dx, dy)
-    if e0 is None:
-        ii, sj = star.trial(pending, nx, ny)
-        accept = star.guard(pending, ii, sj, strict=True)
-    else:
-        ii, sj, e1 = star.trial(pending, nx, ny, energy=True)
-        accept = star.guard(pending, ii, sj, strict=False) & (e1 < e0)
-    moved = accept.any(axis=0)
-    r = np.argmax(accept, axis=0)
-    if moved.any():
-        _apply(st, star, moved, r, nx, ny, ns, ii, sj)
+    moved = np.zeros(star.k, dtype=bool)
+    r = np.zeros(star.k, dtype=np.intp)
+    for rows in rounds:
+        nx, ny, ns = star.target(dx[rows], dy[rows])
+        if e0 is None:
+            ii, sj = star.trial(pending, nx, ny)
+            accept = star.guard(pending, ii, sj, strict=True)
+        else:
+            ii, sj, e1 = star.trial(pending, nx, ny, energy=True)
+            accept = star.guard(pending, ii, sj, strict=False) & (e1 < e0)
+        now = accept.any(axis=0)
+        if now.any():
+            first = np.argmax(accept, axis=0)
+            _apply(st, star, now, first, nx, ny, ns, ii, sj)
+            r[now] = first[now] + (rows.start or 0)
+            moved |= now
+        pending = pending & ~now
+        if not pending.any():
+            break
     return moved, r
 
 
@@ -582,8 +591,10 @@ def _newton(st: _State, cl: _Class, pick=None):
     pending = ok & (step > _TINY)
     if not pending.any():
         return _expand(pending, pick), _expand(pending, pick)
+    # most nodes take the full step: it alone first, so the shorter ones
+    # cost work only for the nodes that need them
     moved, r = _first_accepted(st, star, pending, _ALPHAS[:, None] * dx,
-                               _ALPHAS[:, None] * dy, e0)
+                               _ALPHAS[:, None] * dy, e0, (slice(0, 1), slice(1, None)))
     big = moved & (_ALPHAS[r] * step >= _QUIET)
     return _expand(moved, pick), _expand(big, pick)
 
