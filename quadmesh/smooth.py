@@ -56,8 +56,8 @@ __all__ = ["SmoothOptions", "SmoothReport", "classify_boundary", "smooth"]
 #: Knuth's multiplicative hash: a bijection of uint64, so priorities are unique.
 _HASH = np.uint64(0x9E3779B97F4A7C15)
 #: Newton line search and max-min step lengths (fractions of the shortest edge).
-_ALPHAS = (1.0, 0.5, 0.25)
-_RHOS = (0.3, 0.12, 0.05, 0.02)
+_ALPHAS = np.array([1.0, 0.5, 0.25])
+_RHOS = np.array([0.3, 0.12, 0.05, 0.02])
 #: Soft-minimum sharpness of the max-min direction.
 _BETA = 40.0
 #: A move shorter than this fraction of the node's shortest edge is not made.
@@ -254,27 +254,50 @@ def _coincident(x, y):
     return out
 
 
+def _any4(flags):
+    """(Q,) bool: whether any of the four entries of each row of ``flags`` is set.
+
+    ``flags`` is a C-contiguous (Q, 4) bool array; its rows are read as one
+    uint32 each, since ``any(axis=1)`` over a length-4 axis costs ~100 times
+    more (numpy's per-row reduction overhead).
+    """
+    return flags.view(np.uint32)[:, 0] != 0
+
+
 def _dilate(mask, quads, rings):
     for _ in range(rings):
-        mask[quads[mask[quads].any(axis=1)]] = True
+        mask[quads[_any4(mask[quads])]] = True
     return mask
 
 
 def _colour(quads, region, n_nodes):
-    """Classes of region nodes, no two in one quad: Luby rounds of local maxima."""
-    prio = np.arange(n_nodes, dtype=np.uint64) * _HASH   # 0 only for node 0: no tie
-    left = region.copy()
-    active = quads[left[quads].any(axis=1)]
-    best = np.zeros(n_nodes, dtype=np.uint64)
+    """Classes of region nodes, no two in one quad: Luby rounds of local maxima.
+
+    A region node joins the round's class when it has the highest priority of
+    the nodes still left in every quad around it.  The rounds work on the
+    nodes of the quads touching the region, renumbered 0..T-1, so their cost
+    follows the region, not the mesh.  Returns the classes, global node ids
+    ascending.
+    """
+    touch = quads[_any4(region[quads])]
+    mark = np.zeros(n_nodes, dtype=bool)
+    mark[touch] = True
+    nodes = np.flatnonzero(mark)                     # (T,)
+    local = np.empty(n_nodes, dtype=np.intp)
+    local[nodes] = np.arange(nodes.size)
+    active = local[touch]                            # (A, 4), quads with a node left
+    prio = nodes.astype(np.uint64) * _HASH           # 0 only for node 0: no tie
+    left = region[nodes]
     classes = []
     while active.shape[0]:
-        top = np.where(left[active], prio[active], np.uint64(0)).max(axis=1)
-        best[active] = 0
-        np.maximum.at(best, active.ravel(), np.repeat(top, 4))
-        chosen = np.flatnonzero(left & (prio == best))
-        classes.append(chosen)
+        p = np.where(left[active], prio[active], np.uint64(0))
+        top = np.maximum(np.maximum(p[:, 0], p[:, 1]), np.maximum(p[:, 2], p[:, 3]))
+        beaten = np.zeros(nodes.size, dtype=bool)
+        beaten[active[p < top[:, None]]] = True
+        chosen = np.flatnonzero(left & ~beaten)
+        classes.append(nodes[chosen])
         left[chosen] = False
-        active = active[left[active].any(axis=1)]
+        active = active[_any4(left[active])]
     return classes
 
 
@@ -322,11 +345,12 @@ def _classes(quads, region, n_nodes):
 class _State:
     """Coordinates, the scaled Jacobian of every quad and the sliding frames."""
 
-    def __init__(self, points, quads, slide_nodes, slide_dirs):
+    def __init__(self, points, quads, slide_nodes, slide_dirs, sj=None):
         self.px = np.ascontiguousarray(points[:, 0], dtype=np.float64).copy()
         self.py = np.ascontiguousarray(points[:, 1], dtype=np.float64).copy()
         self.quads = quads
-        self.sj = scaled_jacobian(points, quads)
+        # updated in place as nodes move: a copy of a given one
+        self.sj = scaled_jacobian(points, quads) if sj is None else np.array(sj, dtype=np.float64)
         n = self.px.shape[0]
         self.tx = np.zeros(n)
         self.ty = np.zeros(n)
@@ -379,10 +403,11 @@ class _Star:
         return np.bincount(self.seg[flags], minlength=self.k)
 
     def trial(self, pick, nx, ny, energy=False):
-        """The picked nodes moved to (nx, ny): each incidence's new quad.
+        """The picked nodes moved to each of R candidate places (nx, ny) (R, K).
 
-        Returns (incidence indices (I,), their quads' new scaled Jacobian (I,),
-        and with ``energy`` the node sums (K,) of the moving corners' kappa).
+        Returns (incidence indices (I,), their quads' new scaled Jacobian
+        (R, I), and with ``energy`` the node sums (R, K) of the moving
+        corners' kappa).
         """
         if pick.all():
             ii = slice(None)
@@ -390,8 +415,8 @@ class _Star:
         else:
             ii = np.flatnonzero(pick[self.seg])
             s = self.seg[ii]
-        x = nx[s]
-        y = ny[s]
+        x = nx[:, s]
+        y = ny[:, s]
         ax, ay, ox, oy, bx, by = (v[ii] for v in (self.ax, self.ay, self.ox, self.oy,
                                                    self.bx, self.by))
         c_x, l_xa, l_bx, j_x = _corner(bx, by, x, y, ax, ay)
@@ -404,21 +429,29 @@ class _Star:
             return ii, sj
         kappa = (_condition(l_xa, l_bx, j_x) + _condition(l_ao, l_xa, j_a)
                  + _condition(l_bx, l_ob, j_b))
-        return ii, sj, np.bincount(s, weights=kappa, minlength=self.k)
+        sums = np.bincount(self.bins(s, nx.shape[0]), weights=kappa.ravel(),
+                           minlength=nx.size)
+        return ii, sj, sums.reshape(nx.shape)
+
+    def bins(self, seg, rows):
+        """Flat (rows * I,) indices into (rows, K) of the incidences ``seg`` (I,) in every row."""
+        return (np.arange(rows)[:, None] * self.k + seg).ravel()
 
     def guard(self, pick, ii, sj, strict):
-        """Picked nodes whose move keeps (or, strict, raises) their star minimum."""
-        m1 = np.full(self.k, np.inf)
-        seg = self.seg[ii]
-        np.minimum.at(m1, seg, sj)
+        """(R, K): picked nodes whose move keeps (or, strict, raises) their star minimum."""
+        rows = sj.shape[0]
+        bins = self.bins(self.seg[ii], rows)
+        m1 = np.full(rows * self.k, np.inf)
+        np.minimum.at(m1, bins, sj.ravel())
+        m1 = m1.reshape(rows, self.k)
         ok = pick & ((m1 > self.m0) if strict else (m1 >= self.m0))
         if self.invalid0 is not None:
-            inv = np.bincount(seg[sj <= 0], minlength=self.k)
-            ok &= inv <= self.invalid0
+            inv = np.bincount(bins[sj.ravel() <= 0], minlength=rows * self.k)
+            ok &= inv.reshape(rows, self.k) <= self.invalid0
         return ok
 
     def target(self, dx, dy):
-        """Positions (x, y) (K,) after moving by (dx, dy), and sliding offsets (K,).
+        """Positions (x, y) (R, K) after moving by (dx, dy) (R, K), and sliding offsets (R, K).
 
         A sliding node moves by the component along its line and lands exactly
         on ``x0 + s t``, the position :func:`_apply` will give it.
@@ -475,14 +508,51 @@ def _kappa(x, y, ax, ay, ox, oy, bx, by):
     return energy, gx, gy, hxx, hxy, hyy
 
 
-def _apply(st: _State, star: _Star, moved, x, y, s, ii, sj):
-    """Make the accepted moves: positions, sliding offsets, quads' scaled Jacobian."""
-    nodes = star.nodes[moved]
-    st.px[nodes] = x[moved]
-    st.py[nodes] = y[moved]
-    st.s[nodes] = s[moved]
-    keep = moved[star.seg[ii]]
-    st.sj[star.quad[ii][keep]] = sj[keep]
+def _apply(st: _State, star: _Star, moved, r, x, y, s, ii, sj):
+    """Make the accepted moves: node k takes candidate ``r[k]`` of (x, y, s)
+    (R, K); positions, sliding offsets and the quads' scaled Jacobian (R, I)."""
+    k = np.flatnonzero(moved)
+    nodes = star.nodes[k]
+    st.px[nodes] = x[r[k], k]
+    st.py[nodes] = y[r[k], k]
+    st.s[nodes] = s[r[k], k]
+    seg = star.seg[ii]
+    keep = np.flatnonzero(moved[seg])
+    st.sj[star.quad[ii][keep]] = sj[r[seg[keep]], keep]
+
+
+def _first_accepted(st: _State, star: _Star, pending, dx, dy, e0=None, rounds=(slice(None),)):
+    """Try the moves (dx, dy) (R, K) of the pending nodes, the R step lengths
+    longest first, and make each node's first one that passes the guard.
+
+    Nodes of a class share no quad, so no node's move changes another's
+    trial: trying lengths together and keeping the first that passes makes
+    the moves of trying them in turn, in fewer array calls.  ``rounds``
+    slices the lengths tried together, in turn.  With energies ``e0`` (K,)
+    a move is a Newton step (guard not strict, energy must drop), else a
+    max-min step (strict guard).  Returns (moved (K,) bool, index (K,) of
+    the length taken).
+    """
+    moved = np.zeros(star.k, dtype=bool)
+    r = np.zeros(star.k, dtype=np.intp)
+    for rows in rounds:
+        nx, ny, ns = star.target(dx[rows], dy[rows])
+        if e0 is None:
+            ii, sj = star.trial(pending, nx, ny)
+            accept = star.guard(pending, ii, sj, strict=True)
+        else:
+            ii, sj, e1 = star.trial(pending, nx, ny, energy=True)
+            accept = star.guard(pending, ii, sj, strict=False) & (e1 < e0)
+        now = accept.any(axis=0)
+        if now.any():
+            first = np.argmax(accept, axis=0)
+            _apply(st, star, now, first, nx, ny, ns, ii, sj)
+            r[now] = first[now] + (rows.start or 0)
+            moved |= now
+        pending = pending & ~now
+        if not pending.any():
+            break
+    return moved, r
 
 
 def _lengths(star: _Star):
@@ -519,19 +589,13 @@ def _newton(st: _State, cl: _Class, pick=None):
     h = _lengths(star)
     step = np.hypot(dx, dy) / h
     pending = ok & (step > _TINY)
-    moved = np.zeros(star.k, dtype=bool)
-    big = np.zeros(star.k, dtype=bool)
-    for alpha in _ALPHAS:
-        if not pending.any():
-            break
-        nx, ny, ns = star.target(alpha * dx, alpha * dy)
-        ii, sj, e1 = star.trial(pending, nx, ny, energy=True)
-        accept = star.guard(pending, ii, sj, strict=False) & (e1 < e0)
-        if accept.any():
-            _apply(st, star, accept, nx, ny, ns, ii, sj)
-            moved |= accept
-            big |= accept & (alpha * step >= _QUIET)
-        pending &= ~accept
+    if not pending.any():
+        return _expand(pending, pick), _expand(pending, pick)
+    # most nodes take the full step: it alone first, so the shorter ones
+    # cost work only for the nodes that need them
+    moved, r = _first_accepted(st, star, pending, _ALPHAS[:, None] * dx,
+                               _ALPHAS[:, None] * dy, e0, (slice(0, 1), slice(1, None)))
+    big = moved & (_ALPHAS[r] * step >= _QUIET)
     return _expand(moved, pick), _expand(big, pick)
 
 
@@ -557,18 +621,10 @@ def _maxmin(st: _State, cl: _Class, pick=None) -> np.ndarray:
     norm = np.where(ok, norm, 1.0)
     h = _lengths(star)
     ux, uy = dx / norm, dy / norm
-    pending = ok.copy()
-    moved = np.zeros(star.k, dtype=bool)
-    for rho in _RHOS:
-        if not pending.any():
-            break
-        nx, ny, ns = star.target(rho * h * ux, rho * h * uy)
-        ii, sj = star.trial(pending, nx, ny)
-        accept = star.guard(pending, ii, sj, strict=True)
-        if accept.any():
-            _apply(st, star, accept, nx, ny, ns, ii, sj)
-            moved |= accept
-        pending &= ~accept
+    if not ok.any():
+        return _expand(ok, pick)
+    step = _RHOS[:, None] * h
+    moved, _ = _first_accepted(st, star, ok, step * ux, step * uy)
     return _expand(moved, pick)
 
 
@@ -625,19 +681,21 @@ def _sine_gradients(x, y, ax, ay, ox, oy, bx, by):
 
 
 def smooth(mesh: QuadMesh, options: SmoothOptions | None = None, *,
-           classified=None) -> tuple[QuadMesh, SmoothReport]:
+           classified=None, sj=None) -> tuple[QuadMesh, SmoothReport]:
     """Smoothed copy of ``mesh`` and a report (see the module docstring).
 
     The topology, numbering and patches are unchanged; only ``points`` differ.
     Guarantees: the minimum scaled Jacobian does not drop, no valid quad is
     inverted, boundary nodes stay on the boundary (fixed or on their straight
     line), and the result is deterministic.  ``classified`` may pass
-    :func:`classify_boundary` of the mesh (with ``options.boundary``) if it is
-    at hand.
+    :func:`classify_boundary` of the mesh (with ``options.boundary``) and
+    ``sj`` its :func:`~quadmesh.quality.scaled_jacobian` (M,) if they are at
+    hand.
     """
     options = options or SmoothOptions()
     t0 = time.perf_counter()
-    quads = np.ascontiguousarray(mesh.quads)
+    # intp indices: gathers with int32 ones cost ~3 times more
+    quads = np.ascontiguousarray(mesh.quads, dtype=np.intp)
     n = mesh.n_nodes
     points = np.asarray(mesh.points, dtype=np.float64)
     with np.errstate(all="ignore"):
@@ -645,7 +703,7 @@ def smooth(mesh: QuadMesh, options: SmoothOptions | None = None, *,
             classified = _boundary(points[:, 0], points[:, 1], quads, n,
                                    options.boundary == "slide")
         fixed, slide_nodes, slide_dirs = classified
-        st = _State(points, quads, slide_nodes, slide_dirs)
+        st = _State(points, quads, slide_nodes, slide_dirs, sj)
         sj0 = st.sj.copy()
         region, moved_any, sweeps = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool), 0
         if quads.shape[0] and options.sweeps:
@@ -682,6 +740,7 @@ def _run(st: _State, fixed: np.ndarray, options: SmoothOptions):
     sweeps = 0
     for _ in range(options.sweeps):
         sweeps += 1
+        last = sweeps == options.sweeps
         moved = False
         busy = np.zeros(n, dtype=bool)
         for cl in classes:
@@ -692,7 +751,8 @@ def _run(st: _State, fixed: np.ndarray, options: SmoothOptions):
             moved_any[cl.nodes[m]] = True
             busy[cl.nodes[big]] = True
             moved |= bool(m.any())
-        active = _dilate(busy, quads, 1) & region
+        if not last:                # the next Newton sweep's nodes
+            active = _dilate(busy, quads, 1) & region
         worst_percent = float(np.quantile(st.sj, _BAND_QUANTILE))
         for _ in range(_MAXMIN_SWEEPS):
             band = np.zeros(n, dtype=bool)
