@@ -91,7 +91,7 @@ def index_curves(case, vertex_ids, vertex_xy, edges, patch_edges, counts) -> Cur
         key, i = keys[k]
         return case.error(message, key + ("edges", i))
 
-    edge_key = edges[:, 0] * n_v + edges[:, 1]
+    edge_key = edges[:, 0].astype(np.int64) * n_v + edges[:, 1]    # int32 indices: no overflow
     want = np.minimum(v[:, 0], v[:, 1]) * n_v + np.maximum(v[:, 0], v[:, 1])
     pos = np.searchsorted(edge_key, want)
     pos_c = np.minimum(pos, edge_key.size - 1)

@@ -45,22 +45,23 @@ class Topology:
     vertex_ids : (V,) int64, increasing
         Ids of the coarse points that are mesh nodes (patch corners).
     vertex_xy : (V, 2) float64
-    corners : (P, 4) int64
+    corners : (P, 4) int32 (int64 from 2^31 vertices)
         Vertex indices of each patch's ``N1, N2, N4, N3``, counter-clockwise.
     divisions, layers : (P,) int64
         Base divisions ``n`` and side divisions ``L`` (``L = n`` for a triangle).
-    patch_entry, patch_position : (P,) int64
+    patch_entry, patch_position : (P,) int32 (int64 from 2^31 patches)
         Which case entry, and which position in it, each patch comes from.
     reoriented : (P,) bool
         Patches given clockwise and turned round.
-    edges : (E, 2) int64
+    edges : (E, 2) int32 (int64 from 2^31 vertices)
         Unique coarse edges as vertex index pairs, low id first, sorted.
     edge_divisions : (E,) int64
-    patch_edges : (P, 4) int64
+        A read-only broadcast of one count when every patch is the same triangle.
+    patch_edges : (P, 4) int32 (int64 from 2^29 patches)
         Edge index of each side ``N1N2, N2N4, N4N3, N3N1`` (-1 for a collapsed side).
     patch_edge_forward : (P, 4) bool
         Whether the side runs from the edge's low id to its high id.
-    boundary_edges : (B, 2) int64
+    boundary_edges : (B, 2), the dtype of ``corners``
         Boundary edges as vertex index pairs in boundary direction (domain on the left).
     boundary_loop : (B,) int64
         Loop index of each boundary edge, loops numbered by first appearance.
@@ -147,6 +148,15 @@ class PatchLabels(Sequence):
         return self._topo.patch_label(int(p) % len(self))
 
 
+def _index_dtype(count: int) -> type:
+    """int32 for indices below ``count`` when they fit, else int64.
+
+    Halves the (P, 4) and (E, 2) index tables of millions of patches, which
+    set the memory peak next to the mesh itself.
+    """
+    return np.int32 if count < 2**31 else np.int64
+
+
 def _polygon_areas(xy: np.ndarray) -> np.ndarray:
     """Signed shoelace areas of polygons given as (P, K, 2) coordinates."""
     x, y = xy[..., 0], xy[..., 1]
@@ -163,15 +173,18 @@ class _Patches:
             # The usual many-patch case: the entry's arrays as they are, and
             # its counts as read-only broadcasts (no memory for P copies).
             (e,), p = entries, int(sizes[0])
-            self.entry = np.broadcast_to(np.int64(0), (p,))
-            self.position = np.arange(p)
+            index = _index_dtype(p)
+            self.entry = np.broadcast_to(index(0), (p,))
+            self.position = np.arange(p, dtype=index)
             self.n1, self.n2, self.n3, self.c3, self.c4 = e.n1, e.n2, e.n3, e.cut3, e.cut4
             self.divisions = np.broadcast_to(np.int64(e.divisions), (p,))
             self.layers = np.broadcast_to(np.int64(e.layers), (p,))
             self.is_ring = np.broadcast_to(e.kind == "ring", (p,))
             return
-        self.entry = np.repeat(np.arange(len(entries)), sizes)
-        self.position = np.arange(sizes.sum()) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+        index = _index_dtype(int(sizes.sum()))
+        self.entry = np.repeat(np.arange(len(entries), dtype=index), sizes)
+        self.position = np.arange(sizes.sum(), dtype=index) - np.repeat(
+            (np.cumsum(sizes) - sizes).astype(index), sizes)
         cat = np.concatenate
         self.n1 = cat([e.n1 for e in entries])
         self.n2 = cat([e.n2 for e in entries])
@@ -193,26 +206,27 @@ class _IdLookup:
 
     def __init__(self, ids: np.ndarray) -> None:
         self.ids, self.table = ids, None
+        self.dtype = _index_dtype(ids.size)
         if ids.size:
             low, high = int(ids[0]), int(ids[-1])
             # |low| <= 2^62: an id minus low then wraps, if at all, outside the table
             if high - low < 4 * ids.size + 4096 and max(-low, high) <= 2**62:
                 self.low, self.span = low, high - low + 1
-                self.table = np.full(self.span + 1, -1, dtype=np.int64)  # last: unknown
+                self.table = np.full(self.span + 1, -1, dtype=self.dtype)  # last: unknown
                 self.table[ids - low] = np.arange(ids.size)
 
     def __call__(self, values: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-        """Indices (int64, shaped like ``values``), into ``out`` if given."""
+        """Indices (``self.dtype``, shaped like ``values``), into ``out`` if given."""
         if self.table is not None:
             offset = np.subtract(values, self.low, dtype=np.int64)
             np.clip(offset, -1, self.span, out=offset)        # -1: the last entry too
             return np.take(self.table, offset, out=out)
         if not self.ids.size:
-            found = np.full(np.shape(values), -1, dtype=np.int64)
+            found = np.full(np.shape(values), -1, dtype=self.dtype)
         else:
             at = np.searchsorted(self.ids, values)
             np.minimum(at, self.ids.size - 1, out=at)
-            found = np.where(self.ids[at] == values, at, -1)
+            found = np.where(self.ids[at] == values, at, -1).astype(self.dtype, copy=False)
         if out is None:
             return found
         out[...] = found
@@ -339,7 +353,7 @@ def coarse_topology(case: Case) -> Topology:
         vertex_ids, vertex_xy, corners = ids, xy, point_of_corner
     else:
         vertex_ids, vertex_xy = ids[used], xy[used]
-        corners = (np.cumsum(used) - 1)[point_of_corner]
+        corners = (np.cumsum(used, dtype=_index_dtype(vertex_ids.size)) - 1)[point_of_corner]
     warnings = checker.warnings
     referenced = used.copy()
     referenced[apex[pt.is_ring & (pt.n3 >= 0)]] = True
@@ -467,13 +481,13 @@ class _Checker:
     def check_known(self, lookup: "_IdLookup") -> tuple[np.ndarray, np.ndarray]:
         """Refuse unknown point ids; index the known ones.
 
-        Returns ``(point_of_corner, apex)``: (P, 4) int64 indices into the ids
-        of every patch's N1, N2, N4, N3, and (P,) int64 of its n3 (-1 where a
-        ring has none).
+        Returns ``(point_of_corner, apex)``: (P, 4) indices into the ids of
+        every patch's N1, N2, N4, N3, and (P,) of its n3 (-1 where a ring has
+        none), both ``lookup.dtype``.
         """
         pt = self.pt
         ring = pt.is_ring
-        point_of_corner = np.empty((pt.n1.size, 4), dtype=np.int64)
+        point_of_corner = np.empty((pt.n1.size, 4), dtype=lookup.dtype)
         n1, n2 = lookup(pt.n1, point_of_corner[:, 0]), lookup(pt.n2, point_of_corner[:, 1])
         n3 = lookup(pt.n3)
         # A fan's cut vertices repeat its n3: one look-up serves all three.
@@ -509,7 +523,7 @@ class _Checker:
     def orient(self, point_of_corner, ids, xy):
         """Turn clockwise patches round; refuse degenerate and non-convex ones.
 
-        point_of_corner : (P, 4) int64 indices into ``ids`` of N1, N2, N4, N3.
+        point_of_corner : (P, 4) indices into ``ids`` of N1, N2, N4, N3.
         Returns the same, counter-clockwise, and the patches' corner
         coordinates (:class:`_Geometry`, counter-clockwise too);
         ``self.reoriented`` marks the patches that were turned.
@@ -562,12 +576,15 @@ class _Checker:
         return point_of_corner, geometry
 
     def side_divisions(self, sides: np.ndarray) -> np.ndarray:
-        """Divisions of real sides given as flat indices ``4 p + k`` (n, L, n - L, L by k)."""
+        """Divisions of real sides given as flat indices ``4 p + k`` (n, L, n - L, L by k).
+
+        A read-only broadcast when every side has the same count.
+        """
         pt = self.pt
         if self.uniform is not None:              # one (n, L) for every patch
             n, L = self.uniform
             if n == L:                            # triangles: every real side has n
-                return np.full(sides.shape, n, dtype=np.int64)
+                return np.broadcast_to(np.int64(n), sides.shape)
             return np.array([n, L, n - L, L], dtype=np.int64)[sides & 3]
         k, p = sides & 3, sides >> 2
         n, L = pt.divisions[p], pt.layers[p]
@@ -577,7 +594,7 @@ class _Checker:
         """Unique coarse edges; check each is shared by <= 2 patches consistently.
 
         Returns ``edges, edge_divisions, patch_edges, forward, counts`` as in
-        :class:`Topology` (counts: patches per edge) and the boundary sides,
+        :class:`Topology` (counts: patches per edge, int8) and the boundary sides,
         flat indices ``4 p + k`` of the sides whose edge is in one patch only,
         increasing.
         """
@@ -596,10 +613,10 @@ class _Checker:
             rows.append(None if real.all() else np.flatnonzero(real))
         offset = np.cumsum([0] + [n_p if r is None else r.size for r in rows])
         keys = np.empty(int(offset[-1]), dtype=np.int64)
-        small = np.int32 if 4 * n_p < 2**31 else np.int64
+        small = _index_dtype(4 * n_p)
         side = np.empty(keys.size, dtype=small)          # 4 p + k of each key
         forward = np.empty((n_p, 4), dtype=bool)
-        patch_edges = np.empty((n_p, 4), dtype=np.int64)
+        patch_edges = np.empty((n_p, 4), dtype=small)
         for k, r in enumerate(rows):
             a, b = corners[:, k], corners[:, (k + 1) % 4]
             np.less(a, b, out=forward[:, k])
@@ -632,7 +649,7 @@ class _Checker:
         last_mask[:-1] = first_mask[1:]
         last_mask[-1:] = True
         uniq = keys[first_mask]
-        edges = np.empty((uniq.size, 2), dtype=np.int64)
+        edges = np.empty((uniq.size, 2), dtype=_index_dtype(n_v))
         np.right_shift(uniq, bits, out=edges[:, 0])
         np.bitwise_and(uniq, (1 << bits) - 1, out=edges[:, 1])
         del uniq
@@ -654,7 +671,7 @@ class _Checker:
         del side, first_mask, last_mask
         shared = first != last
         first, last = np.minimum(first, last).astype(np.int64), np.maximum(first, last)
-        counts = shared.astype(np.int64)
+        counts = shared.astype(np.int8)
         counts += 1
         index = np.arange(counts.size)
         flat = patch_edges.ravel()
