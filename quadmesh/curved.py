@@ -185,7 +185,7 @@ def bend(topo, points: np.ndarray, quads: np.ndarray, patch: np.ndarray,
     """Move the nodes of curved patches onto their curves (in place); see module doc.
 
     points : (N, 2) float64, modified; quads : (M, 4); patch : (M,) patch of
-    each quad; quad_start : (P,) int64, the first quad of each patch (a
+    each quad; quad_start : (P,) int, the first quad of each patch (a
     patch's quads are consecutive); template : the scheme's template function
     ``(n, L) -> LatticeTemplate`` the mesh was built with (the patch's quads
     are its template's quads, in order).

@@ -149,9 +149,12 @@ def refine(topo: Topology, *, max_quads: int | None = None,
 
     interior, centroids, patch_quads = patch_counts(topo, scheme)
     kernel = lattice.kernel if scheme == "paper" else blocks.kernel
-    edge_start = n_v + _exclusive_cumsum(topo.edge_divisions - 1)
-    block_start = n_v + size.edge_nodes + _exclusive_cumsum(interior + centroids)
-    quad_start = _exclusive_cumsum(patch_quads)
+    # node and quad numbers in the outputs' index dtype (int32 up to 2^31):
+    # these tables are alive, next to the topology, while the outputs fill
+    edge_start = _exclusive_cumsum(topo.edge_divisions - 1, n_v, index)
+    block_start = _exclusive_cumsum(interior + centroids, n_v + size.edge_nodes, index)
+    quad_start = _exclusive_cumsum(patch_quads, dtype=np.int32 if size.quads < 2**31
+                                   else np.int64)
 
     points = np.empty((size.nodes, 2), dtype=np.float64)
     points[:n_v] = topo.vertex_xy
@@ -164,7 +167,8 @@ def refine(topo: Topology, *, max_quads: int | None = None,
         # consecutive patches write straight into the outputs: only their
         # boundary tables are temporaries; others assemble first, then scatter
         together = int(members[-1]) - int(members[0]) + 1 == members.size
-        temporary = kern.n_boundary + (0 if together else 4 * kern.block_quads.size)
+        # (8: the corners' coordinates the nodes are placed from, float64)
+        temporary = kern.n_boundary + 8 + (0 if together else 4 * kern.block_quads.size)
         per_chunk = max(1, CHUNK_ENTRIES // temporary)
         for lo in range(0, members.size, per_chunk):
             group = members[lo:lo + per_chunk]
@@ -196,9 +200,12 @@ def _shape_groups(n: np.ndarray, L: np.ndarray):
         yield int(n[members[0]]), int(L[members[0]]), members
 
 
-def _exclusive_cumsum(values: np.ndarray) -> np.ndarray:
-    out = np.zeros(values.shape[0], dtype=np.int64)
+def _exclusive_cumsum(values: np.ndarray, start: int = 0, dtype=np.int64) -> np.ndarray:
+    """``start`` plus the sums of the values before each, as ``dtype`` (the sums must fit)."""
+    out = np.empty(values.shape[0], dtype=dtype)
+    out[:1] = start
     np.cumsum(values[:-1], out=out[1:])
+    out[1:] += start
     return out
 
 

@@ -308,7 +308,7 @@ def mesh_sets(topo: "Topology", quad_start: np.ndarray, patch: np.ndarray,
               kernel=kernel) -> MeshSets:
     """Expand ``topo.sets`` to mesh element sides, nodes and per-quad regions.
 
-    quad_start : (P,) int64, index of each patch's first quad; patch : (M,).
+    quad_start : (P,) int, index of each patch's first quad; patch : (M,).
     ``kernel(n, L)`` is the refinement's patch kernel (the paper's lattice,
     :func:`quadmesh.lattice.kernel`, or :func:`quadmesh.blocks.kernel`).
     Element sides are ``[quad, k]``, side ``k`` from quad node ``k`` to ``k + 1``.

@@ -32,6 +32,8 @@ COINCIDENT = 1e-9
 INSIDE_STEP = 1e-4
 #: Candidate pairs tested per array pass in the geometric checks (bounds memory).
 PAIR_CHUNK = 1 << 20
+#: Sorted edge keys made per pass in ``unique_edges`` (bounds memory).
+KEY_CHUNK = 1 << 20
 
 
 @dataclass(frozen=True, eq=False)
@@ -290,6 +292,10 @@ class _Geometry:
             j = (k + 1) % 4
             self._sides[k] = (self.x[j] - self.x[k], self.y[j] - self.y[k])
         return self._sides[k]
+
+    def release_sides(self) -> None:
+        """Drop the sides made so far (up to 8 (P,) float64 arrays)."""
+        self._sides.clear()
 
     def release(self) -> None:
         """Drop the coordinates and sides (a few hundred MB for millions of patches)."""
@@ -638,20 +644,34 @@ class _Checker:
         # orders sort faster with numpy's default (SIMD) sort.
         descents = np.count_nonzero(keys[1:] < keys[:-1])
         order = np.argsort(keys, kind="stable" if descents < keys.size >> 10 else None)
-        keys = keys[order]
         side = side[order]                           # sides by edge
-        del order
-        # the first and the last side of each edge, in sorted order
-        first_mask = np.empty(keys.size, dtype=bool)
-        first_mask[:1] = True
-        np.not_equal(keys[1:], keys[:-1], out=first_mask[1:])
+        # The first side of each edge in sorted order, and the edges' keys,
+        # from the sorted keys a chunk at a time: a whole sorted copy next to
+        # the keys and the order would be the memory peak of the topology.
+        n_keys = keys.size
+        first_mask = np.empty(n_keys, dtype=bool)
+        uniq = []
+        for lo in range(0, n_keys, KEY_CHUNK):
+            hi = min(n_keys, lo + KEY_CHUNK)
+            chunk = keys[order[max(lo - 1, 0):hi]]  # with the key before, if any
+            at = first_mask[lo:hi]
+            if lo:
+                np.not_equal(chunk[1:], chunk[:-1], out=at)
+                chunk = chunk[1:]
+            else:
+                at[0] = True
+                np.not_equal(chunk[1:], chunk[:-1], out=at[1:])
+            uniq.append(chunk[at])
+        del keys, order, chunk
         last_mask = np.empty_like(first_mask)
         last_mask[:-1] = first_mask[1:]
         last_mask[-1:] = True
-        uniq = keys[first_mask]
-        edges = np.empty((uniq.size, 2), dtype=_index_dtype(n_v))
-        np.right_shift(uniq, bits, out=edges[:, 0])
-        np.bitwise_and(uniq, (1 << bits) - 1, out=edges[:, 1])
+        edges = np.empty((sum(u.size for u in uniq), 2), dtype=_index_dtype(n_v))
+        lo = 0
+        for u in uniq:
+            np.right_shift(u, bits, out=edges[lo:lo + u.size, 0])
+            np.bitwise_and(u, (1 << bits) - 1, out=edges[lo:lo + u.size, 1])
+            lo += u.size
         del uniq
 
         def edge_name(e: int) -> str:
@@ -659,13 +679,12 @@ class _Checker:
 
         if not (first_mask | last_mask).all():       # a side between the two
             starts = np.flatnonzero(first_mask)
-            counts = np.diff(starts, append=keys.size)
+            counts = np.diff(starts, append=n_keys)
             e = int(np.flatnonzero(counts > 2)[0])
             ps = np.unique(side[starts[e]:starts[e] + counts[e]] >> 2).tolist()
             raise self.error_at(ps[-1], f"edge {edge_name(e)} is used by {counts[e]} "
                                         f"patches ({', '.join(self.label(p) for p in ps)}); "
                                         f"an edge belongs to at most two")
-        del keys
         # For each edge: the two sides (or the one) mentioning it, in patch order.
         first, last = side[first_mask], side[last_mask]
         del side, first_mask, last_mask
@@ -808,6 +827,7 @@ class _Checker:
                 p, f"the side ({ends[0]}, {ends[1]}) of {self.label(p)} is "
                    f"{length:.3g} long, less than {COINCIDENT:g} of the domain: "
                    f"its two points are one place (give them one id, or move one)")
+        geometry.release_sides()        # their last use: not alive next to the boxes
         box_lo, box_hi = geometry.boxes()
         geometry.release()              # the coordinates' last use: free them now
         a, b = vertex_xy[boundary[:, 0]], vertex_xy[boundary[:, 1]]
