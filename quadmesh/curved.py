@@ -91,7 +91,7 @@ def index_curves(case, vertex_ids, vertex_xy, edges, patch_edges, counts) -> Cur
         key, i = keys[k]
         return case.error(message, key + ("edges", i))
 
-    edge_key = edges[:, 0] * n_v + edges[:, 1]
+    edge_key = edges[:, 0].astype(np.int64) * n_v + edges[:, 1]    # int32 indices: no overflow
     want = np.minimum(v[:, 0], v[:, 1]) * n_v + np.maximum(v[:, 0], v[:, 1])
     pos = np.searchsorted(edge_key, want)
     pos_c = np.minimum(pos, edge_key.size - 1)
@@ -185,7 +185,7 @@ def bend(topo, points: np.ndarray, quads: np.ndarray, patch: np.ndarray,
     """Move the nodes of curved patches onto their curves (in place); see module doc.
 
     points : (N, 2) float64, modified; quads : (M, 4); patch : (M,) patch of
-    each quad; quad_start : (P,) int64, the first quad of each patch (a
+    each quad; quad_start : (P,) int, the first quad of each patch (a
     patch's quads are consecutive); template : the scheme's template function
     ``(n, L) -> LatticeTemplate`` the mesh was built with (the patch's quads
     are its template's quads, in order).
