@@ -618,12 +618,11 @@ def _maxmin(st: _State, cl: _Class, pick=None) -> np.ndarray:
     dy = np.where(star.sliding, along * star.ty, dy)
     norm = np.hypot(dx, dy)
     ok = norm > 0
-    norm = np.where(ok, norm, 1.0)
-    h = _lengths(star)
-    ux, uy = dx / norm, dy / norm
     if not ok.any():
         return _expand(ok, pick)
-    step = _RHOS[:, None] * h
+    norm = np.where(ok, norm, 1.0)
+    ux, uy = dx / norm, dy / norm
+    step = _RHOS[:, None] * _lengths(star)
     moved, _ = _first_accepted(st, star, ok, step * ux, step * uy)
     return _expand(moved, pick)
 

@@ -651,18 +651,15 @@ class _Checker:
         n_keys = keys.size
         first_mask = np.empty(n_keys, dtype=bool)
         uniq = []
+        before = None                                # the previous chunk's last key
         for lo in range(0, n_keys, KEY_CHUNK):
-            hi = min(n_keys, lo + KEY_CHUNK)
-            chunk = keys[order[max(lo - 1, 0):hi]]  # with the key before, if any
-            at = first_mask[lo:hi]
-            if lo:
-                np.not_equal(chunk[1:], chunk[:-1], out=at)
-                chunk = chunk[1:]
-            else:
-                at[0] = True
-                np.not_equal(chunk[1:], chunk[:-1], out=at[1:])
+            chunk = keys[order[lo:lo + KEY_CHUNK]]
+            at = first_mask[lo:lo + chunk.size]
+            at[0] = before is None or chunk[0] != before
+            np.not_equal(chunk[1:], chunk[:-1], out=at[1:])
             uniq.append(chunk[at])
-        del keys, order, chunk
+            before = chunk[-1]
+        del keys, order
         last_mask = np.empty_like(first_mask)
         last_mask[:-1] = first_mask[1:]
         last_mask[-1:] = True

@@ -171,6 +171,7 @@ def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
         tri = _flip_for_corners(points, tri, n_b, turn)
         points = _relax(points, tri, movable, guard)
     theta = _interior_angles(bs)[0]
+    low = None                          # the mesh's smallest angle, once asked for
     for _ in range(REPAIR_ROUNDS):
         new_tri, fixed = _repair_valence(points, tri, theta)
         if not fixed:
@@ -179,11 +180,12 @@ def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
         # a repair flip may go down to REPAIR_MIN_ANGLE for the relaxing to
         # mend; a round whose relaxed mesh is still worse than REPAIR_KEEP_ANGLE
         # (and than before) is not taken: between fixed points nothing mends
-        worst = _angles(new_points, new_tri).min()
-        if np.degrees(worst) < min(REPAIR_KEEP_ANGLE,
-                                   np.degrees(_angles(points, tri).min())):
+        if low is None:
+            low = np.degrees(_angles(points, tri).min())
+        worst = np.degrees(_angles(new_points, new_tri).min())
+        if worst < min(REPAIR_KEEP_ANGLE, low):
             break
-        tri, points = new_tri, new_points
+        tri, points, low = new_tri, new_points, worst
     return CoarseMesh(points=points, triangles=tri, boundary=bs)
 
 
@@ -265,18 +267,17 @@ def _corner_seeds(bs: BoundarySample, pts: np.ndarray):
     out = mid - p
     out /= np.maximum(np.hypot(*out.T), 1e-300)[:, None]
     seed = mid + (0.5 * math.sqrt(3) * chord)[:, None] * out
-    dist, local = boundary_distance(bs, seed)
+    dist, _ = boundary_distance(bs, seed)
     # not where the seed would crowd another boundary (a thin part, a hole)
     ok = inside(bs, seed) & (dist > 0.6 * chord)
-    seed, mid, chord, c = seed[ok], mid[ok], chord[ok], c[ok]
+    seed, mid, chord, c, dist = seed[ok], mid[ok], chord[ok], c[ok], dist[ok]
     # nor where two corners' seeds would crowd each other (a short edge
     # between two corners)
     ok = _drop_later_of_close(seed, chord, np.maximum)
-    seed, mid, chord, c = seed[ok], mid[ok], chord[ok], c[ok]
+    seed, mid, chord, c, dist = seed[ok], mid[ok], chord[ok], c[ok], dist[ok]
     # the flanks: each neighbour's next triangle, over its next boundary
     # point and the seed, so that it keeps three triangles in all -- where
     # the corner has room, i.e. its own sides are the boundary nearest the seed
-    dist, _ = boundary_distance(bs, seed)
     own = np.minimum(_line_distance(seed, bs.points[c], bs.points[nxt[c]]),
                      _line_distance(seed, bs.points[c], bs.points[prev[c]]))
     room = dist >= (1 - 1e-6) * own
@@ -736,7 +737,8 @@ def _repair_valence(points: np.ndarray, tri: np.ndarray, theta: np.ndarray):
     """
     n = points.shape[0]
     k = np.bincount(tri.ravel(), minlength=n)
-    score = _corner_scores(_vertex_angles(theta, n), k)
+    angle = _vertex_angles(theta, n)
+    score = _corner_scores(angle, k)
     # (a sharp corner's one triangle is as good as it gets)
     bad = np.flatnonzero((score < REPAIR_SCORE) & (k > 1))
     if bad.size == 0:
@@ -747,7 +749,7 @@ def _repair_valence(points: np.ndarray, tri: np.ndarray, theta: np.ndarray):
     for _ in range(REPAIR_DEPTH + 1):
         near[tri[near[tri].any(axis=1)]] = True
     local = np.flatnonzero(near[tri].all(axis=1))
-    state = _LocalTriangles(points, tri, local, k, theta)
+    state = _LocalTriangles(points, tri, local, k, angle)
     fixed = 0
     for v in bad.tolist():                      # a handful of defects
         if state.score(v) >= REPAIR_SCORE:
@@ -771,9 +773,9 @@ class _LocalTriangles:
     a chain are all interior to the region, so their triangle sets are whole.
     """
 
-    def __init__(self, points, tri, local, k, theta) -> None:
+    def __init__(self, points, tri, local, k, angle) -> None:
         self.points = points
-        self.angle = _vertex_angles(theta, k.size)
+        self.angle = angle                  # (V,) radians, see _vertex_angles
         self.k = k.copy()
         self.tri = {int(t): tuple(int(x) for x in tri[t]) for t in local.tolist()}
         self.at: dict = {}

@@ -25,6 +25,11 @@ OUTLINE_CASES = sorted(p for p in CASES.glob("outline-*.yaml"))
 CURVED = [p for p in OUTLINE_CASES if load_case(p).curves]
 
 
+#: The unit square with the hole [0.25, 0.75]^2 (the bench's square-hole domain).
+SQUARE_HOLE = {"outer": [[0, 0], [1, 0], [1, 1], [0, 1]],
+               "holes": [[[0.25, 0.25], [0.75, 0.25], [0.75, 0.75], [0.25, 0.75]]]}
+
+
 def _mesh(case):
     topo = coarse_topology(case)
     return topo, refine(topo)
@@ -527,9 +532,7 @@ def test_tangent_turn_gives_the_curve_angle():
     loop[bs.edges[:, 0]] = bs.loop                   # each point's loop
     assert (chord[loop == 0] < np.pi).all()
     # polygons: 90 degrees at the outer corners, 270 at a hole's, 180 between
-    d = domain_from_data({"outer": [[0, 0], [1, 0], [1, 1], [0, 1]],
-                          "holes": [[[0.25, 0.25], [0.75, 0.25], [0.75, 0.75],
-                                     [0.25, 0.75]]]}, 0.125)
+    d = domain_from_data(SQUARE_HOLE, 0.125)
     bs = sample_boundary(d, 0.125)
     theta = np.degrees(_interior_angles(bs)[0])
     x, y = bs.points.T
@@ -686,10 +689,6 @@ def test_rectangle_outlines_nearly_all_meet_the_sin_50_cap():
         score, valence = _corner_caps(domain, spacing)
         met += bool(score.min() >= math.sin(math.radians(50)) - 1e-12 and valence.max() <= 7)
     assert met >= 297
-
-
-SQUARE_HOLE = {"outer": [[0, 0], [1, 0], [1, 1], [0, 1]],
-               "holes": [[[0.25, 0.25], [0.75, 0.25], [0.75, 0.75], [0.25, 0.75]]]}
 
 
 @pytest.mark.parametrize("size", [
