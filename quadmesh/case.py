@@ -193,6 +193,9 @@ class Case:
     scheme : {"paper", "blocks"}
         The case's ``scheme:``: the paper's for explicit cases unless given,
         ``blocks`` for outline input.
+    warnings : tuple of str
+        Notes for stderr made while reading (a drawing's units); the coarse
+        topology's warnings start with them.
     """
 
     name: str
@@ -208,6 +211,7 @@ class Case:
     domain: Any = None
     smooth: SmoothOptions | None = None
     scheme: str = "paper"
+    warnings: tuple[str, ...] = ()
 
     def error(self, message: str, key: tuple = ()) -> CaseError:
         """A :class:`CaseError` located at ``key`` (its nearest marked prefix)."""
@@ -248,14 +252,22 @@ class Case:
 # reading
 
 
-def load_case(path: str | os.PathLike) -> Case:
-    """Read, parse and validate a case file.
+def load_case(path: str | os.PathLike, *, size: float | None = None) -> Case:
+    """Read, parse and validate a case file, or a drawing (.dxf, .svg) meshed at ``size``.
 
     Raises :class:`CaseError` (one message, with file, line and key) on any
-    problem: unreadable file, malformed YAML, unsafe tags, wrong types or values.
+    problem: unreadable file, malformed YAML, unsafe tags, wrong types or values;
+    for a drawing, the entity and what is wrong with it.
     """
+    from .drawing import DRAWING_SUFFIXES, drawing_case
+
     path = Path(path)
     file = str(path)
+    if path.suffix.lower() in DRAWING_SUFFIXES:
+        return drawing_case(path, size)
+    if size is not None:
+        raise CaseError(f"--size is for drawings ({', '.join(DRAWING_SUFFIXES)}); a "
+                        f"case file gives its own size", file=file)
     try:
         with open(path, "rb") as f:
             raw = f.read(MAX_FILE_BYTES + 1)
@@ -609,8 +621,10 @@ def _case_name(v: _Validator, top: dict, default_name: str) -> str:
     return str(name)
 
 
-def _outline_case(v: _Validator, top: dict, file, marks, default_name) -> Case:
-    """A ``domain`` case: validate the outline and decompose it into fans."""
+def _outline_case(v: _Validator, top: dict, file, marks, default_name,
+                  domain=None) -> Case:
+    """A ``domain`` case: validate the outline and decompose it into fans
+    (``domain``: the outline already read, from a drawing)."""
     from .decompose import decompose
     from .outline import parse_domain
 
@@ -626,7 +640,8 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name) -> Case:
 
     name = _case_name(v, top, default_name)
     scheme = _scheme(v, top, "blocks")
-    domain = parse_domain(v, top["domain"], top["size"])
+    if domain is None:
+        domain = parse_domain(v, top["domain"], top["size"])
     if "divisions" in top:
         divisions = v.even_count(top["divisions"], ("divisions",))
     else:
@@ -639,7 +654,8 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name) -> Case:
     return Case(name=name, divisions=divisions, point_ids=parts.point_ids,
                 point_xy=parts.point_xy, entries=(parts.entry,), file=file,
                 marks=dict(marks or {}), boundaries=parts.boundaries,
-                curves=parts.curves, domain=domain, smooth=smooth, scheme=scheme)
+                curves=parts.curves, domain=domain, smooth=smooth, scheme=scheme,
+                warnings=domain.notes)
 
 
 def _scheme(v: _Validator, top: dict, default: str) -> str:

@@ -92,6 +92,9 @@ def main() -> None:
               help="Write the mesh; the format comes from the extension "
                    "(.vtu .vtk .msh .inp .csv). Repeat for several files.")
 @divisions_option
+@click.option("--size", type=float, default=None, metavar="S",
+              help="Element edge length for a drawing (.dxf, .svg) given as CASE, "
+                   "in the drawing's units.")
 @click.option("--element-type", default="CPS4",
               help="Abaqus/CalculiX element type for .inp (CPS4, CPE4, CAX4, ...).")
 @click.option("--msh-version", type=click.Choice(["4.1", "2.2"]), default="4.1",
@@ -123,7 +126,7 @@ def main() -> None:
                    "of 10M quads take about 4 s and 640 MB).")
 @json_option
 @_report_errors
-def build(case_file, outputs, divisions, element_type, msh_version, max_quads,
+def build(case_file, outputs, divisions, size, element_type, msh_version, max_quads,
           plot_path, order, quad9, renumber, scheme, smooth, quality_fields, no_quality,
           as_json) -> None:
     """Mesh CASE and write it to each OUT.
@@ -160,7 +163,7 @@ def build(case_file, outputs, divisions, element_type, msh_version, max_quads,
     if quality_fields and no_quality:
         raise QuadmeshError("--quality-fields needs the metrics; drop --no-quality")
     t0 = time.perf_counter()
-    case = load_case(case_file)
+    case = load_case(case_file, size=size)
     if divisions is not None:
         case = case.with_divisions(divisions)
     topo = coarse_topology(case)

@@ -113,6 +113,8 @@ class Domain:
     outer: Loop
     holes: tuple[Loop, ...]
     size: float
+    #: notes for stderr from reading it (a drawing's units)
+    notes: tuple[str, ...] = ()
 
     @property
     def loops(self) -> tuple[Loop, ...]:
@@ -154,6 +156,9 @@ def parse_domain(v, value, size_value, key=("domain",)) -> Domain:
 
     ``v`` is the case validator (its ``error(message, key)`` locates errors).
     """
+    if isinstance(value, dict) and "file" in value:
+        from .drawing import parse_file_domain
+        return parse_file_domain(v, value, size_value, key)
     top = v.mapping(value, key, _DOMAIN_KEYS, "domain")
     if "outer" not in top:
         raise v.error("missing key 'outer' (the outer boundary loop)", key)
@@ -433,6 +438,26 @@ def _chords(loops: list[Loop]):
 
 def _check_crossings(v, loops: list[Loop], scale: float) -> None:
     """No two segments of any loops may meet except consecutive ones at their joint."""
+    hit = first_crossing(loops, scale)
+    if hit is None:
+        return
+    la_i, sa, lb_i, sb, p = hit
+    la, lb = loops[la_i], loops[lb_i]
+    if la_i == lb_i:
+        sa, sb = sorted((sa, sb))
+        raise v.error(f"the loop crosses itself: its segments {sa} and {sb} "
+                      f"meet at {_fmt(p)}", la.key)
+    raise v.error(f"this loop crosses {la.label} at {_fmt(p)}; loops must not "
+                  f"touch", lb.key)
+
+
+def first_crossing(loops: list[Loop], scale: float):
+    """The first place where two segments of ``loops`` meet other than at a joint.
+
+    Returns None, or ``(loop_a, segment_a, loop_b, segment_b, point)`` with
+    ``loop_a <= loop_b`` (indices into ``loops`` and their segments) and the
+    meeting point (2,).
+    """
     ch, lp, sg, pos = _chords(loops)
     per_loop = np.bincount(lp)
     n = ch.shape[0]
@@ -464,14 +489,8 @@ def _check_crossings(v, loops: list[Loop], scale: float) -> None:
             a, b = int(i[k]), int(j[k])
             if lp[a] > lp[b]:
                 a, b = b, a
-            la, lb = loops[lp[a]], loops[lp[b]]
-            p = _fmt(where[k])
-            if lp[a] == lp[b]:
-                sa, sb = sorted((int(sg[a]), int(sg[b])))
-                raise v.error(f"the loop crosses itself: its segments {sa} and {sb} "
-                              f"meet at {p}", la.key)
-            raise v.error(f"this loop crosses {la.label} at {p}; loops must not "
-                          f"touch", lb.key)
+            return int(lp[a]), int(sg[a]), int(lp[b]), int(sg[b]), where[k]
+    return None
 
 
 def _meet_only_at_end(p, q) -> np.ndarray:

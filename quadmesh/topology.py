@@ -394,7 +394,7 @@ def coarse_topology(case: Case) -> Topology:
         boundary_edges=boundary, boundary_loop=loop, boundary_sides=boundary_sides,
         n_loops=n_loops,
         n_components=int(n_components), n_holes=int(n_holes), derived_ids=derived,
-        warnings=warnings, curved=curved,
+        warnings=list(case.warnings) + warnings, curved=curved,
     )
     from .sets import coarse_sets  # sets walks a finished topology
 

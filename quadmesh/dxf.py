@@ -1,0 +1,199 @@
+"""DXF drawings as outlines, read through ezdxf.
+
+Model-space entities become :class:`~quadmesh.drawing.Piece` s:
+
+- LINE; ARC and CIRCLE (true circular arcs: the mesh nodes lie on them);
+- LWPOLYLINE and 2-D POLYLINE, whose bulges are true arcs; 3-D POLYLINE;
+- SPLINE and ELLIPSE, flattened to chords of about the mesh size.
+
+Each layer is a boundary set named by :func:`quadmesh.names.set_name` (the
+default layer ``0`` is ``layer-0``); ``layers`` keeps only the layers named
+(case-insensitively, as CAD programs compare them).  Any other entity kind on a
+kept layer is an error naming it (``TEXT #2C on layer 'notes'``): leave its
+layer out.  ``$INSUNITS`` is reported, and with ``units`` the drawing is
+scaled from its units into those.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .drawing import (DrawingError, arc, bulge_arc, build_domain, even_parameters,
+                      flatten, line, polyline)
+from .names import set_names
+
+SUPPORTED = ("LINE", "ARC", "CIRCLE", "LWPOLYLINE", "POLYLINE", "SPLINE", "ELLIPSE")
+#: Length units by the name a case gives (``units:``), as $INSUNITS codes.
+UNIT_CODES = {"in": 1, "ft": 2, "mi": 3, "mm": 4, "cm": 5, "m": 6, "km": 7, "yd": 10,
+              "um": 13, "dm": 14}
+#: Millimetres per unit, by $INSUNITS code.
+MM_PER_UNIT = {1: 25.4, 2: 304.8, 3: 1_609_344.0, 4: 1.0, 5: 10.0, 6: 1000.0,
+               7: 1e6, 8: 25.4e-6, 9: 0.0254, 10: 914.4, 11: 1e-7, 12: 1e-6, 13: 1e-3,
+               14: 100.0, 15: 1e4, 16: 1e5, 17: 1e12, 18: 1.495978707e14,
+               19: 9.4607304725808e18, 20: 3.0856775814913673e19}
+#: Fine flattening of splines and ellipses (their sagitta, as a fraction of the
+#: size) before they are cut into chords of about the size.
+FINE = 1e-3
+
+
+def unit_scale(code: int, units: str | None, file: str) -> tuple[float, str]:
+    """(factor from the drawing's units to ``units``, a note saying so)."""
+    from ezdxf.units import unit_name
+
+    name = unit_name(code) if code in MM_PER_UNIT else "unitless"
+    if code not in MM_PER_UNIT:
+        tail = (f"units: {units} taken as its unit" if units else
+                "coordinates are used as drawn")
+        return 1.0, f"{file}: the drawing has no units ($INSUNITS {code}); {tail}"
+    if units is None:
+        return 1.0, (f"{file}: drawing units are {name.lower()} ($INSUNITS {code}); "
+                     f"the mesh and the size are in {name.lower()}")
+    factor = MM_PER_UNIT[code] / MM_PER_UNIT[UNIT_CODES[units]]
+    return factor, (f"{file}: drawing units are {name.lower()} ($INSUNITS {code}); "
+                    f"scaled by {factor:.10g} to {units}")
+
+
+def read_dxf(path, size: float, *, layers=None, units: str | None = None,
+             tolerance: float | None = None, file: str | None = None):
+    """The :class:`~quadmesh.outline.Domain` of the DXF drawing at ``path``.
+
+    ``size`` is the mesh size in the mesh's units (``units``, else the
+    drawing's); ``layers`` the layer names to keep (None: all); ``tolerance``
+    the end-point tolerance in the mesh's units.  Returns ``(domain, notes)``,
+    notes being lines for stderr.  Raises
+    :class:`~quadmesh.drawing.DrawingError` (``item`` is set to the index
+    into ``layers`` of a layer the drawing does not have).
+    """
+    import ezdxf
+
+    file = file or str(path)
+    try:
+        doc = ezdxf.readfile(str(path))
+    except ezdxf.DXFError as exc:
+        raise DrawingError(f"not a DXF file that ezdxf can read: {_one_line(exc)}") from None
+    except (OSError, UnicodeError, ValueError) as exc:
+        raise DrawingError(f"not a DXF file: {_one_line(exc)}") from None
+    code = int(doc.header.get("$INSUNITS", 0) or 0)
+    factor, note = unit_scale(code, units, file)
+    table = {layer.dxf.name.casefold(): layer.dxf.name for layer in doc.layers}
+    msp = doc.modelspace()
+    for e in msp:   # entities on layers missing from the table are still on a layer
+        table.setdefault(e.dxf.layer.casefold(), e.dxf.layer)
+    keep = None
+    if layers is not None:
+        keep = set()
+        for i, name in enumerate(layers):
+            if str(name).casefold() not in table:
+                err = DrawingError(f"the drawing has no layer {name!r} (its layers: "
+                                   f"{', '.join(sorted(table.values()))})")
+                err.item = i
+                raise err
+            keep.add(str(name).casefold())
+    entities = [e for e in msp if keep is None or e.dxf.layer.casefold() in keep]
+    try:
+        names = set_names(sorted({table[e.dxf.layer.casefold()] for e in entities}),
+                          "layer", what="layer")
+    except Exception as exc:                                # CaseError: two layers clash
+        raise DrawingError(getattr(exc, "message", str(exc))) from None
+    local = size / factor
+    pieces = []
+    for e in entities:
+        layer = table[e.dxf.layer.casefold()]
+        pieces += _pieces(e, f"{e.dxftype()} #{e.dxf.handle} on layer {layer!r}",
+                          names[layer], local)
+    if not pieces:
+        chosen = "" if keep is None else f" on the layers {', '.join(map(str, layers))}"
+        raise DrawingError(f"the drawing has no lines, arcs or curves{chosen} to mesh")
+    if factor != 1.0:
+        for p in pieces:
+            p.start, p.end = p.start * factor, p.end * factor
+            if p.center is not None:
+                p.center, p.radius = p.center * factor, p.radius * factor
+    return build_domain(pieces, size, tolerance), [note]
+
+
+def _one_line(exc) -> str:
+    return " ".join(str(exc).split())[:200] or type(exc).__name__
+
+
+def _planar(e, label):
+    """The entity's OCS, refused unless its plane is the XY plane."""
+    ocs = e.ocs()
+    z = ocs.uz
+    if abs(z.x) > 1e-12 or abs(z.y) > 1e-12:
+        raise DrawingError(f"lies outside the XY plane (extrusion {tuple(z)}); only "
+                           f"flat drawings are meshed", label)
+    return ocs, (1.0 if z.z > 0 else -1.0)
+
+
+def _xy(v) -> np.ndarray:
+    return np.array([v[0], v[1]], dtype=np.float64)
+
+
+def _pieces(e, label: str, name: str, size: float) -> list:
+    kind = e.dxftype()
+    if kind == "LINE":
+        return [line(_xy(e.dxf.start), _xy(e.dxf.end), label, name)]
+    if kind in ("ARC", "CIRCLE"):
+        ocs, flip = _planar(e, label)
+        center = _xy(ocs.to_wcs(e.dxf.center))
+        r = float(e.dxf.radius)
+        if not r > 0:
+            raise DrawingError(f"has radius {r:g}", label)
+        if kind == "CIRCLE":
+            return [arc(center, r, 0.0, 2 * math.pi, label, name)]
+        a0, a1 = math.radians(e.dxf.start_angle), math.radians(e.dxf.end_angle)
+        sweep = (a1 - a0) % (2 * math.pi) or 2 * math.pi      # counter-clockwise in the OCS
+        if flip < 0:        # seen from +z the OCS is mirrored in x: angle t -> pi - t
+            a0, sweep = math.pi - a0, -sweep
+        return [arc(center, r, a0, a0 + sweep, label, name)]
+    if kind == "LWPOLYLINE":
+        ocs, flip = _planar(e, label)
+        rows = list(e.get_points("xyb"))
+        pts = [_xy(ocs.to_wcs((x, y, 0.0))) for x, y, _ in rows]
+        bulges = [flip * b for _, _, b in rows]
+        return _bulged(pts, bulges, bool(e.closed), label, name)
+    if kind == "POLYLINE":
+        if e.is_2d_polyline:
+            ocs, flip = _planar(e, label)
+            vs = [v for v in e.vertices if not v.dxf.flags & 16]   # not a spline frame
+            pts = [_xy(ocs.to_wcs(v.dxf.location)) for v in vs]
+            bulges = [flip * v.dxf.bulge for v in vs]
+            return _bulged(pts, bulges, bool(e.is_closed), label, name)
+        if e.is_3d_polyline:
+            pts = [_xy(v.dxf.location) for v in e.vertices if not v.dxf.flags & 16]
+            return _bulged(pts, [0.0] * len(pts), bool(e.is_closed), label, name)
+        raise DrawingError("a polyface or polygon-mesh POLYLINE is a surface, not an "
+                           "outline", label)
+    if kind in ("SPLINE", "ELLIPSE"):
+        if kind == "ELLIPSE":
+            _planar(e, label)
+        tool = e.construction_tool()
+        fine = np.array([_xy(p) for p in tool.flattening(FINE * size)])
+        if fine.shape[0] < 2:
+            raise DrawingError("has no extent", label)
+        closed = bool(np.abs(fine[0] - fine[-1]).max() <= 1e-9 * np.ptp(fine, axis=0).max())
+        curve, length = even_parameters(fine)
+        return flatten(curve, length, size, label, name, closed=closed)
+    raise DrawingError(f"{kind} entities are not supported (only "
+                       f"{', '.join(SUPPORTED)}); leave its layer out with "
+                       f"dxf_layers:", label)
+
+
+def _bulged(pts, bulges, closed: bool, label: str, name: str) -> list:
+    """Lines and arcs of a polyline's vertices; ``bulges[i]`` bends the segment i -> i+1."""
+    if len(pts) < 2:
+        raise DrawingError(f"a polyline with {len(pts)} vertex has no segments", label)
+    if closed and len(pts) > 2 and np.array_equal(pts[0], pts[-1]):
+        pts, bulges = pts[:-1], bulges[:-1]
+    count = len(pts) if closed else len(pts) - 1
+    out = []
+    for i in range(count):
+        a, b = pts[i], pts[(i + 1) % len(pts)]
+        if bulges[i]:
+            out.append(bulge_arc(a, b, bulges[i], label, name))
+        else:
+            out.extend(polyline([a, b], False, label, name))
+    return out
