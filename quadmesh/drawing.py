@@ -208,7 +208,7 @@ def build_domain(pieces: list[Piece], size: float, tolerance: float | None = Non
 
 def _check_duplicates(pieces: list[Piece], tol: float) -> None:
     """Two pieces with the same ends and the same middle are one drawn twice."""
-    key = np.array([np.concatenate([np.sort(np.stack([p.start, p.end]), axis=0).ravel(),
+    key = np.array([np.concatenate([*sorted([tuple(p.start), tuple(p.end)]),
                                     p.midpoint()]) for p in pieces])
     cell = np.round(key / max(tol * 4, np.finfo(float).tiny)).astype(np.int64)
     order = np.lexsort(cell.T[::-1])

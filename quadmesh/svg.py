@@ -1,0 +1,158 @@
+"""SVG drawings as outlines, read through svgelements.
+
+svgelements parses the whole document -- ``path`` (with arc commands),
+``rect`` (rounded too), ``circle``, ``ellipse``, ``polygon``, ``polyline``,
+``line``, nested ``transform`` s, ``use``, the ``viewBox`` and CSS -- and keeps
+an elliptical arc an arc (centre, radii, rotation) through any transform.  So:
+
+- a circle, or an arc whose radii stay equal under its transforms, stays a
+  true circular arc: the mesh nodes lie on it;
+- an ellipse, an elliptical arc, a circle under an uneven scale and Bezier
+  curves are flattened to chords of about the mesh size;
+- coordinates are the root's user units (the ``viewBox`` 's), with y negated
+  (SVG's y points down), so the mesh is the drawing, not its mirror image;
+- an element's ``id`` names its boundary set (:func:`quadmesh.names.set_name`,
+  prefix ``id``); elements without one join only the automatic sets.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .drawing import DrawingError, arc, build_domain, even_parameters, flatten, line
+from .names import set_names
+
+#: SVG's CSS pixel, in millimetres.
+MM_PER_PX = 25.4 / 96
+#: Fine samples per curve before it is cut into chords of about the size.
+FINE_SAMPLES = 512
+
+
+def read_svg(path, size: float, *, units: str | None = None,
+             tolerance: float | None = None, file: str | None = None):
+    """The :class:`~quadmesh.outline.Domain` of the SVG drawing at ``path``.
+
+    Returns ``(domain, notes)``; raises :class:`~quadmesh.drawing.DrawingError`.
+    """
+    import svgelements as se
+
+    file = file or str(path)
+    try:
+        svg = se.SVG.parse(str(path))
+    except Exception as exc:            # ElementTree.ParseError, ValueError, ...
+        raise DrawingError(f"not an SVG file: {' '.join(str(exc).split())[:200]}") from None
+    if not isinstance(svg, se.SVG):
+        raise DrawingError("not an SVG file: its root element is not <svg>")
+    # svgelements maps user units to CSS pixels by the viewBox; undo that so
+    # the coordinates are the ones written in the file
+    view = se.Matrix(svg.viewbox_transform) if getattr(svg, "viewbox_transform", None) \
+        else se.Matrix()
+    unit_mm = math.sqrt(abs(view.a * view.d - view.b * view.c)) * MM_PER_PX
+    factor, note = _units(unit_mm, units, file)
+    to_user = ~view
+    shapes, counts = [], {}
+    for element in svg.elements():
+        if isinstance(element, (se.Text, se.Image)):
+            tag = "text" if isinstance(element, se.Text) else "image"
+            raise DrawingError(f"<{tag}> elements are not supported; an outline is "
+                               f"made of path, rect, circle, ellipse, polygon, "
+                               f"polyline and line", _label(tag, element, counts))
+        if isinstance(element, se.Shape):
+            tag = _tag(element)
+            shapes.append((element, _label(tag, element, counts)))
+    ids = [e.id for e, _ in shapes if e.id]
+    try:
+        names = set_names(ids, "id", what="id")
+    except Exception as exc:                        # CaseError: two ids clash
+        raise DrawingError(getattr(exc, "message", str(exc))) from None
+    local = size / factor
+    pieces = []
+    for element, label in shapes:
+        path_ = se.Path(element) * to_user
+        path_.reify()
+        pieces += _pieces(path_, label, names.get(element.id) if element.id else None,
+                          local, se)
+    if not pieces:
+        raise DrawingError("the drawing has no paths or shapes to mesh")
+    for p in pieces:
+        p.start, p.end = p.start * factor, p.end * factor
+        if p.center is not None:
+            p.center, p.radius = p.center * factor, p.radius * factor
+    return build_domain(pieces, size, tolerance), [note]
+
+
+def _units(unit_mm: float, units: str | None, file: str) -> tuple[float, str]:
+    from .dxf import MM_PER_UNIT, UNIT_CODES
+
+    if units is None:
+        return 1.0, (f"{file}: one SVG user unit is {unit_mm:.6g} mm (width, height "
+                     f"and viewBox); the mesh and the size are in user units")
+    factor = unit_mm / MM_PER_UNIT[UNIT_CODES[units]]
+    return factor, (f"{file}: one SVG user unit is {unit_mm:.6g} mm; scaled by "
+                    f"{factor:.10g} to {units}")
+
+
+def _tag(element) -> str:
+    import svgelements as se
+
+    for cls, tag in ((se.Rect, "rect"), (se.Circle, "circle"), (se.Ellipse, "ellipse"),
+                     (se.Polygon, "polygon"), (se.Polyline, "polyline"),
+                     (se.SimpleLine, "line"), (se.Path, "path")):
+        if isinstance(element, cls):
+            return tag
+    return type(element).__name__.lower()
+
+
+def _label(tag: str, element, counts: dict) -> str:
+    counts[tag] = counts.get(tag, 0) + 1
+    if getattr(element, "id", None):
+        return f"<{tag} id={element.id!r}>"
+    return f"<{tag}> number {counts[tag]} (no id)"
+
+
+def _xy(p) -> np.ndarray:
+    return np.array([float(p[0]), 0.0 - float(p[1])])    # y up (and no -0)
+
+
+def _pieces(path, label: str, name, size: float, se) -> list:
+    out = []
+    start = None
+    for seg in path:
+        if isinstance(seg, se.Move):
+            start = seg.end
+            continue
+        if seg.start is None:
+            continue
+        if isinstance(seg, (se.Line, se.Close)):
+            end = seg.end if seg.end is not None else start
+            a, b = _xy(seg.start), _xy(end)
+            if isinstance(seg, se.Close) and np.array_equal(a, b):
+                continue                    # Z after returning to the start
+            out.append(line(a, b, label, name))
+        elif isinstance(seg, se.Arc) and _circular(seg):
+            c = _xy(seg.center)
+            a, b = _xy(seg.start), _xy(seg.end)
+            r = 0.5 * (abs(seg.rx) + abs(seg.ry))
+            t0 = math.atan2(a[1] - c[1], a[0] - c[0])
+            piece = arc(c, r, t0, t0 - float(seg.sweep), label, name)   # y flip: -sweep
+            if piece.kind == "arc":
+                piece.start, piece.end = a, b
+            out.append(piece)
+        else:                               # elliptical arcs, Bezier curves
+            t = np.linspace(0.0, 1.0, FINE_SAMPLES + 1)
+            fine = np.array([_xy(seg.point(float(x))) for x in t])
+            curve, length = even_parameters(fine)
+            if length == 0.0:
+                raise DrawingError(f"has a curve of zero length at {tuple(_xy(seg.start))}",
+                                   label)
+            chords = flatten(curve, length, size, label, name)
+            chords[0].start, chords[-1].end = _xy(seg.start), _xy(seg.end)
+            out += chords
+    return out
+
+
+def _circular(seg) -> bool:
+    rx, ry = abs(seg.rx), abs(seg.ry)
+    return abs(rx - ry) <= 1e-9 * max(rx, ry)

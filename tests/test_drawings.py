@@ -1,0 +1,411 @@
+"""Outlines from drawings: DXF (made here with ezdxf) and SVG (written by hand)."""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import subprocess
+import textwrap
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+import quadmesh
+from quadmesh.case import load_case
+from quadmesh.cli import main
+
+from invariants import check_mesh
+from quadmesh.mesher import refine
+from quadmesh.topology import coarse_topology
+
+ezdxf = pytest.importorskip("ezdxf")
+pytest.importorskip("svgelements")
+
+# The part: a 2 x 1 plate whose top-right corner is a fillet of radius 0.25
+# (an LWPOLYLINE bulge) on layer 0, a hole of radius 0.2 on layer "Hole", and a
+# slot of two LINEs and two ARCs (length 0.4, radius 0.1) on layer "Slot A".
+W, H, FILLET = 2.0, 1.0, 0.25
+HOLE_C, HOLE_R = (0.5, 0.5), 0.2
+SLOT_X0, SLOT_X1, SLOT_Y, SLOT_R = 1.1, 1.5, 0.45, 0.1
+EXACT = (W * H - (4 - math.pi) / 4 * FILLET ** 2 - math.pi * HOLE_R ** 2
+         - ((SLOT_X1 - SLOT_X0) * 2 * SLOT_R + math.pi * SLOT_R ** 2))
+ARCS = {"layer-0": ((W - FILLET, H - FILLET), FILLET), "hole": (HOLE_C, HOLE_R)}
+
+
+def mesh_of(case):
+    """The (unsmoothed) mesh of ``case``, checked by every invariant."""
+    topo = coarse_topology(case)
+    mesh = refine(topo)
+    check_mesh(mesh, topo)
+    return mesh
+
+
+def invoke(*args):
+    return CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
+
+
+def plate_dxf(path, units=4):
+    doc = ezdxf.new(units=units)
+    msp = doc.modelspace()
+    bulge = math.tan(math.radians(90) / 4)          # a quarter turn, counter-clockwise
+    msp.add_lwpolyline([(0, 0, 0), (W, 0, 0), (W, H - FILLET, bulge), (W - FILLET, H, 0),
+                        (0, H, 0)], format="xyb", close=True)
+    msp.add_circle(HOLE_C, HOLE_R, dxfattribs={"layer": "Hole"})
+    slot = {"layer": "Slot A"}
+    # drawn in a scrambled order and directions: loops are assembled from loose ends
+    msp.add_arc((SLOT_X1, SLOT_Y), SLOT_R, -90, 90, dxfattribs=slot)
+    msp.add_line((SLOT_X0, SLOT_Y - SLOT_R), (SLOT_X1, SLOT_Y - SLOT_R), dxfattribs=slot)
+    msp.add_arc((SLOT_X0, SLOT_Y), SLOT_R, 90, 270, dxfattribs=slot)
+    msp.add_line((SLOT_X0, SLOT_Y + SLOT_R), (SLOT_X1, SLOT_Y + SLOT_R), dxfattribs=slot)
+    doc.saveas(path)
+    return path
+
+
+def side_nodes(mesh, name):
+    sides = mesh.boundary_sets[name]
+    q, s = sides[:, 0], sides[:, 1]
+    return np.unique(np.concatenate([mesh.quads[q, s], mesh.quads[q, (s + 1) % 4]]))
+
+
+def chord_bound(mesh, names_radii) -> float:
+    """A bound on the area between the arcs and their boundary chords."""
+    total = 0.0
+    for name, (center, radius) in names_radii.items():
+        sides = mesh.boundary_sets[name]
+        q, s = sides[:, 0], sides[:, 1]
+        a = mesh.points[mesh.quads[q, s]]
+        b = mesh.points[mesh.quads[q, (s + 1) % 4]]
+        chord = np.hypot(*(b - a).T)
+        angle = 2 * np.arcsin(np.minimum(1.0, chord / (2 * radius)))
+        total += float((0.5 * radius ** 2 * (angle - np.sin(angle))).sum())
+    return total
+
+
+def quad_area(mesh) -> float:
+    x, y = mesh.points[mesh.quads, 0], mesh.points[mesh.quads, 1]
+    return float(0.5 * (x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y).sum())
+
+
+def test_dxf_part_area_arcs_and_sets(tmp_path):
+    case = load_case(plate_dxf(tmp_path / "part.dxf"), size=0.04)
+    assert case.domain.area() == pytest.approx(EXACT, rel=1e-12)
+    assert [b.name for b in case.boundaries] == ["layer-0", "hole", "slot-a"]
+    assert any("millimeters ($INSUNITS 4)" in w for w in case.warnings)
+    mesh = mesh_of(case)
+    # the mesh's chords cut the arcs: the area is short by at most the segments
+    slot = {"slot-a": ((SLOT_X0, SLOT_Y), SLOT_R)}
+    bound = chord_bound(mesh, {**ARCS, **slot})
+    assert bound > 0
+    assert abs(quad_area(mesh) - EXACT) <= bound * (1 + 1e-9) + 1e-12
+    # nodes on the true arcs: the fillet (the corner quadrant of layer 0), the
+    # hole, and the slot's two half circles
+    outline = mesh.points[side_nodes(mesh, "layer-0")]
+    corner = outline[(outline[:, 0] >= W - FILLET - 1e-12) & (outline[:, 1] >= H - FILLET - 1e-12)]
+    assert len(corner) >= 4
+    assert np.abs(np.hypot(*(corner - ARCS["layer-0"][0]).T) - FILLET).max() < 1e-9
+    hole = mesh.points[side_nodes(mesh, "hole")]
+    assert np.abs(np.hypot(*(hole - HOLE_C).T) - HOLE_R).max() < 1e-9
+    slot_nodes = mesh.points[side_nodes(mesh, "slot-a")]
+    for x0, left in ((SLOT_X0, True), (SLOT_X1, False)):
+        cap = slot_nodes[slot_nodes[:, 0] <= x0 + 1e-12] if left else \
+            slot_nodes[slot_nodes[:, 0] >= x0 - 1e-12]
+        assert len(cap) >= 4
+        assert np.abs(np.hypot(*(cap - (x0, SLOT_Y)).T) - SLOT_R).max() < 1e-9
+    assert {"outer", "hole-1", "hole-2", "layer-0", "hole", "slot-a"} <= set(mesh.boundary_sets)
+
+
+def test_dxf_case_file_with_layers_units_and_tolerance(tmp_path):
+    plate_dxf(tmp_path / "part.dxf")
+    (tmp_path / "case.yaml").write_text(textwrap.dedent("""\
+        domain:
+          file: part.dxf
+          dxf_layers: ["0", hole]
+          units: m
+          tolerance: 1.0e-9
+        size: 0.00004
+        """))
+    case = load_case(tmp_path / "case.yaml")
+    assert [b.name for b in case.boundaries] == ["layer-0", "hole"]      # no slot
+    assert len(case.domain.holes) == 1
+    exact_m = (W * H - (4 - math.pi) / 4 * FILLET ** 2 - math.pi * HOLE_R ** 2) * 1e-6
+    assert case.domain.area() == pytest.approx(exact_m, rel=1e-9)
+    assert any("scaled by 0.001 to m" in w for w in case.warnings)
+
+
+def test_build_dxf_directly_and_calculix_runs_it(tmp_path):
+    part = plate_dxf(tmp_path / "part.dxf")
+    result = invoke("build", part, "--size", "0.05", "-o", tmp_path / "part.inp")
+    assert result.exit_code == 0, result.stderr
+    assert "Warning: " in result.stderr and "$INSUNITS 4" in result.stderr
+    text = (tmp_path / "part.inp").read_text()
+    for name in ("layer-0", "hole", "slot-a"):
+        assert f"*NSET, NSET={name}\n" in text and f"*SURFACE, NAME={name}," in text
+    if shutil.which("ccx") is None:
+        pytest.skip("CalculiX 'ccx' is not on PATH (CI installs calculix-ccx)")
+    (tmp_path / "job.inp").write_text(textwrap.dedent("""\
+        *INCLUDE, INPUT=part.inp
+        *MATERIAL, NAME=STEEL
+        *ELASTIC
+        210000., 0.3
+        *SOLID SECTION, ELSET=EALL, MATERIAL=STEEL
+        1.
+        *BOUNDARY
+        hole, 1, 2
+        *STEP
+        *STATIC
+        *DSLOAD
+        slot-a, P, 1.
+        *NODE FILE
+        U
+        *END STEP
+        """))
+    run = subprocess.run(["ccx", "-i", "job"], cwd=tmp_path, capture_output=True, text=True,
+                         env={**os.environ, "OMP_NUM_THREADS": "1"}, timeout=300)
+    assert run.returncode == 0 and "*ERROR" not in run.stdout, run.stdout[-2000:]
+    frd = (tmp_path / "job.frd").read_text()
+    assert " -4  DISP" in frd
+
+
+def test_polyline_and_spline_and_ellipse(tmp_path):
+    """POLYLINE bulges are arcs; a SPLINE side and an ELLIPSE hole are flattened."""
+    doc = ezdxf.new()
+    msp = doc.modelspace()
+    pl = msp.add_polyline2d([(0, 0), (4, 0), (4, 2)], dxfattribs={"layer": "poly"})
+    pl.vertices[1].dxf.bulge = 0.0
+    bezier = np.array([(4, 2), (3, 2.5), (1, 2.5), (0, 2)], dtype=float)
+    msp.add_open_spline(bezier, degree=3, dxfattribs={"layer": "top"})
+    msp.add_line((0, 2), (0, 0), dxfattribs={"layer": "left"})
+    msp.add_ellipse((2, 1), major_axis=(0.5, 0), ratio=0.5, dxfattribs={"layer": "ell"})
+    doc.saveas(tmp_path / "p.dxf")
+    case = load_case(tmp_path / "p.dxf", size=0.1)
+    assert [b.name for b in case.boundaries] == ["poly", "top", "left", "ell"]
+    ellipse = [s for s in case.domain.holes[0].segments]
+    assert all(s.kind == "line" for s in ellipse) and len(ellipse) >= 20
+    t = np.linspace(0, 1, 100_001)[:, None]
+    curve = ((1 - t) ** 3 * bezier[0] + 3 * t * (1 - t) ** 2 * bezier[1]
+             + 3 * t ** 2 * (1 - t) * bezier[2] + t ** 3 * bezier[3])
+    cap = 0.5 * float(np.sum(curve[:-1, 0] * curve[1:, 1] - curve[1:, 0] * curve[:-1, 1])
+                      + (curve[-1, 0] * curve[0, 1] - curve[0, 0] * curve[-1, 1]))
+    exact = 8 + cap - math.pi * 0.5 * 0.25
+    # chords of ~0.1 on curvature radii >= 0.125: sagittas <= 0.01
+    assert abs(case.domain.area() - exact) < 0.03
+    mesh_of(case)
+
+
+SVG_PART = """\
+<svg xmlns="http://www.w3.org/2000/svg" width="100mm" height="50mm" viewBox="0 0 100 50">
+  <g transform="translate(10, 5)">
+    <rect id="Plate" x="0" y="0" width="80" height="40"/>
+    <circle id="pin" cx="20" cy="20" r="5"/>
+    <path id="slot" d="M 30 15 L 40 15 A 2 2 0 0 1 40 19 L 30 19 A 2 2 0 0 1 30 15 Z"/>
+    <g transform="rotate(30, 60, 20)"><polygon id="tri" points="55,15 65,15 60,25"/></g>
+    <ellipse id="oval" cx="60" cy="32" rx="6" ry="3"/>
+    <circle id="squashed" cx="20" cy="64" r="4" transform="scale(1, 0.5)"/>
+  </g>
+</svg>
+"""
+
+
+def test_svg_part(tmp_path):
+    (tmp_path / "part.svg").write_text(SVG_PART)
+    case = load_case(tmp_path / "part.svg", size=0.5)
+    assert [b.name for b in case.boundaries] == ["plate", "pin", "slot", "tri", "oval",
+                                                 "squashed"]
+    kinds = {s.name: {t.kind for t in loop.segments} for loop in case.domain.loops
+             for s in loop.segments}
+    assert kinds["pin"] == {"arc"} and kinds["slot"] == {"arc", "line"}
+    assert kinds["oval"] == {"line"} and kinds["squashed"] == {"line"}   # flattened
+    mesh = mesh_of(case)
+    # y is negated: the pin at SVG (30, 25) is at (30, -25); the plate spans y in [-45, -5]
+    pin = mesh.points[side_nodes(mesh, "pin")]
+    assert np.abs(np.hypot(*(pin - (30, -25)).T) - 5).max() < 1e-9
+    slot = mesh.points[side_nodes(mesh, "slot")]
+    ends = slot[np.abs(slot[:, 0] - 50) < 1e-9]       # the slot spans x 40..52, y -24..-20
+    assert ends.size and np.isclose(ends[:, 1].min(), -24) and np.isclose(ends[:, 1].max(), -20)
+    cap = slot[slot[:, 0] >= 50 - 1e-12]
+    assert len(cap) >= 4 and np.abs(np.hypot(*(cap - (50, -22)).T) - 2).max() < 1e-9
+    assert mesh.points[:, 1].max() == pytest.approx(-5) and \
+        mesh.points[:, 1].min() == pytest.approx(-45)
+    exact_holes = math.pi * 25 + (10 * 4 + math.pi * 4) + 0.5 * 10 * 10 \
+        + math.pi * 18 + math.pi * 8
+    # flattened ellipses lose at most a chord error each (their chords are ~size)
+    assert abs(case.domain.area() - (3200 - exact_holes)) < 1.0
+    assert any("one SVG user unit is 1 mm" in w for w in case.warnings)
+
+
+# --------------------------------------------------------------------------
+# broken drawings: one Error line, exit 2, no output
+
+
+def square(msp, layer="0", x=0.0):
+    pts = [(x, 0), (x + 1, 0), (x + 1, 1), (x, 1)]
+    return [msp.add_line(pts[i], pts[(i + 1) % 4], dxfattribs={"layer": layer})
+            for i in range(4)]
+
+
+def write_dxf(path, draw):
+    doc = ezdxf.new()
+    draw(doc.modelspace())
+    doc.saveas(path)
+    return path
+
+
+def _gap(msp):
+    lines = square(msp)
+    lines[1].dxf.start = (1.0, 0.001)
+
+
+def _bow_tie(msp):
+    for a, b in (((0, 0), (1, 1)), ((1, 1), (1, 0)), ((1, 0), (0, 1)), ((0, 1), (0, 0))):
+        msp.add_line(a, b)
+
+
+def _duplicate(msp):
+    square(msp)
+    msp.add_line((0, 0), (1, 0))
+
+
+def _overlap(msp):
+    square(msp)
+    msp.add_lwpolyline([(1, 0.2), (2, 0.2), (2, 0.8), (1, 0.8)], close=True)
+
+
+def _text(msp):
+    square(msp)
+    msp.add_text("notes", dxfattribs={"layer": "notes"})
+
+
+def _empty(msp):
+    pass
+
+
+def _branch(msp):
+    square(msp)
+    msp.add_line((1, 0), (2, 0))
+    msp.add_line((2, 0), (1, 1))
+
+
+BAD_DXF = {
+    "open loop": (_gap, ["the loop is open: a gap of 0.001", "(1, 0)", "(1, 0.001)",
+                         "LINE #"]),
+    "self-crossing": (_bow_tie, ["crosses itself", "(0.5, 0.5)", "LINE #"]),
+    "duplicate": (_duplicate, ["duplicates LINE #", "the same curve drawn twice"]),
+    "overlap": (_overlap, ["LWPOLYLINE #", "crosses or overlaps LINE #"]),
+    "unsupported": (_text, ["TEXT #", "on layer 'notes'", "not supported"]),
+    "empty": (_empty, ["no lines, arcs or curves"]),
+    "branching": (_branch, ["3 curves meet at (1, 0)"]),
+}
+
+
+def assert_one_error(result, out, *needles):
+    assert result.exit_code == 2, (result.exit_code, result.stderr)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("Error: "), result.stderr
+    for needle in needles:
+        assert needle in lines[0], lines[0]
+    assert not out.exists()
+    assert not list(out.parent.glob("*.inp*"))
+    return lines[0]
+
+
+@pytest.mark.parametrize("name", BAD_DXF)
+def test_bad_dxf(tmp_path, name):
+    draw, needles = BAD_DXF[name]
+    part = write_dxf(tmp_path / "bad.dxf", draw)
+    out = tmp_path / "out.inp"
+    line = assert_one_error(invoke("build", part, "--size", "0.1", "-o", out), out,
+                            *needles)
+    assert line.startswith(f"Error: {part}: ")
+
+
+def test_bad_dxf_in_a_case_is_located_in_the_case(tmp_path):
+    write_dxf(tmp_path / "bad.dxf", _gap)
+    (tmp_path / "case.yaml").write_text("size: 0.1\ndomain:\n  file: bad.dxf\n")
+    out = tmp_path / "out.inp"
+    line = assert_one_error(invoke("build", tmp_path / "case.yaml", "-o", out), out,
+                            "the loop is open")
+    assert line.startswith(f"Error: {tmp_path / 'case.yaml'}:3: domain.file: "
+                           f"{tmp_path / 'bad.dxf'}: LINE #")
+
+
+def test_not_a_dxf(tmp_path):
+    part = tmp_path / "part.dxf"
+    part.write_bytes(b"\x89PNG\r\n\x1a\n not a drawing at all")
+    out = tmp_path / "out.inp"
+    assert_one_error(invoke("build", part, "--size", "0.1", "-o", out), out, "not a DXF file")
+
+
+def test_not_an_svg(tmp_path):
+    part = tmp_path / "part.svg"
+    part.write_text("this is { not xml")
+    out = tmp_path / "out.inp"
+    assert_one_error(invoke("build", part, "--size", "0.1", "-o", out), out,
+                     "not an SVG file")
+
+
+def test_not_a_drawing_in_a_case(tmp_path):
+    (tmp_path / "part.step").write_text("ISO-10303-21;")
+    (tmp_path / "case.yaml").write_text("domain: {file: part.step}\nsize: 0.1\n")
+    out = tmp_path / "out.inp"
+    assert_one_error(invoke("build", tmp_path / "case.yaml", "-o", out), out,
+                     "case.yaml:1: domain.file: part.step: not a DXF or SVG drawing")
+
+
+def test_size_is_for_drawings_only(tmp_path):
+    (tmp_path / "part.step").write_text("ISO-10303-21;")
+    out = tmp_path / "out.inp"
+    assert_one_error(invoke("build", tmp_path / "part.step", "--size", "1", "-o", out), out,
+                     "--size is for drawings")
+
+
+def test_drawing_without_size(tmp_path):
+    part = plate_dxf(tmp_path / "part.dxf")
+    out = tmp_path / "out.inp"
+    assert_one_error(invoke("build", part, "-o", out), out, "give --size")
+
+
+def test_unknown_layer_is_located(tmp_path):
+    plate_dxf(tmp_path / "part.dxf")
+    (tmp_path / "case.yaml").write_text(
+        "domain:\n  file: part.dxf\n  dxf_layers:\n    - Hole\n    - Sloth\nsize: 0.1\n")
+    out = tmp_path / "out.inp"
+    assert_one_error(invoke("build", tmp_path / "case.yaml", "-o", out), out,
+                     "case.yaml:5: domain.dxf_layers[1]: the drawing has no layer 'Sloth'",
+                     "Slot A")
+
+
+def test_layers_mapping_to_one_name(tmp_path):
+    def draw(msp):
+        square(msp, "a b")
+        msp.add_circle((0.5, 0.5), 0.1, dxfattribs={"layer": "a-b"})
+    part = write_dxf(tmp_path / "clash.dxf", draw)
+    out = tmp_path / "out.inp"
+    assert_one_error(invoke("build", part, "--size", "0.05", "-o", out), out,
+                     "layers 'a b' and 'a-b' both map to the set name 'a-b'")
+
+
+BAD_SVG = {
+    "open path": ('<path id="edge" d="M 0 0 L 10 0 L 10 10 L 0 10"/>',
+                  ["<path id='edge'>", "the loop is open", "(0, -10)", "(0, 0)"]),
+    "self-crossing": ('<polygon id="bow" points="0,0 10,10 10,0 0,10"/>',
+                      ["<polygon id='bow'>", "crosses itself", "(5, -5)"]),
+    "duplicate": ('<rect id="a" width="10" height="10"/><rect id="b" width="10" height="10"/>',
+                  ["<rect id='b'>", "duplicates <rect id='a'>"]),
+    "text": ('<rect width="10" height="10"/><text id="label" x="1" y="1">A</text>',
+             ["<text id='label'>", "not supported"]),
+    "empty": ('<g id="nothing"/>', ["no paths or shapes"]),
+    "outside": ('<rect id="a" width="10" height="10"/><circle id="far" cx="30" cy="5" r="1"/>',
+                ["<circle id='far'>", "outside the outer loop"]),
+}
+
+
+@pytest.mark.parametrize("name", BAD_SVG)
+def test_bad_svg(tmp_path, name):
+    body, needles = BAD_SVG[name]
+    part = tmp_path / "bad.svg"
+    part.write_text(f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 40 40">'
+                    f'{body}</svg>')
+    out = tmp_path / "out.inp"
+    assert_one_error(invoke("build", part, "--size", "0.5", "-o", out), out, *needles)
