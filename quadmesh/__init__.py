@@ -3,6 +3,8 @@
 >>> import quadmesh
 >>> case = quadmesh.load_case("cases/unit-square.yaml")
 >>> mesh = quadmesh.build(case)            # QuadMesh: points (N, 2), quads (M, 4)
+>>> result = quadmesh.pipeline(case, order=2, renumber="rcm", outputs=["out/s.inp"])
+>>> result.quality, result.seconds         # what `quadmesh build --json` prints
 >>> quadmesh.write("out/square.vtu", mesh)
 >>> mesh.boundary_sets["outer"]            # (K, 2) [quad, side] in boundary order
 >>> quad8 = quadmesh.elevate(mesh)         # 8-node quads (quad9=True: 9-node)
@@ -11,7 +13,8 @@
 
 from ._version import __version__
 from . import blocks
-from .mesher import SCHEMES, build, counts, refine
+from .mesher import SCHEMES, counts, refine
+from .pipeline import Result, build, pipeline
 from .case import Case, Entry, case_from_data, load_case
 from .errors import CaseError, OutputError, QuadmeshError
 from .highorder import elevate
@@ -31,4 +34,5 @@ __all__ = [
     "__version__", "SCHEMES", "blocks", "build", "counts", "refine", "Case", "Entry",
     "case_from_data", "load_case", "CaseError", "OutputError", "QuadmeshError", "QuadMesh",
     "Topology", "coarse_topology", "write", "elevate", "rcm", "bandwidth",
+    "pipeline", "Result",
 ]

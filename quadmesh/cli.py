@@ -17,13 +17,10 @@ import click
 import numpy as np
 
 from . import __version__
-from .mesher import SCHEMES, counts, refine
-from .case import load_case
-from .errors import QuadmeshError
-from .multilevel import smooth_mesh
-from .smooth import requested as smoothing_requested
 from click import UsageError
-from .topology import coarse_topology
+
+from .case import SCHEMES, load_case
+from .errors import QuadmeshError
 from ._runtime import prefer_small_pages
 
 DEFAULT_MAX_QUADS = 200_000_000
@@ -67,6 +64,24 @@ scheme_option = click.option(
          "for outline input]", show_default=False)
 
 
+def order_options(func):
+    """--order, --quad9 and --renumber (build and sweep)."""
+    func = click.option(
+        "--renumber", type=click.Choice(["none", "rcm"]), default="none",
+        help="Renumber the nodes: rcm = reverse Cuthill-McKee, for a narrow "
+             "band (the bandwidth before and after is reported). none keeps "
+             "the documented numbering.")(func)
+    func = click.option(
+        "--quad9", is_flag=True,
+        help="With --order 2: 9-node quads (a centre node too). Not for .inp: "
+             "Abaqus and CalculiX have no 9-node plane element.")(func)
+    return click.option(
+        "--order", type=click.Choice(["1", "2"]), default="1",
+        help="Element order: 1 for 4-node quads, 2 for 8-node quads (mid-side "
+             "nodes shared by neighbours, on the circle for curved sides; .inp "
+             "types CPS4 -> CPS8 etc.).")(func)
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"],
                                "show_default": True})
 @click.version_option(__version__, prog_name="quadmesh")
@@ -100,21 +115,14 @@ def main() -> None:
               help="Refuse to build a mesh with more quads than this.")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
               metavar="FILE", help="Also draw the mesh to FILE (.png, .svg or .pdf).")
-@click.option("--order", type=click.Choice(["1", "2"]), default="1",
-              help="Element order: 1 for 4-node quads, 2 for 8-node quads (mid-side "
-                   "nodes shared by neighbours; .inp types CPS4 -> CPS8 etc.).")
-@click.option("--quad9", is_flag=True,
-              help="With --order 2: 9-node quads (a centre node too). Not for .inp: "
-                   "Abaqus and CalculiX have no 9-node plane element.")
-@click.option("--renumber", type=click.Choice(["none", "rcm"]), default="none",
-              help="Renumber the nodes: rcm = reverse Cuthill-McKee, for a narrow "
-                   "band (the bandwidth before and after is reported). none keeps "
-                   "the documented numbering.")
+@order_options
 @scheme_option
 @click.option("--smooth/--no-smooth", default=None,
               help="Move the nodes around the worst quads to improve them, never "
                    "lowering the minimum scaled Jacobian.  [default: the case's "
                    "'smooth:' setting, else off; on for outline input]", show_default=False)
+@click.option("--size", type=float, default=None, metavar="H",
+              help="Element edge length for a drawing given as CASE (.dxf, .svg).")
 @click.option("--quality-fields", is_flag=True,
               help="Add the per-element quality metrics (scaled_jacobian, "
                    "min_angle, ...) as cell data to .vtu .vtk .msh outputs.")
@@ -124,8 +132,8 @@ def main() -> None:
 @json_option
 @_report_errors
 def build(case_file, outputs, divisions, element_type, msh_version, max_quads,
-          plot_path, order, quad9, renumber, scheme, smooth, quality_fields, no_quality,
-          as_json) -> None:
+          plot_path, order, quad9, renumber, scheme, smooth, size, quality_fields,
+          no_quality, as_json) -> None:
     """Mesh CASE and write it to each OUT.
 
     Without -o nothing is written and the summary is printed.  Every format
@@ -144,97 +152,44 @@ def build(case_file, outputs, divisions, element_type, msh_version, max_quads,
           -o a.vtu --quality-fields
       for n in 4 8 16; do quadmesh build c.yaml -n $n -o m$n.inp --json; done
     """
-    from . import io
-    from . import quality as Q
+    from .pipeline import pipeline
 
-    order = int(order)
-    if quad9 and order != 2:
-        raise QuadmeshError("--quad9 needs --order 2")
-    nodes_per_element = 4 if order == 1 else 9 if quad9 else 8
-    for out in outputs:
-        io.check_output(out, element_type=element_type, msh_version=msh_version,
-                        nodes_per_element=nodes_per_element)
-    if plot_path is not None:
-        from .plot import check_plot_path
-        check_plot_path(plot_path)
     if quality_fields and no_quality:
         raise QuadmeshError("--quality-fields needs the metrics; drop --no-quality")
-    t0 = time.perf_counter()
-    case = load_case(case_file)
-    if divisions is not None:
-        case = case.with_divisions(divisions)
-    topo = coarse_topology(case)
-    _warn(topo.warnings)
-    t1 = time.perf_counter()
-    scheme = scheme or case.scheme
-    mesh = refine(topo, max_quads=max_quads, scheme=scheme)
-    t2 = time.perf_counter()
-    smoothing = None
-    options = smoothing_requested(case.smooth, smooth)
-    if options is not None:
-        mesh, smoothing = smooth_mesh(topo, mesh, scheme, options)
-    t3 = time.perf_counter()
-    # second order and renumbering after smoothing: mid-side nodes are midpoints
-    if order == 2:
-        from .highorder import elevate
-
-        mesh = elevate(mesh, quad9=quad9)
-    band = None
-    if renumber == "rcm":
-        from .renumber import rcm
-
-        mesh, before, after = rcm(mesh)
-        band = {"before": before, "after": after}
-    t3b = time.perf_counter()
-    metrics = None if no_quality else Q.metrics(mesh.points, mesh.quads)
-    t4 = time.perf_counter()
-    fields = metrics.as_dict() if quality_fields else None
-    written: list[str] = []
-    rows = mesh.n_nodes + mesh.n_quads
-    show_bar = sys.stderr.isatty() and rows >= PROGRESS_ROWS
-    for out in outputs:
-        if fields and Path(out).suffix.lower() not in io.CELL_DATA_FORMATS:
-            _warn([f"{out}: the format has no per-element data; written without "
-                   f"the quality fields"])
-        with click.progressbar(length=rows, label=f"writing {out}",
-                               file=sys.stderr if show_bar else _NullFile()) as bar:
-            written += [str(p) for p in io.write(out, mesh, element_type=element_type,
-                                                 msh_version=msh_version,
-                                                 cell_data=fields, progress=bar.update)]
-    if plot_path is not None:
-        from .plot import plot_mesh
-        written.append(str(plot_mesh(mesh, plot_path)))
-    t5 = time.perf_counter()
-    seconds = {"load": t1 - t0, "mesh": (t2 - t1) + (t3b - t3)}   # refine, elevate, rcm
-    if smoothing is not None:
-        seconds["smooth"] = t3 - t2
-    if metrics is not None:
-        seconds["quality"] = t4 - t3b
-    seconds["write"] = t5 - t4
-    summary = {
-        "name": case.name,
-        "divisions": case.divisions,
-        "scheme": scheme,
-        "patches": topo.n_patches,
-        "holes": topo.n_holes,
-        "nodes": mesh.n_nodes,
-        "quads": mesh.n_quads,
-        "nodes_per_element": mesh.nodes_per_element,
-        "area": mesh.area,
-        "sets": _set_sizes(mesh),
-        "quality": None if metrics is None else Q.summary(metrics),
-        "smooth": None if smoothing is None else smoothing.as_dict(),
-        "outputs": written,
-        "seconds": {k: round(v, 6) for k, v in seconds.items()},
-    }
+    result = pipeline(case_file, divisions=divisions, scheme=scheme, smooth=smooth,
+                      order=int(order), quad9=quad9, renumber=renumber,
+                      quality=not no_quality, quality_fields=quality_fields,
+                      max_quads=max_quads, size=size, outputs=outputs,
+                      element_type=element_type,
+                      msh_version=msh_version, plot=plot_path, progress=_progress_bar,
+                      on_warning=lambda message: _warn([message]))
+    summary = result.summary()
+    band = result.bandwidth
     if band is not None:
-        summary["bandwidth"] = band
         click.echo(f"renumbered the nodes by reverse Cuthill-McKee: bandwidth "
                    f"{band['before']:,} -> {band['after']:,}", err=True)
     if as_json:
         click.echo(json.dumps(summary))
     else:
         click.echo(_human_summary(summary), err=True)
+
+
+def _progress_bar(label: str, rows: int):
+    """A progress bar on stderr for a write of ``rows`` rows (only on a terminal
+    and for big writes); returns its update callback."""
+    if not (sys.stderr.isatty() and rows >= PROGRESS_ROWS):
+        return None
+    bar = click.progressbar(length=rows, label=label, file=sys.stderr)
+    bar.__enter__()
+    done = [0]
+
+    def update(count: int) -> None:
+        bar.update(count)
+        done[0] += count
+        if done[0] >= rows:
+            bar.__exit__(None, None, None)
+
+    return update
 
 
 @main.command()
@@ -296,25 +251,10 @@ def check(case_file, divisions, scheme, as_json) -> None:
     Example:
       quadmesh check cases/annulus-16.yaml --divisions 64
     """
-    case = load_case(case_file)
-    if divisions is not None:
-        case = case.with_divisions(divisions)
-    topo = coarse_topology(case)
-    _warn(topo.warnings)
-    scheme = scheme or case.scheme
-    size = counts(topo, scheme)
-    summary = {
-        "name": case.name,
-        "divisions": case.divisions,
-        "scheme": scheme,
-        "patches": topo.n_patches,
-        "edges": int(topo.edges.shape[0]),
-        "boundary_loops": topo.n_loops,
-        "holes": topo.n_holes,
-        "nodes": size.nodes,
-        "quads": size.quads,
-        "area": float(topo.patch_areas().sum()),
-    }
+    from .pipeline import check as check_case
+
+    summary = check_case(case_file, divisions=divisions, scheme=scheme,
+                         on_warning=lambda message: _warn([message]))
     if as_json:
         click.echo(json.dumps(summary))
     else:
@@ -324,19 +264,6 @@ def check(case_file, divisions, scheme, as_json) -> None:
             f"{summary['holes']} hole{'s' if summary['holes'] != 1 else ''}; the mesh "
             f"would have {summary['nodes']:,} nodes and {summary['quads']:,} quads "
             f"(area {summary['area']:.12g})", err=True)
-
-
-def _set_sizes(mesh) -> dict:
-    """Every named set and its size, for ``--json`` and the summary."""
-    return {
-        "boundaries": {name: {"kind": mesh.boundary_kinds.get(name, "case"),
-                              "sides": int(sides.shape[0]),
-                              "nodes": int(mesh.set_nodes(name).size)}
-                       for name, sides in mesh.boundary_sets.items()},
-        "nodes": {name: int(nodes.size) for name, nodes in mesh.node_sets.items()},
-        "regions": dict(zip(mesh.region_names, np.bincount(
-            mesh.regions, minlength=len(mesh.region_names)).tolist())),
-    }
 
 
 @main.command()
@@ -358,33 +285,13 @@ def decompose(case_file, output, as_json) -> None:
       quadmesh decompose cases/outline-quarter-plate.yaml -o coarse.yaml
       quadmesh build coarse.yaml -o mesh.vtu
     """
-    from .decompose import describe, dump_case
-    from .io import atomic_output
+    from .pipeline import decompose as decompose_case
 
-    case = load_case(case_file)
-    if case.domain is None:
-        raise QuadmeshError("has no domain: outline; it is already explicit "
-                            "(points and fans/rings)", file=case_file)
-    text = dump_case(case, header=describe(case))
-    from .case import MAX_FILE_BYTES
-    if len(text.encode("utf-8")) > MAX_FILE_BYTES:
-        _warn([f"the explicit case is {len(text) / 2**20:.0f} MiB, more than the "
-               f"{MAX_FILE_BYTES // 2**20} MiB that 'quadmesh build' reads back; "
-               f"build the outline case itself, or use a larger size"])
-    with atomic_output(output) as path:
-        with open(path, "w", encoding="utf-8") as fh:
-            fh.write(text)
-    topo = coarse_topology(case)
-    summary = {"name": case.name, "divisions": case.divisions,
-               "points": int(case.point_ids.size), "triangles": topo.n_patches,
-               "holes": topo.n_holes, "curved_edges": int(sum(c.edges.shape[0]
-                                                             for c in case.curves)),
-               "boundaries": {b.name: int(b.ids.shape[0]) for b in case.boundaries},
-               "output": str(output)}
+    summary = decompose_case(case_file, output, on_warning=lambda message: _warn([message]))
     if as_json:
         click.echo(json.dumps(summary))
     else:
-        click.echo(f"{case.name}: {summary['triangles']:,} coarse triangles, "
+        click.echo(f"{summary['name']}: {summary['triangles']:,} coarse triangles, "
                    f"{summary['points']:,} points, {summary['holes']} holes, "
                    f"{summary['curved_edges']} curved boundary edges -> {output}",
                    err=True)
@@ -449,15 +356,10 @@ def plot(source, output, divisions, numbers, color, coarse) -> None:
     check_plot_path(output)
     options = {"numbers": numbers, "color": color, "coarse": coarse}
     if Path(source).suffix.lower() in (".yaml", ".yml"):
-        case = load_case(source)
-        if divisions is not None:
-            case = case.with_divisions(divisions)
-        topo = coarse_topology(case)
-        _warn(topo.warnings)
-        mesh = refine(topo)
-        if case.smooth is not None:           # the mesh 'quadmesh build' makes
-            mesh, _ = smooth_mesh(topo, mesh, case.scheme, case.smooth)
-        path = plot_mesh(mesh, output, **options)
+        from .pipeline import pipeline
+        result = pipeline(source, divisions=divisions, quality=False,   # build's mesh
+                          on_warning=lambda message: _warn([message]))
+        path = plot_mesh(result.mesh, output, **options)
     else:
         if divisions is not None or coarse:
             raise UsageError("--divisions and --coarse need a case file, not a mesh file")
@@ -495,6 +397,7 @@ def _int_list(ctx, param, value):
               help="Gmsh file format version for .msh.")
 @click.option("--max-quads", type=int, default=DEFAULT_MAX_QUADS,
               help="Refuse any level with more quads than this.")
+@order_options
 @scheme_option
 @click.option("--smooth/--no-smooth", default=None,
               help="Smooth every level as 'build' does.  [default: the case's "
@@ -503,7 +406,8 @@ def _int_list(ctx, param, value):
 @json_option
 @_report_errors
 def sweep(case_file, divisions, refine, patterns, table_path, jobs, element_type,
-          msh_version, max_quads, scheme, smooth, quiet, as_json) -> None:
+          msh_version, max_quads, order, quad9, renumber, scheme, smooth, quiet,
+          as_json) -> None:
     """Mesh CASE at several refinements and write every level.
 
     Prints a table (nodes, quads, h = sqrt(area/quads), quality, seconds per
@@ -513,13 +417,15 @@ def sweep(case_file, divisions, refine, patterns, table_path, jobs, element_type
     Examples:
       quadmesh sweep cases/annulus-16.yaml -n 4,8,16,32 -o 'out/{name}-n{divisions}.vtu'
       quadmesh sweep cases/graded-disc.yaml --refine 1,2,4 -o 'g{refine}.inp' --table g.csv
+      quadmesh sweep cases/outline-quarter-plate.yaml -r 1,2,4 --order 2 -o 'p{refine}.inp'
     """
     from . import sweep as sweeps
 
     case = load_case(case_file)
     levels = sweeps.levels_from(case, divisions, refine)
     options = {"element_type": element_type, "msh_version": msh_version,
-               "max_quads": max_quads, "scheme": scheme, "smooth": smooth}
+               "max_quads": max_quads, "scheme": scheme, "smooth": smooth,
+               "order": int(order), "quad9": quad9, "renumber": renumber}
     show_bar = not quiet and sys.stderr.isatty()
     with click.progressbar(length=len(levels), label=f"{case.name}: meshing",
                            file=sys.stderr if show_bar else _NullFile()) as bar:

@@ -271,16 +271,35 @@ def curved_sides(topo) -> tuple[np.ndarray, np.ndarray]:
     (S, 2) float64, the point of the circle halfway (in angle) between them:
     where a second-order element's mid-side node belongs.
     """
+    pairs, mids, _, _ = _sides_on_curves(topo)
+    return pairs, mids
+
+
+def mesh_curved_sides(topo):
+    """The :class:`~quadmesh.mesh.CurvedSides` of the mesh refined from ``topo``
+    (None when the case has no curves), in the documented numbering."""
+    from .mesh import CurvedSides
+
+    if topo.curved is None or topo.curved.edge.size == 0:
+        return None
+    pairs, _, center, radius = _sides_on_curves(topo)
+    return CurvedSides(nodes=pairs, center=center, radius=radius)
+
+
+def _sides_on_curves(topo):
+    """(pairs (S, 2) int64, mid (S, 2), center (S, 2), radius (S,)) of the mesh
+    sides on curved coarse edges (see :func:`curved_sides`)."""
     curved = topo.curved
     if curved is None or curved.edge.size == 0:
-        return np.zeros((0, 2), dtype=np.int64), np.zeros((0, 2))
+        return (np.zeros((0, 2), dtype=np.int64), np.zeros((0, 2)), np.zeros((0, 2)),
+                np.zeros(0))
     n_v = topo.vertex_ids.size
     inner = topo.edge_divisions - 1
     start = n_v + np.concatenate([[0], np.cumsum(inner)[:-1]])
     d = topo.edge_divisions[curved.edge]
     lo = topo.edges[curved.edge, 0]
     hi = topo.edges[curved.edge, 1]
-    pairs, mids = [], []
+    pairs, mids, centers, radii = [], [], [], []
     for dd in np.unique(d).tolist():                 # one pass per division count
         sel = np.flatnonzero(d == dd)
         e = curved.edge[sel]
@@ -292,7 +311,10 @@ def curved_sides(topo) -> tuple[np.ndarray, np.ndarray]:
         xy = topo.vertex_xy
         mids.append(arc_points(curved.center[sel], curved.radius[sel], xy[lo[sel]],
                                xy[hi[sel]], t).reshape(-1, 2))
-    return np.concatenate(pairs), np.concatenate(mids)
+        centers.append(np.repeat(curved.center[sel], dd, axis=0))
+        radii.append(np.repeat(curved.radius[sel], dd))
+    return (np.concatenate(pairs).astype(np.int64), np.concatenate(mids),
+            np.concatenate(centers), np.concatenate(radii))
 
 
 def _check_bent(topo, points, quads, patch, patches) -> None:

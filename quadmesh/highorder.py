@@ -5,8 +5,9 @@ a 9-node quad also gets a centre node.  Sides are straight, so a mid-side node
 is the midpoint of its side and a centre the mean of the four corners (the
 bilinear map's centre): the quadratic map of every element is then the
 bilinear one, and a solver's geometry is exactly the 4-node mesh's.  The
-exception is a side on a curved boundary (a case's ``curves``): its mid-side
-node is on the circle, halfway in angle, and a 9-node quad with such a side
+exception is a side on a curved boundary (``mesh.curved``, from a case's
+``curves``): its mid-side node is on the circle, halfway in angle between the
+side's corners as they are now (after any smoothing), and a 9-node quad with such a side
 has its centre at ``mid-sides / 2 - corners / 4``.
 
 Numbering (documented, stable): the nodes of the 4-node mesh keep their
@@ -20,31 +21,29 @@ from dataclasses import replace
 
 import numpy as np
 
+from .errors import QuadmeshError
 from .mesh import QuadMesh
 
 
 def _on_curves(mesh: QuadMesh, sides: np.ndarray, mid: np.ndarray) -> np.ndarray:
-    """Put the mid-side nodes of sides on curved boundaries on the curve.
+    """Put the mid-side nodes of sides on curved boundaries on their circle.
 
-    ``sides`` (E,) are ``low * N + high`` keys, ``mid`` (E, 2) their mid-side
-    points (changed in place).  Returns the indices into ``sides`` moved.
-    The curved sides come from the coarse topology through the documented
-    numbering, so the mesh must not have been renumbered.
+    ``sides`` (E,) are the sorted ``low * N + high`` keys of the mesh's sides,
+    ``mid`` (E, 2) their mid-side points (changed in place).  Returns the
+    indices into ``sides`` moved.  The curved sides come from the mesh itself
+    (``mesh.curved``), so smoothing and renumbering before do not matter.
     """
-    topo = mesh.coarse
-    if topo is None or getattr(topo, "curved", None) is None:
+    curved = mesh.curved
+    if curved is None or curved.size == 0:
         return np.zeros(0, dtype=np.int64)
-    n_v = topo.vertex_ids.size
-    if not np.array_equal(mesh.points[:n_v], topo.vertex_xy):
-        raise ValueError("elevate a mesh with curved boundaries before renumbering "
-                         "it: its curved sides are found by the documented numbering")
-    from .curved import curved_sides
-
-    pairs, points = curved_sides(topo)
-    n = mesh.n_nodes
+    n = np.int64(mesh.n_nodes)
+    pairs = curved.nodes.astype(np.int64)
     key = pairs.min(axis=1) * n + pairs.max(axis=1)
-    pos = np.searchsorted(sides, key)
-    mid[pos] = points
+    pos = np.minimum(np.searchsorted(sides, key), sides.size - 1)
+    if not np.array_equal(sides[pos], key):
+        raise QuadmeshError("the mesh's curved sides are not sides of its quads: "
+                            "its 'curved' data does not belong to it")
+    mid[pos] = curved.midpoints(mesh.points)
     return pos
 
 
@@ -57,7 +56,7 @@ def elevate(mesh: QuadMesh, *, quad9: bool = False) -> QuadMesh:
     The sets are unchanged (they are element sides and corner nodes).
     """
     if mesh.higher is not None:
-        raise ValueError("the mesh is already second order")
+        raise QuadmeshError("the mesh is already second order: elevate a 4-node mesh once")
     quads = mesh.quads
     n, m = mesh.n_nodes, mesh.n_quads
     a = quads.astype(np.int64)

@@ -49,6 +49,11 @@ class QuadMesh:
     higher : (M, 4) or (M, 5) int or None
         Second-order nodes of every quad: the mid-side nodes of sides 0..3
         (quad8), then the centre (quad9); None for 4-node quads.
+    curved : CurvedSides or None
+        The mesh sides that lie on circular boundaries, with their circles
+        (None: every side is straight).  Later stages read it instead of the
+        coarse topology: smoothing keeps these nodes fixed, elevation puts
+        their mid-side nodes on the circle, renumbering renames their nodes.
     """
 
     points: np.ndarray
@@ -62,6 +67,7 @@ class QuadMesh:
     region: np.ndarray | None = None
     region_names: tuple[str, ...] = ("domain",)
     higher: np.ndarray | None = None
+    curved: "CurvedSides | None" = None
 
     @property
     def patch_corners(self) -> np.ndarray:
@@ -126,6 +132,45 @@ class QuadMesh:
         if name in self.node_sets:
             return np.unique(self.node_sets[name])
         return np.unique(self.side_nodes(self.boundary_sets[name]))
+
+
+@dataclass(frozen=True, eq=False)
+class CurvedSides:
+    """Mesh sides on circular boundaries.
+
+    Attributes
+    ----------
+    nodes : (S, 2) int64
+        The two corner nodes of each side (mesh node indices, either order).
+    center : (S, 2) float64
+        The centre of the circle each side lies on.
+    radius : (S,) float64
+        Its radius.
+    """
+
+    nodes: np.ndarray
+    center: np.ndarray
+    radius: np.ndarray
+
+    @property
+    def size(self) -> int:
+        return int(self.nodes.shape[0])
+
+    def renamed(self, new: np.ndarray) -> "CurvedSides":
+        """The same sides with node ``i`` renamed ``new[i]``."""
+        return CurvedSides(nodes=new[self.nodes], center=self.center, radius=self.radius)
+
+    def midpoints(self, points: np.ndarray) -> np.ndarray:
+        """(S, 2) float64: the point of each side's circle halfway (in angle)
+        between its two nodes at ``points`` (N, 2), on the shorter arc."""
+        a = points[self.nodes[:, 0]] - self.center
+        b = points[self.nodes[:, 1]] - self.center
+        half = a + b
+        length = np.hypot(half[:, 0], half[:, 1])
+        # a side spans far less than half its circle, so the chord's midpoint
+        # is never at the centre; guard anyway against a zero division
+        length[length == 0] = 1.0
+        return self.center + half * (self.radius / length)[:, None]
 
 
 def signed_areas(points: np.ndarray, polygons: np.ndarray) -> np.ndarray:

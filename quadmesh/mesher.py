@@ -30,11 +30,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import blocks, lattice
-from .case import SCHEMES as _SCHEMES, Case
+from .case import SCHEMES as _SCHEMES
 from .errors import CaseError
 from .mesh import QuadMesh, signed_areas
 from .sets import mesh_sets
-from .topology import Topology, coarse_topology
+from .topology import Topology
 
 #: Array entries of temporaries per chunk of patches (~100 MB of them).
 CHUNK_ENTRIES = 1 << 23
@@ -106,31 +106,6 @@ def _checked_scheme(scheme: str | None, topo: Topology) -> str:
     return scheme
 
 
-def build(case: Case | Topology, *, divisions: int | None = None,
-          max_quads: int | None = None, scheme: str | None = None) -> QuadMesh:
-    """Mesh a case.
-
-    Parameters
-    ----------
-    case : Case or Topology
-    divisions : int, optional
-        Replace the case's global ``n`` (every other count scales with it).
-    max_quads : int, optional
-        Refuse (CaseError) before allocating when the mesh would be larger.
-    scheme : {"paper", "blocks"}, optional
-        How each patch is refined (see :data:`SCHEMES`); default the case's
-        ``scheme`` (the paper's for explicit cases, blocks for outline input).
-    """
-    topo = case if isinstance(case, Topology) else None
-    if topo is None:
-        if divisions is not None:
-            case = case.with_divisions(divisions)
-        topo = coarse_topology(case)
-    elif divisions is not None:
-        topo = coarse_topology(topo.case.with_divisions(divisions))
-    return refine(topo, max_quads=max_quads, scheme=scheme)
-
-
 def refine(topo: Topology, *, max_quads: int | None = None,
            scheme: str | None = None) -> QuadMesh:
     """The all-quad mesh of a validated topology (see the module docstring).
@@ -174,16 +149,18 @@ def refine(topo: Topology, *, max_quads: int | None = None,
             group = members[lo:lo + per_chunk]
             _fill_group(topo, kern, group, edge_start, block_start, quad_start,
                         points, quads, patch)
+    curved = None
     if topo.curved is not None:
-        from .curved import bend
+        from .curved import bend, mesh_curved_sides
         bend(topo, points, quads, patch, quad_start,
              lattice.template if scheme == "paper" else blocks.template)
+        curved = mesh_curved_sides(topo)
     sets = mesh_sets(topo, quad_start, patch, kernel)
     mesh = QuadMesh(points=points, quads=quads, patch=patch, name=topo.case.name,
                     coarse=topo,
                     boundary_sets=sets.boundary_sets, boundary_kinds=sets.boundary_kinds,
                     node_sets=sets.node_sets, region=sets.region,
-                    region_names=sets.region_names)
+                    region_names=sets.region_names, curved=curved)
     _check_positive(topo, mesh)
     return mesh
 

@@ -32,7 +32,7 @@ from .errors import CaseError
 from .mesh import QuadMesh
 from .mesher import _exclusive_cumsum, _shape_groups, patch_counts, refine
 from .quality import scaled_jacobian
-from .smooth import SmoothOptions, SmoothReport, classify_boundary, smooth
+from .smooth import SmoothOptions, SmoothReport, classify_boundary, pin_curved, smooth
 from .topology import Topology, coarse_topology
 
 __all__ = ["levels", "smooth_blocks", "smooth_mesh"]
@@ -110,8 +110,9 @@ def smooth_blocks(topo: Topology, mesh: QuadMesh | None = None,
         level_mesh = mesh if last else refine(level_topo, scheme="blocks")
         start, level_options = level_mesh, options
         start_sj = sj0 if last else None
-        classified = classify_boundary(level_mesh.points, level_mesh.quads,
-                                       options.boundary == "slide")
+        classified = pin_curved(classify_boundary(level_mesh.points, level_mesh.quads,
+                                                  options.boundary == "slide"),
+                                level_mesh.curved)
         if previous is not None:
             carried = _carry(previous, level_topo, level_mesh, classified)
             if start_sj is None:

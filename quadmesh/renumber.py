@@ -57,7 +57,8 @@ def renumber(mesh: QuadMesh, perm: np.ndarray) -> QuadMesh:
 
     return replace(mesh, points=mesh.points[perm], quads=mapped(mesh.quads),
                    higher=mapped(mesh.higher),
-                   node_sets={name: new[v] for name, v in mesh.node_sets.items()})
+                   node_sets={name: new[v] for name, v in mesh.node_sets.items()},
+                   curved=None if mesh.curved is None else mesh.curved.renamed(new))
 
 
 def rcm(mesh: QuadMesh) -> tuple[QuadMesh, int, int]:

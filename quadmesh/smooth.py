@@ -48,6 +48,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .errors import QuadmeshError
 from .mesh import QuadMesh
 from .quality import DBL_MIN as _DBL_MIN, scaled_jacobian
 
@@ -241,6 +242,19 @@ def _boundary(px, py, quads, n_nodes, slide):
     d /= np.linalg.norm(d, axis=1)[:, None]
     fixed[s] = False
     return fixed, s, d
+
+
+def pin_curved(classified, curved):
+    """``classified`` with the nodes of curved boundary sides fixed: they lie on
+    their circle, and a move along a chord would leave it."""
+    if curved is None or curved.size == 0:
+        return classified
+    fixed, slide_nodes, slide_dirs = classified
+    on_curve = np.unique(curved.nodes)
+    fixed = fixed.copy()
+    fixed[on_curve] = True
+    keep = ~np.isin(slide_nodes, on_curve)
+    return fixed, slide_nodes[keep], slide_dirs[keep]
 
 
 def _coincident(x, y):
@@ -692,6 +706,9 @@ def smooth(mesh: QuadMesh, options: SmoothOptions | None = None, *,
     hand.
     """
     options = options or SmoothOptions()
+    if mesh.higher is not None:
+        raise QuadmeshError("smooth the 4-node mesh, then elevate it: smoothing moves "
+                            "corners, and the mid-side nodes would stay behind")
     t0 = time.perf_counter()
     # intp indices: gathers with int32 ones cost ~3 times more
     quads = np.ascontiguousarray(mesh.quads, dtype=np.intp)
@@ -701,7 +718,7 @@ def smooth(mesh: QuadMesh, options: SmoothOptions | None = None, *,
         if classified is None:
             classified = _boundary(points[:, 0], points[:, 1], quads, n,
                                    options.boundary == "slide")
-        fixed, slide_nodes, slide_dirs = classified
+        fixed, slide_nodes, slide_dirs = pin_curved(classified, mesh.curved)
         st = _State(points, quads, slide_nodes, slide_dirs, sj)
         sj0 = st.sj.copy()
         region, moved_any, sweeps = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool), 0

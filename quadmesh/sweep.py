@@ -17,13 +17,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterator, Sequence
 
-from . import io, quality
-from .mesher import refine
+from . import io
 from .case import Case
 from .errors import QuadmeshError
-from .multilevel import smooth_mesh
-from .smooth import requested
-from .topology import coarse_topology
 
 #: Placeholders an output pattern may use.
 FIELDS = ("name", "divisions", "refine", "level")
@@ -92,30 +88,18 @@ def check_patterns(patterns: Sequence[str], case: Case, levels: Sequence[Level])
 def run_level(case: Case, level: Level, patterns: Sequence[str], options: dict) -> dict:
     """Mesh, measure and write one level; return its table row.
 
-    ``options``: ``max_quads``, ``element_type``, ``msh_version``, ``scheme``
-    (None: the case's) and ``smooth`` (None: the case's ``smooth:``; True or
-    False: as ``--smooth`` / ``--no-smooth``), so a level is the mesh
-    ``quadmesh build`` makes at its divisions.
+    ``options`` are :func:`quadmesh.pipeline.pipeline`'s keywords (``scheme``,
+    ``smooth``, ``order``, ``quad9``, ``renumber``, ``max_quads``,
+    ``element_type``, ``msh_version``; None or absent: the case's or the
+    default), so a level is the mesh ``quadmesh build`` makes at its divisions.
     """
-    t0 = time.perf_counter()
-    scaled = case.with_divisions(level.divisions)
-    topo = coarse_topology(scaled)
-    scheme = options.get("scheme") or scaled.scheme
-    mesh = refine(topo, max_quads=options.get("max_quads"), scheme=scheme)
-    smoothing = requested(scaled.smooth, options.get("smooth"))
-    if smoothing is not None:                 # the mesh 'quadmesh build' makes
-        mesh, _ = smooth_mesh(topo, mesh, scheme, smoothing)
-    t1 = time.perf_counter()
-    q = quality.summary(quality.metrics(mesh.points, mesh.quads))
-    t2 = time.perf_counter()
-    written: list[str] = []
-    for pattern in patterns:
-        out = output_names(pattern, scaled, level)
-        written += [str(p) for p in io.write(out, mesh,
-                                             element_type=options.get("element_type", "CPS4"),
-                                             msh_version=options.get("msh_version", "4.1"))]
-    t3 = time.perf_counter()
-    area = mesh.area
+    from .pipeline import pipeline
+
+    outputs = [output_names(pattern, case, level) for pattern in patterns]
+    result = pipeline(case, divisions=level.divisions, outputs=outputs,
+                      **{k: v for k, v in options.items() if k in PIPELINE_OPTIONS})
+    mesh, q, seconds = result.mesh, result.quality, result.seconds
+    area = result.area
     return {
         "level": level.index, "divisions": level.divisions, "refine": level.refine,
         "nodes": mesh.n_nodes, "quads": mesh.n_quads,
@@ -123,9 +107,23 @@ def run_level(case: Case, level: Level, patterns: Sequence[str], options: dict) 
         "sj_min": q["scaled_jacobian_min"], "sj_p01": q["scaled_jacobian_p01"],
         "sj_mean": q["scaled_jacobian_mean"], "angle_min": q["min_angle"],
         "angle_max": q["max_angle"],
-        "seconds_mesh": t1 - t0, "seconds_quality": t2 - t1, "seconds_write": t3 - t2,
-        "outputs": written,
+        **{f"seconds_{column}": sum(seconds.get(k, 0.0) for k in keys)
+           for column, keys in SECONDS_COLUMNS.items()},
+        "seconds": seconds,
+        "outputs": result.outputs,
     }
+
+
+#: The keywords of :func:`quadmesh.pipeline.pipeline` a sweep passes on.
+PIPELINE_OPTIONS = ("scheme", "smooth", "order", "quad9", "renumber", "max_quads",
+                    "element_type", "msh_version")
+
+#: Each seconds column of the table sums these phases of ``Result.seconds``.
+SECONDS_COLUMNS = {
+    "mesh": ("load", "topology", "mesh", "smooth", "elevate", "renumber"),
+    "quality": ("quality", "summary"),
+    "write": ("write",),
+}
 
 
 def _run_level_job(job):  # module-level so worker processes can unpickle it
@@ -142,11 +140,14 @@ def sweep(case: Case, levels: Sequence[Level], patterns: Sequence[str], *,
     """
     options = dict(options or {})
     check_patterns(patterns, case, levels)
+    order = int(options.get("order") or 1)
+    nodes_per_element = 4 if order == 1 else 9 if options.get("quad9") else 8
     for level in levels:                     # every level is valid before any work
         for pattern in patterns:
             io.check_output(output_names(pattern, case, level),
                             element_type=options.get("element_type", "CPS4"),
-                            msh_version=options.get("msh_version", "4.1"))
+                            msh_version=options.get("msh_version", "4.1"),
+                            nodes_per_element=nodes_per_element)
         case.with_divisions(level.divisions)
     jobs_list = [(case, level, tuple(patterns), options) for level in levels]
     rows: dict[int, dict] = {}

@@ -39,7 +39,8 @@ def test_build_json_is_the_only_stdout(tmp_path):
     summary = json.loads(result.stdout)
     assert set(summary) >= {"name", "divisions", "nodes", "quads", "area", "outputs",
                             "seconds"}
-    assert set(summary["seconds"]) == {"load", "mesh", "quality", "write"}
+    assert set(summary["seconds"]) == {"load", "topology", "mesh", "quality", "summary",
+                                       "write"}
     assert summary["name"] == "square-hole-ring4" and summary["quads"] == 36
     assert summary["area"] == pytest.approx(0.75)
     assert summary["outputs"] == [str(out), str(tmp_path / "mesh.inp")]

@@ -67,7 +67,9 @@ def test_mid_side_nodes_are_shared_midpoints(stem, quad9):
 
 def test_elevate_twice_is_an_error():
     _, mesh = built("unit-square")
-    with pytest.raises(ValueError, match="already"):
+    from quadmesh.errors import QuadmeshError
+
+    with pytest.raises(QuadmeshError, match="already"):
         elevate(elevate(mesh))
 
 

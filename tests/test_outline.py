@@ -340,12 +340,12 @@ def test_second_order_nodes_on_the_curve(quad9):
         corners = high.points[high.quads[bent]]
         assert np.allclose(c[bent], 0.5 * high.points[mids[bent]].sum(1)
                            - 0.25 * corners.sum(1))
+    # the curved sides travel on the mesh: renumbering first changes nothing
     from quadmesh.renumber import rcm
     renumbered, _, _ = rcm(mesh)
-    if renumbered.points.shape == mesh.points.shape and \
-            not np.array_equal(renumbered.points[:topo.vertex_ids.size], topo.vertex_xy):
-        with pytest.raises(ValueError, match="before renumbering"):
-            elevate(renumbered)
+    assert not np.array_equal(renumbered.points[:topo.vertex_ids.size], topo.vertex_xy)
+    late = elevate(renumbered, quad9=quad9)
+    assert np.array_equal(np.sort(late.points, axis=0), np.sort(high.points, axis=0))
 
 
 # --------------------------------------------------------------------------
