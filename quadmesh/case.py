@@ -614,7 +614,7 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name) -> Case:
     from .decompose import decompose
     from .outline import parse_domain
 
-    for other in ("points", "fans", "rings", "curves", "boundaries", "nodes"):
+    for other in ("points", "fans", "rings", "curves", "boundaries"):
         if other in top:
             raise v.error(f"{other!r} cannot be mixed with 'domain': an outline case "
                           f"is decomposed automatically (run 'quadmesh decompose' "
@@ -632,14 +632,46 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name) -> Case:
     else:
         divisions = OUTLINE_DIVISIONS if scheme == "paper" else auto_divisions(domain)
     parts = decompose(domain, divisions, error=v.error)
-    _check_set_names(v, (parts.entry,), parts.boundaries, ())
+    node_groups = _outline_nodes(v, top.get("nodes"), domain, parts)
+    _check_set_names(v, (parts.entry,), parts.boundaries, node_groups)
     # outline input smooths unless told not to: the user gave no coarse
     # decomposition to be kept exactly, only the outline and the size
     smooth = _smooth(v, top["smooth"]) if "smooth" in top else OUTLINE_SMOOTH
     return Case(name=name, divisions=divisions, point_ids=parts.point_ids,
                 point_xy=parts.point_xy, entries=(parts.entry,), file=file,
                 marks=dict(marks or {}), boundaries=parts.boundaries,
-                curves=parts.curves, domain=domain, smooth=smooth, scheme=scheme)
+                node_groups=node_groups, curves=parts.curves, domain=domain,
+                smooth=smooth, scheme=scheme)
+
+
+def _outline_nodes(v: _Validator, value, domain, parts) -> tuple[NamedSet, ...]:
+    """An outline case's ``nodes: {name: [x, y]}``: each names the mesh node at
+    a point where segments or arcs of the outline meet (a loop's vertex), so
+    that a solver script can find it (e.g. the stress concentration point)."""
+    if value is None:
+        return ()
+    from .outline import _xy
+
+    if not isinstance(value, dict):
+        raise v.error(f"must be a mapping of name -> [x, y] (a point where outline "
+                      f"segments meet), got {_kind(value)}", ("nodes",))
+    ends = np.array([s.start for loop in domain.loops for s in loop.segments])
+    tol = 1e-9 * max(domain.extent(), np.finfo(float).tiny)
+    out = []
+    for name, point in value.items():
+        key = ("nodes", name)
+        v.set_name(name, key, "a node group")
+        xy = np.asarray(_xy(v, point, key), dtype=np.float64)
+        if not (np.abs(ends - xy).max(axis=1) <= tol).any():
+            nearest = ends[np.argmin(np.hypot(*(ends - xy).T))]
+            raise v.error(f"[{xy[0]:.12g}, {xy[1]:.12g}] is not where two outline "
+                          f"segments meet (the nearest such point is "
+                          f"[{nearest[0]:.12g}, {nearest[1]:.12g}]); split a segment "
+                          f"there to name the node", key)
+        distance = np.abs(parts.point_xy - xy).max(axis=1)
+        pid = parts.point_ids[int(np.argmin(distance))]
+        out.append(NamedSet(name=str(name), ids=np.array([pid], dtype=np.int64), key=key))
+    return tuple(out)
 
 
 def _scheme(v: _Validator, top: dict, default: str) -> str:

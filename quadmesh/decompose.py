@@ -191,6 +191,11 @@ def dump_case(case: Case, header: str = "") -> str:
         for named in case.boundaries:
             items = [f"[{a}, {b}]" for a, b in named.ids.tolist()]
             out.append(f"  {named.name}: " + _flow(items, 4 + len(named.name)))
+    if case.node_groups:
+        out.append("nodes:")
+        for named in case.node_groups:
+            out.append(f"  {named.name}: " + _flow([str(i) for i in named.ids.tolist()],
+                                                   4 + len(named.name)))
     if case.curves:
         out.append("curves:")
         for c in case.curves:
