@@ -119,6 +119,10 @@ def _xy(p) -> np.ndarray:
 def _pieces(path, label: str, name, size: float, se) -> list:
     out = []
     start = None
+    box = path.bbox()
+    # a Z that returns to the start from a curve's end computed a rounding away
+    # is no segment (at most this far)
+    closing = 1e-9 * (max(box[2] - box[0], box[3] - box[1]) if box else 0.0)
     for seg in path:
         if isinstance(seg, se.Move):
             start = seg.end
@@ -128,7 +132,7 @@ def _pieces(path, label: str, name, size: float, se) -> list:
         if isinstance(seg, (se.Line, se.Close)):
             end = seg.end if seg.end is not None else start
             a, b = _xy(seg.start), _xy(end)
-            if isinstance(seg, se.Close) and np.array_equal(a, b):
+            if isinstance(seg, se.Close) and np.abs(a - b).max() <= closing:
                 continue                    # Z after returning to the start
             out.append(line(a, b, label, name))
         elif isinstance(seg, se.Arc) and _circular(seg):
@@ -150,6 +154,27 @@ def _pieces(path, label: str, name, size: float, se) -> list:
             chords = flatten(curve, length, size, label, name)
             chords[0].start, chords[-1].end = _xy(seg.start), _xy(seg.end)
             out += chords
+    return _merged_arcs(out)
+
+
+def _merged_arcs(pieces: list) -> list:
+    """Consecutive arcs of one circle turning the same way as one arc (a
+    ``<circle>`` is four quarter arcs to svgelements; it is one circle)."""
+    out = []
+    for p in pieces:
+        q = out[-1] if out else None
+        if q is not None and p.kind == q.kind == "arc" and \
+                abs(p.radius - q.radius) <= 1e-9 * q.radius and \
+                np.abs(p.center - q.center).max() <= 1e-9 * q.radius and \
+                np.abs(p.start - q.end).max() <= 1e-9 * q.radius and \
+                (p.theta1 - p.theta0) * (q.theta1 - q.theta0) > 0:
+            total = (q.theta1 - q.theta0) + (p.theta1 - p.theta0)
+            merged = arc(q.center, q.radius, q.theta0, q.theta0 + total, q.entity, q.name)
+            if merged.kind == "arc":
+                merged.start, merged.end = q.start, p.end
+            out[-1] = merged
+            continue
+        out.append(p)
     return out
 
 

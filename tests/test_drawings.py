@@ -7,6 +7,7 @@ import os
 import shutil
 import subprocess
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -192,6 +193,56 @@ def test_polyline_and_spline_and_ellipse(tmp_path):
     # chords of ~0.1 on curvature radii >= 0.125: sagittas <= 0.01
     assert abs(case.domain.area() - exact) < 0.03
     mesh_of(case)
+
+
+def test_mirrored_arc_and_lwpolyline(tmp_path):
+    """Entities with extrusion (0, 0, -1) are mirrored in x: read in the world frame."""
+    doc = ezdxf.new()
+    msp = doc.modelspace()
+    flip = {"extrusion": (0, 0, -1)}
+    # a half disc: the diameter from (-1, 0) to (1, 0) and the upper half circle,
+    # drawn as an OCS arc of the mirrored frame (world x = -OCS x)
+    msp.add_line((-1, 0), (1, 0))
+    msp.add_arc((0, 0), 1, 0, 180, dxfattribs=flip)
+    # a hole: a mirrored LWPOLYLINE square whose first side bulges outwards
+    # (bulge 0.5 counter-clockwise in the OCS: clockwise in the world)
+    msp.add_lwpolyline([(0.2, 0.2, 0.5), (0.4, 0.2, 0), (0.4, 0.4, 0), (0.2, 0.4, 0)],
+                       format="xyb", close=True, dxfattribs=flip)
+    doc.saveas(tmp_path / "m.dxf")
+    case = load_case(tmp_path / "m.dxf", size=0.02)
+    angle = 4 * math.atan(0.5)
+    radius = 0.1 / math.sin(angle / 2)
+    bulge_area = 0.5 * radius ** 2 * (angle - math.sin(angle))
+    assert case.domain.area() == pytest.approx(math.pi / 2 - 0.04 - bulge_area, rel=1e-12)
+    hole = case.domain.holes[0]
+    xs = [s.start[0] for s in hole.segments]
+    assert min(xs) == pytest.approx(-0.4) and max(xs) == pytest.approx(-0.2)
+    (bulged,) = [s for s in hole.segments if s.kind == "arc"]
+    assert bulged.radius == pytest.approx(radius)
+    assert bulged.at(np.array([0.5]))[0] == pytest.approx([-0.3, 0.15])
+    mesh = mesh_of(case)
+    nodes = mesh.points[side_nodes(mesh, "outer")]
+    upper = nodes[nodes[:, 1] > 1e-12]
+    assert np.abs(np.hypot(*upper.T) - 1).max() < 1e-9
+
+
+def test_bundled_bracket_dxf_and_svg_agree():
+    root = Path(__file__).resolve().parent.parent / "examples" / "drawings"
+    from_case = load_case(root / "bracket.yaml")
+    dxf = load_case(root / "bracket.dxf", size=2)
+    svg = load_case(root / "bracket.svg", size=2)
+    assert [b.name for b in from_case.boundaries] == ["outline", "bolt-holes", "slot",
+                                                     "lightening"]
+    assert [b.name for b in svg.boundaries] == ["outline", "bolt-1", "bolt-2", "bolt-3",
+                                                "slot", "lightening"]
+    # the same part: every loop the same kinds of segments (a <circle> is one
+    # circle, as the CIRCLE is), the areas equal but for the ellipse's chords
+    for a, b in zip(dxf.domain.loops, svg.domain.loops):
+        assert [s.kind for s in a.segments] == [s.kind for s in b.segments]
+    assert abs(dxf.domain.area() - svg.domain.area()) < 0.05
+    exact_arcs = [s for s in dxf.domain.loops[0].segments if s.kind == "arc"]
+    assert len(exact_arcs) == 5
+    mesh_of(from_case)
 
 
 SVG_PART = """\
