@@ -18,8 +18,9 @@ entities meet, a duplicate entity, loops that cross or overlap.
 from __future__ import annotations
 
 import math
-from pathlib import Path
+import os
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -31,6 +32,8 @@ DEFAULT_TOLERANCE = 1e-6
 MAX_PIECES = 1_000_000
 #: Most chords one flattened curve may become.
 MAX_CHORDS = 100_000
+#: Largest drawing file read (the parsers hold ~10x the file in memory).
+MAX_DRAWING_BYTES = 256 * 2**20
 
 
 class DrawingError(Exception):
@@ -85,6 +88,20 @@ class Piece:
             return 0.5 * (self.start + self.end)
         t = 0.5 * (self.theta0 + self.theta1)
         return self.center + self.radius * np.array([math.cos(t), math.sin(t)])
+
+
+def check_file_size(path) -> None:
+    """Refuse a drawing file larger than :data:`MAX_DRAWING_BYTES`."""
+    size = os.path.getsize(path)
+    if size > MAX_DRAWING_BYTES:
+        raise DrawingError(f"the file is {size / 2**20:.0f} MiB, larger than the "
+                           f"{MAX_DRAWING_BYTES // 2**20} MiB read for a drawing")
+
+
+def _check_count(pieces: list, entity: str) -> None:
+    if len(pieces) > MAX_PIECES:
+        raise DrawingError(f"the drawing makes more than {MAX_PIECES:,} lines, arcs and "
+                           f"chords (at this entity); give a larger size", entity)
 
 
 def line(a, b, entity: str, name: str | None) -> Piece:

@@ -20,8 +20,9 @@ import math
 
 import numpy as np
 
-from .drawing import (DrawingError, arc, bulge_arc, build_domain, even_parameters,
-                      flatten, line, polyline)
+from .drawing import (MAX_CHORDS, DrawingError, _check_count, arc, bulge_arc,
+                      build_domain, check_file_size, even_parameters, flatten, line,
+                      polyline)
 from .names import set_names
 
 SUPPORTED = ("LINE", "ARC", "CIRCLE", "LWPOLYLINE", "POLYLINE", "SPLINE", "ELLIPSE")
@@ -69,6 +70,7 @@ def read_dxf(path, size: float, *, layers=None, units: str | None = None,
     import ezdxf
 
     file = file or str(path)
+    check_file_size(path)
     try:
         doc = ezdxf.readfile(str(path))
     except ezdxf.DXFError as exc:
@@ -101,8 +103,9 @@ def read_dxf(path, size: float, *, layers=None, units: str | None = None,
     pieces = []
     for e in entities:
         layer = table[e.dxf.layer.casefold()]
-        pieces += _pieces(e, f"{e.dxftype()} #{e.dxf.handle} on layer {layer!r}",
-                          names[layer], local)
+        label = f"{e.dxftype()} #{e.dxf.handle} on layer {layer!r}"
+        pieces += _pieces(e, label, names[layer], local)
+        _check_count(pieces, label)
     if not pieces:
         chosen = "" if keep is None else f" on the layers {', '.join(map(str, layers))}"
         raise DrawingError(f"the drawing has no lines, arcs or curves{chosen} to mesh")
@@ -171,6 +174,15 @@ def _pieces(e, label: str, name: str, size: float) -> list:
         if kind == "ELLIPSE":
             _planar(e, label)
         tool = e.construction_tool()
+        # its length first, from chords of about the size: refuse a curve
+        # that would need too many before flattening it finely
+        rough = np.array([_xy(p) for p in tool.flattening(size)])
+        rough_length = float(np.hypot(*np.diff(rough, axis=0).T).sum()) if len(rough) > 1 \
+            else 0.0
+        if rough_length / size > MAX_CHORDS:
+            raise DrawingError(f"flattening this curve of length about {rough_length:.6g} "
+                               f"to the size {size:g} takes more than {MAX_CHORDS:,} "
+                               f"chords; give a larger size", label)
         fine = np.array([_xy(p) for p in tool.flattening(FINE * size)])
         if fine.shape[0] < 2:
             raise DrawingError("has no extent", label)

@@ -21,7 +21,8 @@ import math
 
 import numpy as np
 
-from .drawing import DrawingError, arc, build_domain, even_parameters, flatten, line
+from .drawing import (DrawingError, _check_count, arc, build_domain, check_file_size,
+                      even_parameters, flatten, line)
 from .names import set_names
 
 #: SVG's CSS pixel, in millimetres.
@@ -39,6 +40,7 @@ def read_svg(path, size: float, *, units: str | None = None,
     import svgelements as se
 
     file = file or str(path)
+    check_file_size(path)
     try:
         svg = se.SVG.parse(str(path))
     except Exception as exc:            # ElementTree.ParseError, ValueError, ...
@@ -74,6 +76,7 @@ def read_svg(path, size: float, *, units: str | None = None,
         path_.reify()
         pieces += _pieces(path_, label, names.get(element.id) if element.id else None,
                           local, se)
+        _check_count(pieces, label)
     if not pieces:
         raise DrawingError("the drawing has no paths or shapes to mesh")
     for p in pieces:
@@ -146,7 +149,8 @@ def _pieces(path, label: str, name, size: float, se) -> list:
             out.append(piece)
         else:                               # elliptical arcs, Bezier curves
             t = np.linspace(0.0, 1.0, FINE_SAMPLES + 1)
-            fine = np.array([_xy(seg.point(float(x))) for x in t])
+            fine = np.array(seg.npoint(t), dtype=np.float64)
+            fine[:, 1] = 0.0 - fine[:, 1]               # y up (and no -0)
             curve, length = even_parameters(fine)
             if length == 0.0:
                 raise DrawingError(f"has a curve of zero length at {tuple(_xy(seg.start))}",

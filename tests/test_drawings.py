@@ -338,6 +338,11 @@ def _branch(msp):
     msp.add_line((2, 0), (1, 1))
 
 
+def _long_spline(msp):
+    square(msp)
+    msp.add_open_spline([(0.2, 0.2), (0.8, 0.3), (0.2, 0.6), (0.2, 0.2)], degree=3)
+
+
 BAD_DXF = {
     "open loop": (_gap, ["the loop is open: a gap of 0.001", "(1, 0)", "(1, 0.001)",
                          "LINE #"]),
@@ -348,6 +353,13 @@ BAD_DXF = {
     "empty": (_empty, ["no lines, arcs or curves"]),
     "branching": (_branch, ["3 curves meet at (1, 0)"]),
 }
+
+
+def test_flattening_is_bounded(tmp_path):
+    part = write_dxf(tmp_path / "fine.dxf", _long_spline)
+    out = tmp_path / "out.inp"
+    assert_one_error(invoke("build", part, "--size", "1e-7", "-o", out), out,
+                     "SPLINE #", "takes more than 100,000 chords; give a larger size")
 
 
 def assert_one_error(result, out, *needles):
