@@ -186,8 +186,8 @@ def even_parameters(points: np.ndarray):
 # joining the pieces into loops
 
 
-def build_domain(pieces: list[Piece], size: float, tolerance: float | None = None,
-                 what: str = "entity") -> Domain:
+def build_domain(pieces: list[Piece], size: float,
+                 tolerance: float | None = None) -> Domain:
     """The :class:`Domain` bounded by ``pieces``.
 
     ``tolerance`` is the end-point distance below which two ends are one point
@@ -220,7 +220,7 @@ def build_domain(pieces: list[Piece], size: float, tolerance: float | None = Non
         first = pieces[chain[0][0]]
         label = f"the loop through {first.entity}"
         domain_loops.append(Loop(_joined(segs), (first.entity,), label))
-    return _domain(domain_loops, pieces, size, tol)
+    return _domain(domain_loops, size)
 
 
 def _check_duplicates(pieces: list[Piece], tol: float) -> None:
@@ -339,7 +339,7 @@ def _joined(segs: tuple[Segment, ...]) -> tuple[Segment, ...]:
     return tuple(out)
 
 
-def _domain(loops: list[Loop], pieces, size: float, tol: float) -> Domain:
+def _domain(loops: list[Loop], size: float) -> Domain:
     """Outer loop = the one of largest area; checks as for ``domain:`` input."""
     from matplotlib.path import Path as MplPath
 
@@ -434,7 +434,8 @@ def drawing_case(path, size):
     file = str(path)
     if size is None:
         raise CaseError("a drawing needs the mesh size: give --size (the element edge "
-                        "length, in the drawing's units)", file=file)
+                        "length, in the drawing's units) to build, or a case file with "
+                        "domain: {file: ...} and size:", file=file)
     v = _Validator(file, {})
 
     def error(message, key):        # --size errors name the option, not a case key

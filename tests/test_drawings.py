@@ -6,14 +6,15 @@ import math
 import os
 import shutil
 import subprocess
+import tempfile
 import textwrap
 from pathlib import Path
 
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from hypothesis import given, settings, strategies as st
 
-import quadmesh
 from quadmesh.case import load_case
 from quadmesh.cli import main
 
@@ -472,3 +473,48 @@ def test_bad_svg(tmp_path, name):
                     f'{body}</svg>')
     out = tmp_path / "out.inp"
     assert_one_error(invoke("build", part, "--size", "0.5", "-o", out), out, *needles)
+
+
+# --------------------------------------------------------------------------
+# property: loops are found whatever the drawing order and directions
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(4, 9), st.lists(st.floats(0.0, 1.0), min_size=9, max_size=9),
+       st.randoms(use_true_random=False), st.booleans())
+def test_loose_entities_in_any_order_and_direction(sides, jitter, rnd, with_arc):
+    """A convex polygon (one side an arc when asked) and a circular hole, drawn as
+    loose LINEs, ARCs and a CIRCLE, shuffled and some reversed: the same area."""
+    # corners at most 0.75 pi apart: every side stays 0.76 from the centre, clear of the hole
+    angles = 2 * np.pi * (np.arange(sides) + 0.5 * np.array(jitter[:sides])) / sides
+    corners = np.stack([np.cos(angles), np.sin(angles)], axis=1) * 2.0
+    doc = ezdxf.new()
+    msp = doc.modelspace()
+    drawn = []
+    exact = 0.5 * float(np.sum(corners[:, 0] * np.roll(corners[:, 1], -1)
+                               - np.roll(corners[:, 0], -1) * corners[:, 1]))
+    for i in range(sides):
+        a, b = corners[i], corners[(i + 1) % sides]
+        if with_arc and i == 0:
+            # the first side bulges outwards on the circle of radius 2
+            t0, t1 = math.degrees(angles[0]), math.degrees(angles[1])
+            drawn.append(("arc", t0, t1))
+            span = math.radians(t1 - t0)
+            exact += 0.5 * 4.0 * (span - math.sin(span))
+        else:
+            drawn.append(("line", a, b) if rnd.random() < 0.5 else ("line", b, a))
+    rnd.shuffle(drawn)
+    for item in drawn:
+        if item[0] == "line":
+            msp.add_line(tuple(item[1]), tuple(item[2]), dxfattribs={"layer": "edge"})
+        else:
+            msp.add_arc((0, 0), 2.0, item[1], item[2], dxfattribs={"layer": "edge"})
+    msp.add_circle((0.05, -0.05), 0.3, dxfattribs={"layer": "hole"})
+    exact -= math.pi * 0.09
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "p.dxf"
+        doc.saveas(path)
+        case = load_case(path, size=0.25)
+    assert case.domain.area() == pytest.approx(exact, rel=1e-9)
+    assert len(case.domain.holes) == 1
+    assert [b.name for b in case.boundaries] == ["edge", "hole"]
