@@ -17,6 +17,7 @@ from hypothesis import given, settings, strategies as st
 
 from quadmesh.case import load_case
 from quadmesh.cli import main
+from quadmesh.drawing import read_drawing
 
 from invariants import check_mesh
 from quadmesh.mesher import refine
@@ -514,7 +515,8 @@ def test_loose_entities_in_any_order_and_direction(sides, jitter, rnd, with_arc)
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "p.dxf"
         doc.saveas(path)
-        case = load_case(path, size=0.25)
-    assert case.domain.area() == pytest.approx(exact, rel=1e-9)
-    assert len(case.domain.holes) == 1
-    assert [b.name for b in case.boundaries] == ["edge", "hole"]
+        domain = read_drawing(path, 0.25)           # the outline, not yet meshed
+    assert domain.area() == pytest.approx(exact, rel=1e-9)
+    assert len(domain.holes) == 1 and len(domain.outer.segments) == sides
+    assert {s.name for s in domain.outer.segments} == {"edge"}
+    assert domain.holes[0].segments[0].name == "hole"
