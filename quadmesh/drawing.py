@@ -476,9 +476,6 @@ def parse_file_domain(v, value: dict, size_value, key=("domain",)) -> Domain:
         raise v.error(f"{name}: not a DXF or SVG drawing (the name ends in "
                       f"{suffix or 'nothing'!r}; drawings end in "
                       f"{' or '.join(DRAWING_SUFFIXES)})", key + ("file",))
-    problem = _readable(path)
-    if problem:
-        raise v.error(f"{path}: {problem}", key + ("file",))
     layers = None
     if "dxf_layers" in item:
         layers = item["dxf_layers"]
@@ -504,6 +501,9 @@ def parse_file_domain(v, value: dict, size_value, key=("domain",)) -> Domain:
     tolerance = None
     if "tolerance" in item:
         tolerance = _positive(v, item["tolerance"], key + ("tolerance",), "tolerance")
+    problem = _readable(path)             # after the keys: their errors need no file
+    if problem:
+        raise v.error(f"{path}: {problem}", key + ("file",))
     try:
         return read_drawing(path, size, layers=layers, units=units, tolerance=tolerance,
                             file=str(path))

@@ -27,8 +27,8 @@ from .names import set_names
 
 SUPPORTED = ("LINE", "ARC", "CIRCLE", "LWPOLYLINE", "POLYLINE", "SPLINE", "ELLIPSE")
 #: Length units by the name a case gives (``units:``), as $INSUNITS codes.
-UNIT_CODES = {"in": 1, "ft": 2, "mi": 3, "mm": 4, "cm": 5, "m": 6, "km": 7, "yd": 10,
-              "um": 13, "dm": 14}
+UNIT_CODES = {"mm": 4, "cm": 5, "dm": 14, "m": 6, "km": 7, "um": 13, "in": 1, "ft": 2,
+              "yd": 10, "mi": 3}
 #: Millimetres per unit, by $INSUNITS code.
 MM_PER_UNIT = {1: 25.4, 2: 304.8, 3: 1_609_344.0, 4: 1.0, 5: 10.0, 6: 1000.0,
                7: 1e6, 8: 25.4e-6, 9: 0.0254, 10: 914.4, 11: 1e-7, 12: 1e-6, 13: 1e-3,

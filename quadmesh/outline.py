@@ -159,6 +159,10 @@ def parse_domain(v, value, size_value, key=("domain",)) -> Domain:
     if isinstance(value, dict) and "file" in value:
         from .drawing import parse_file_domain
         return parse_file_domain(v, value, size_value, key)
+    if isinstance(value, dict) and any(k in value for k in ("dxf_layers", "units",
+                                                             "tolerance")):
+        raise v.error("missing key 'file' (the drawing that dxf_layers, units and "
+                      "tolerance are for)", key)
     top = v.mapping(value, key, _DOMAIN_KEYS, "domain")
     if "outer" not in top:
         raise v.error("missing key 'outer' (the outer boundary loop)", key)
