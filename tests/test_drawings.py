@@ -256,6 +256,7 @@ SVG_PART = """\
     <g transform="rotate(30, 60, 20)"><polygon id="tri" points="55,15 65,15 60,25"/></g>
     <ellipse id="oval" cx="60" cy="32" rx="6" ry="3"/>
     <circle id="squashed" cx="20" cy="64" r="4" transform="scale(1, 0.5)"/>
+    <g transform="translate(65, 10) rotate(40) scale(1.5)"><circle id="dot" r="2"/></g>
   </g>
 </svg>
 """
@@ -265,15 +266,18 @@ def test_svg_part(tmp_path):
     (tmp_path / "part.svg").write_text(SVG_PART)
     case = load_case(tmp_path / "part.svg", size=0.5)
     assert [b.name for b in case.boundaries] == ["plate", "pin", "slot", "tri", "oval",
-                                                 "squashed"]
+                                                 "squashed", "dot"]
     kinds = {s.name: {t.kind for t in loop.segments} for loop in case.domain.loops
              for s in loop.segments}
-    assert kinds["pin"] == {"arc"} and kinds["slot"] == {"arc", "line"}
+    assert kinds["pin"] == kinds["dot"] == {"arc"} and kinds["slot"] == {"arc", "line"}
     assert kinds["oval"] == {"line"} and kinds["squashed"] == {"line"}   # flattened
     mesh = mesh_of(case)
     # y is negated: the pin at SVG (30, 25) is at (30, -25); the plate spans y in [-45, -5]
     pin = mesh.points[side_nodes(mesh, "pin")]
     assert np.abs(np.hypot(*(pin - (30, -25)).T) - 5).max() < 1e-9
+    # a circle under an even scale and a rotation stays a circle: r = 2 * 1.5
+    dot = mesh.points[side_nodes(mesh, "dot")]
+    assert np.abs(np.hypot(*(dot - (75, -15)).T) - 3).max() < 1e-9
     slot = mesh.points[side_nodes(mesh, "slot")]
     ends = slot[np.abs(slot[:, 0] - 50) < 1e-9]       # the slot spans x 40..52, y -24..-20
     assert ends.size and np.isclose(ends[:, 1].min(), -24) and np.isclose(ends[:, 1].max(), -20)
@@ -282,7 +286,7 @@ def test_svg_part(tmp_path):
     assert mesh.points[:, 1].max() == pytest.approx(-5) and \
         mesh.points[:, 1].min() == pytest.approx(-45)
     exact_holes = math.pi * 25 + (10 * 4 + math.pi * 4) + 0.5 * 10 * 10 \
-        + math.pi * 18 + math.pi * 8
+        + math.pi * 18 + math.pi * 8 + math.pi * 9
     # flattened ellipses lose at most a chord error each (their chords are ~size)
     assert abs(case.domain.area() - (3200 - exact_holes)) < 1.0
     assert any("one SVG user unit is 1 mm" in w for w in case.warnings)
