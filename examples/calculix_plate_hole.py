@@ -38,7 +38,6 @@ import sys
 from pathlib import Path
 
 import quadmesh
-from quadmesh.highorder import elevate
 
 ROOT = Path(__file__).resolve().parent.parent
 CASE = ROOT / "cases" / "plate-hole-quarter.yaml"
@@ -83,9 +82,9 @@ def frd_nodal_stresses(path: Path) -> dict[int, list[float]]:
 
 def solve(divisions: int, out: Path, ccx: str) -> dict:
     """Mesh, write, run ccx; return the mesh size and Kt at the top of the hole."""
-    mesh = elevate(quadmesh.build(quadmesh.load_case(CASE), divisions=divisions))
     name = f"plate-n{divisions}"
-    quadmesh.write(out / f"{name}.inp", mesh, element_type="CPS8")
+    mesh = quadmesh.pipeline(CASE, divisions=divisions, order=2, quality=False,
+                             outputs=[out / f"{name}.inp"], element_type="CPS8").mesh
     job = f"job-n{divisions}"
     (out / f"{job}.inp").write_text(DECK.format(mesh=f"{name}.inp"))
     run = subprocess.run([ccx, "-i", job], cwd=out, capture_output=True, text=True,

@@ -25,13 +25,12 @@ def main(argv=None) -> int:
     cases = sorted(args.cases.glob("*.yaml"))
     start = time.perf_counter()
     for path in cases:
-        case = quadmesh.load_case(path)
-        mesh = quadmesh.build(case)
         stem = args.out / path.stem
-        quadmesh.write(stem.with_suffix(".vtu"), mesh)
-        quadmesh.write(stem.with_suffix(".inp"), mesh)
-        plot_mesh(mesh, stem.with_suffix(".png"), coarse=True)
-        print(f"{path.name:40s} n={case.divisions:<3d} {mesh.n_nodes:6d} nodes "
+        result = quadmesh.pipeline(path, quality=False, outputs=[stem.with_suffix(".vtu"),
+                                                                 stem.with_suffix(".inp")])
+        mesh = result.mesh
+        plot_mesh(mesh, stem.with_suffix(".png"), coarse=True)   # with the coarse patches
+        print(f"{path.name:40s} n={result.case.divisions:<3d} {mesh.n_nodes:6d} nodes "
               f"{mesh.n_quads:6d} quads -> {stem}.{{vtu,inp,png}}", file=sys.stderr)
     print(f"meshed {len(cases)} cases into {args.out}/ in "
           f"{time.perf_counter() - start:.1f} s", file=sys.stderr)

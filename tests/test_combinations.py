@@ -44,7 +44,7 @@ SAMPLES = {
     "square-hole-ring4": ((), "hole-1, 1, 2", "outer, P, -1."),
     "graded-disc": ((), "outer, 1, 2", "outer, P, 1."),
     "plate-hole-quarter": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
-    "cracked-square": ((), "outer, 1, 2", "crack-1-a, P, 1.\ncrack-1-b, P, 1."),
+    "cracked-square": ((), "crack-1-a, 1, 2", "crack-1-b, P, 1."),   # the slit opens
     "outline-quarter-plate": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
     "outline-plate-two-holes": ((), "outer, 1, 2", "hole-1, P, 1.\nhole-2, P, 1."),
 }
