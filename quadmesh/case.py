@@ -47,7 +47,7 @@ MAX_DIVISIONS = 100_000
 Path_ = tuple  # a key path such as ("fans", 0, "n1", 2)
 
 _TOP_KEYS = ("name", "divisions", "points", "fans", "rings", "boundaries", "nodes",
-             "domain", "size", "curves", "smooth", "scheme")
+             "domain", "size", "curves", "smooth", "scheme", "boundary_layers")
 #: The global ``n`` of an outline case meshed by the paper's scheme that gives
 #: none (the blocks scheme chooses its own: :func:`quadmesh.decompose.auto_divisions`).
 OUTLINE_DIVISIONS = 2
@@ -208,6 +208,10 @@ class Case:
     domain: Any = None
     smooth: SmoothOptions | None = None
     scheme: str = "paper"
+    #: ``boundary_layers`` entries (:class:`quadmesh.layers.BoundaryLayer`),
+    #: each with its coarse edges: attached to the mesh by
+    #: :func:`quadmesh.layers.attach` after refinement and smoothing.
+    boundary_layers: tuple = ()
 
     def error(self, message: str, key: tuple = ()) -> CaseError:
         """A :class:`CaseError` located at ``key`` (its nearest marked prefix)."""
@@ -592,11 +596,16 @@ def case_from_data(data: Any, *, file: str | None = None, marks: Mapping | None 
     node_groups = _named_sets(v, top, "nodes", known)
     _check_set_names(v, entries, boundaries, node_groups)
     curves = _curves(v, top["curves"]) if "curves" in top else ()
+    layers = ()
+    if "boundary_layers" in top:
+        from .layers import parse_layers
+        layers = parse_layers(v, top["boundary_layers"], outline=False)
     return Case(name=name, divisions=divisions, point_ids=point_ids,
                 point_xy=point_xy, entries=tuple(entries), file=file,
                 marks=dict(marks or {}), boundaries=boundaries,
                 node_groups=node_groups, curves=curves,
-                smooth=_smooth(v, top.get("smooth")), scheme=_scheme(v, top, "paper"))
+                smooth=_smooth(v, top.get("smooth")), scheme=_scheme(v, top, "paper"),
+                boundary_layers=layers)
 
 
 def _case_name(v: _Validator, top: dict, default_name: str) -> str:
@@ -627,11 +636,21 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name) -> Case:
     name = _case_name(v, top, default_name)
     scheme = _scheme(v, top, "blocks")
     domain = parse_domain(v, top["domain"], top["size"])
+    meshed, layers = domain, ()
+    if "boundary_layers" in top:
+        # the layers' walls move in by their thickness; the rest is meshed
+        # from the layers' outer edges (quadmesh.layers)
+        from .layers import offset_domain, parse_layers
+        layers = parse_layers(v, top["boundary_layers"], outline=True)
+        meshed, layer_segments = offset_domain(v, domain, layers)
     if "divisions" in top:
         divisions = v.even_count(top["divisions"], ("divisions",))
     else:
-        divisions = OUTLINE_DIVISIONS if scheme == "paper" else auto_divisions(domain)
-    parts = decompose(domain, divisions, error=v.error)
+        divisions = OUTLINE_DIVISIONS if scheme == "paper" else auto_divisions(meshed)
+    parts = decompose(meshed, divisions, error=v.error)
+    if layers:
+        from .layers import with_edges
+        layers = with_edges(layers, layer_segments, parts.segment_edges)
     _check_set_names(v, (parts.entry,), parts.boundaries, ())
     # outline input smooths unless told not to: the user gave no coarse
     # decomposition to be kept exactly, only the outline and the size
@@ -639,7 +658,8 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name) -> Case:
     return Case(name=name, divisions=divisions, point_ids=parts.point_ids,
                 point_xy=parts.point_xy, entries=(parts.entry,), file=file,
                 marks=dict(marks or {}), boundaries=parts.boundaries,
-                curves=parts.curves, domain=domain, smooth=smooth, scheme=scheme)
+                curves=parts.curves, domain=domain, smooth=smooth, scheme=scheme,
+                boundary_layers=layers)
 
 
 def _scheme(v: _Validator, top: dict, default: str) -> str:

@@ -62,6 +62,9 @@ class Decomposition:
     curves: tuple
     boundaries: tuple
     triangles: int
+    #: (K, 2) int64 coarse boundary edges (point id pairs, boundary direction,
+    #: in order along it) of every segment of ``domain.loops``, by segment index.
+    segment_edges: tuple = ()
 
 
 def decompose(domain: Domain, divisions: int, *, error=None) -> Decomposition:
@@ -115,9 +118,10 @@ def decompose(domain: Domain, divisions: int, *, error=None) -> Decomposition:
             named.setdefault(segment.name, (segment.key, []))[1].append(pairs[seg == s])
     boundaries = tuple(NamedSet(name=k, ids=np.concatenate(parts), key=key)
                        for k, (key, parts) in named.items())
+    segment_edges = tuple(pairs[seg == s] for s in range(len(bs.segments)))
     return Decomposition(point_ids=ids, point_xy=cm.points, entry=entry,
                          curves=tuple(curves), boundaries=boundaries,
-                         triangles=int(tri.shape[0]))
+                         triangles=int(tri.shape[0]), segment_edges=segment_edges)
 
 
 # --------------------------------------------------------------------------
@@ -197,6 +201,14 @@ def dump_case(case: Case, header: str = "") -> str:
             out.append(f"  - circle: {{center: [{_num(c.center[0])}, {_num(c.center[1])}], "
                        f"radius: {_num(c.radius)}}}")
             items = [f"[{a}, {b}]" for a, b in c.edges.tolist()]
+            out.append("    edges: " + _flow(items, 11))
+    if case.boundary_layers:
+        out.append("boundary_layers:")
+        for layer in case.boundary_layers:
+            out.append(f"  - first: {_num(layer.first)}")
+            out.append(f"    ratio: {_num(layer.ratio)}")
+            out.append(f"    count: {layer.count}")
+            items = [f"[{a}, {b}]" for a, b in layer.edges.tolist()]
             out.append("    edges: " + _flow(items, 11))
     return "\n".join(out) + "\n"
 

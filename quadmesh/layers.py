@@ -1,0 +1,752 @@
+"""Boundary layers: graded structured rows of quads along a wall.
+
+A ``boundary_layers`` entry asks for ``count`` rows of quads along a boundary,
+row ``i`` (from the wall) of thickness ``first * ratio**i``, so the layer is
+``T = first * (ratio**count - 1) / (ratio - 1)`` thick (``first * count`` when
+``ratio == 1``).
+
+Design (docs/case-format.md, "Boundary layers"):
+
+- **Outline input** (``along: NAME``): the named boundary (a named segment, or
+  a whole loop ``outer`` / ``hole-K``) is offset into the domain by ``T``
+  (:func:`offset_domain`): lines shift along their normal, corners between
+  two layered lines take the miter point, arcs become concentric arcs
+  (``r -/+ T``), and a segment that the layer ends on (a straight one) is
+  trimmed to where the offset curve meets it.  The outline triangulator meshes
+  the offset domain; the layer's coarse edges are the offset boundary's
+  coarse edges, and ``quadmesh decompose`` writes them as an explicit
+  ``boundary_layers: [{edges: [[a, b], ...], first, ratio, count}]`` entry.
+- **The mesh** (:func:`attach`, after refinement and smoothing): every mesh
+  node ``x`` on the layer's coarse edges gets its wall point ``W = x + T m``:
+  ``m`` is the edge's outward normal (a curved edge's radial direction, so
+  rows are concentric circles), the miter ``(n1 + n2) / (1 + n1 . n2)`` at a
+  corner between two layered edges, and at the end of a layer the direction
+  of the boundary edge it ends on, scaled to reach the wall.  Row ``j`` nodes
+  are ``W + (D_j / T) (x - W)`` with ``D_j`` the summed thicknesses of the
+  first ``j`` rows; row ``count`` is ``x`` itself.  So the layer's outer edge
+  *is* the interior mesh's boundary: the same node ids, conformity by
+  topology.  Each mesh side ``u -> v`` on the layer gets ``count`` quads
+  ``[R(u, j), R(v, j), R(v, j + 1), R(u, j + 1)]`` (counter-clockwise: the
+  layer lies to the right of the boundary direction).  Boundary sets on the
+  layer's coarse edges move to the wall; a layer's end columns join the sets
+  of the boundary edge the layer ends on.
+
+The kernel is array code over the layer's mesh sides and nodes; the only
+Python loops run over layer entries and division counts (a handful).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .errors import CaseError
+
+#: Keys of a ``boundary_layers`` entry in outline and explicit cases.
+OUTLINE_KEYS = ("along", "first", "ratio", "count")
+EXPLICIT_KEYS = ("edges", "first", "ratio", "count")
+#: At most this many rows per layer (a bound on the work, far above need).
+MAX_COUNT = 1000
+#: The ratio is at most this (the last row would dwarf the first).
+MAX_RATIO = 10.0
+
+
+@dataclass(frozen=True, eq=False)
+class BoundaryLayer:
+    """One ``boundary_layers`` entry.
+
+    Attributes
+    ----------
+    first : float
+        Thickness of the row on the wall.
+    ratio : float
+        Growth factor from row to row (>= 1).
+    count : int
+        Number of rows (>= 1).
+    edges : (K, 2) int64 or None
+        Coarse boundary edges (point id pairs) the layer grows outwards from;
+        None until an outline case is decomposed.
+    along : tuple of str
+        The names an outline entry gives (``()`` for an explicit entry).
+    key : tuple
+        Key path of the entry, e.g. ``("boundary_layers", 0)``.
+    """
+
+    first: float
+    ratio: float
+    count: int
+    edges: np.ndarray | None = None
+    along: tuple = ()
+    key: tuple = ()
+
+    @property
+    def thickness(self) -> float:
+        return float(self.offsets()[-1])
+
+    def offsets(self) -> np.ndarray:
+        """(count + 1,) float64: distance of row line ``j`` from the wall."""
+        rows = self.first * self.ratio ** np.arange(self.count)
+        return np.concatenate([[0.0], np.cumsum(rows)])
+
+
+# --------------------------------------------------------------------------
+# parsing
+
+
+def parse_layers(v, value, *, outline: bool) -> tuple[BoundaryLayer, ...]:
+    """The ``boundary_layers`` list (``v`` is the case validator)."""
+    from .outline import _number
+
+    key0 = ("boundary_layers",)
+    if not isinstance(value, list) or not value:
+        raise v.error("must be a non-empty list of layers, e.g. [{along: hole, first: "
+                      "0.002, ratio: 1.2, count: 6}]", key0)
+    allowed = OUTLINE_KEYS if outline else EXPLICIT_KEYS
+    out = []
+    for i, item in enumerate(value):
+        key = key0 + (i,)
+        if isinstance(item, dict):
+            other = "edges" if outline else "along"
+            if other in item:
+                raise v.error(
+                    f"{other!r} belongs to {'explicit' if outline else 'outline'} cases; "
+                    f"an {'outline' if outline else 'explicit'} case names its wall by "
+                    f"{'along: NAME' if outline else 'edges: [[a, b], ...]'}",
+                    key + (other,))
+        entry = v.mapping(item, key, allowed, "a boundary layer")
+        for k in allowed:
+            if k not in entry:
+                raise v.error(f"missing key {k!r} (a layer needs {', '.join(allowed)})",
+                              key)
+        count = entry["count"]
+        if isinstance(count, bool) or not isinstance(count, int):
+            raise v.error(f"must be an integer (the number of rows), got "
+                          f"{type(count).__name__} {count!r}"[:200], key + ("count",))
+        if count < 1:
+            raise v.error(f"count must be at least 1 (rows of quads), got {count}",
+                          key + ("count",))
+        if count > MAX_COUNT:
+            raise v.error(f"count must be at most {MAX_COUNT}, got {count}",
+                          key + ("count",))
+        first = _number(v, entry["first"], key + ("first",), "a positive number")
+        if first <= 0:
+            raise v.error(f"first (the thickness of the row on the wall) must be "
+                          f"positive, got {entry['first']}", key + ("first",))
+        ratio = _number(v, entry["ratio"], key + ("ratio",), "a number >= 1")
+        if ratio < 1:
+            raise v.error(f"ratio must be at least 1 (rows grow away from the wall), got "
+                          f"{entry['ratio']}", key + ("ratio",))
+        if ratio > MAX_RATIO:
+            raise v.error(f"ratio must be at most {MAX_RATIO:g}, got {entry['ratio']}",
+                          key + ("ratio",))
+        if outline:
+            names = entry["along"]
+            names = names if isinstance(names, list) else [names]
+            if not names or not all(isinstance(n, str) for n in names):
+                raise v.error(f"must be a boundary name (a named segment, outer or "
+                              f"hole-K) or a list of them, got {entry['along']!r}"[:200],
+                              key + ("along",))
+            out.append(BoundaryLayer(first, ratio, count, along=tuple(names), key=key))
+        else:
+            from .case import _edge_list
+            edges = _edge_list(v, entry["edges"], key + ("edges",))
+            out.append(BoundaryLayer(first, ratio, count, edges=edges, key=key))
+        if not math.isfinite(out[-1].thickness):
+            raise v.error("the layer's thickness overflows", key)
+    return tuple(out)
+
+
+# --------------------------------------------------------------------------
+# outline input: the offset domain
+
+
+def _cross(a, b) -> float:
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
+def _tangent(s, at_end: bool) -> np.ndarray:
+    """Unit tangent of segment ``s`` (in its direction) at its start or end."""
+    if s.kind == "line":
+        d = s.end - s.start
+        return d / np.hypot(*d)
+    th = s.theta1 if at_end else s.theta0
+    sgn = 1.0 if s.theta1 > s.theta0 else -1.0
+    return sgn * np.array([-math.sin(th), math.cos(th)])
+
+
+def _inward(s, at_end: bool) -> np.ndarray:
+    """Unit normal into the domain (the left of the boundary direction)."""
+    t = _tangent(s, at_end)
+    return np.array([-t[1], t[0]])
+
+
+def _offset_radius(s, T: float) -> float:
+    """Radius of an arc moved into the domain by ``T``."""
+    ccw = s.theta1 > s.theta0           # domain on the left: the centre's side
+    return s.radius - T if ccw else s.radius + T
+
+
+def _line_hits(p, d, s, T_s, back: bool):
+    """Smallest u > 0 with ``p + u d`` on segment ``s`` moved in by ``T_s``."""
+    if s.kind == "line":
+        n = _inward(s, False)
+        q = s.start + T_s * n
+        t = s.end - s.start
+        den = _cross(d, t)
+        if abs(den) < 1e-12 * np.hypot(*t):
+            return None
+        u = _cross(q - p, t) / den
+        return u if u > 0 else None
+    r = _offset_radius(s, T_s)
+    f = p - s.center
+    b = float(f @ d)
+    c = float(f @ f) - r * r
+    disc = b * b - c
+    if disc < 0:
+        return None
+    roots = sorted([-b - math.sqrt(disc), -b + math.sqrt(disc)])
+    pos = [u for u in roots if u > 1e-12 * max(1.0, r)]
+    return pos[0] if pos else None
+
+
+def offset_domain(v, domain, layers):
+    """The domain with every layer's wall moved inwards by its thickness.
+
+    Returns ``(offset, segments)``: the offset :class:`~quadmesh.outline.Domain`
+    (same loops and segments, in the same order: a segment keeps its index)
+    and, per layer, the indices (over ``offset.loops``' segments, in order) of
+    the segments the layer follows.  Raises located errors for unknown names,
+    layers that overlap or meet, and layers thicker than their feature.
+    """
+    from .outline import Domain, Loop, Segment, _check_crossings
+
+    loops = domain.loops
+    flat = [(li, si, s) for li, loop in enumerate(loops) for si, s in enumerate(loop.segments)]
+    names = {}
+    for g, (li, si, s) in enumerate(flat):
+        if s.name is not None:
+            names.setdefault(s.name, []).append(g)
+    loop_names = {"outer": 0} | {f"hole-{k}": k for k in range(1, len(loops))}
+    owner = np.full(len(flat), -1)
+    chosen = []
+    for k, layer in enumerate(layers):
+        picked = []
+        for j, name in enumerate(layer.along):
+            where = layer.key + (("along", j) if len(layer.along) > 1 else ("along",))
+            if name in loop_names:
+                li = loop_names[name]
+                picked += [g for g, f in enumerate(flat) if f[0] == li]
+            elif name in names:
+                picked += names[name]
+            else:
+                known = sorted(loop_names, key=lambda n: (n != "outer", len(n), n)) \
+                    + sorted(names)
+                raise v.error(f"unknown boundary {name!r}; known names: "
+                              f"{', '.join(known)}", where)
+        for g in picked:
+            if owner[g] >= 0 and owner[g] != k:
+                other = layers[owner[g]]
+                raise v.error(f"this layer overlaps {_label(other.key)}: both follow "
+                              f"segment {flat[g][1]} of {loops[flat[g][0]].label}",
+                              layer.key + ("along",))
+            owner[g] = k
+        chosen.append(sorted(set(picked)))
+    T = np.array([layer.thickness for layer in layers])
+
+    new_loops = []
+    base = 0
+    for li, loop in enumerate(loops):
+        segs = list(loop.segments)
+        m = len(segs)
+        own = owner[base:base + m]
+        base += m
+        if (own < 0).all():
+            new_loops.append(loop)
+            continue
+        starts = [s.start.copy() for s in segs]
+        ends = [s.end.copy() for s in segs]
+        for i in range(m):                               # joints: a handful
+            a, b = segs[i], segs[(i + 1) % m]
+            ka, kb = int(own[i]), int(own[(i + 1) % m])
+            p = a.end
+            if ka < 0 and kb < 0:
+                continue
+            if ka >= 0 and kb >= 0 and ka != kb:
+                raise v.error(f"this layer meets {_label(layers[ka].key)} at "
+                              f"{_fmt(p)}; layers that meet at a corner must be one "
+                              f"entry (along: [NAME, NAME])", layers[kb].key + ("along",))
+            if ka >= 0 and kb >= 0:
+                n1, n2 = _inward(a, True), _inward(b, False)
+                if abs(_cross(n1, n2)) < 1e-9 and n1 @ n2 > 0:
+                    q = p + T[ka] * n1
+                elif a.kind == "line" and b.kind == "line":
+                    if 1 + n1 @ n2 < 1e-3:
+                        raise v.error(f"the boundary turns back at {_fmt(p)}; a layer "
+                                      f"cannot follow it round", layers[ka].key)
+                    q = p + T[ka] * (n1 + n2) / (1 + n1 @ n2)
+                else:
+                    raise v.error(f"the layer turns a corner between an arc and another "
+                                  f"segment at {_fmt(p)}; a layer follows arcs only "
+                                  f"where they join tangentially (or ends at the corner)",
+                                  layers[ka].key)
+                ends[i], starts[(i + 1) % m] = q, q.copy()
+                continue
+            # the layer ends here on a segment it does not follow
+            k = ka if ka >= 0 else kb
+            layered, other = (a, b) if ka >= 0 else (b, a)
+            if other.kind != "line":
+                raise v.error(f"the layer ends at {_fmt(p)} on an arc; a layer must end "
+                              f"on a straight segment", layers[k].key)
+            d = _tangent(other, False) if ka >= 0 else -_tangent(other, True)
+            u = _line_hits(p, d, layered, T[k], ka < 0)
+            if u is None or u >= other.length * (1 - 1e-9) or \
+                    (d @ _inward(layered, ka >= 0)) < 0.1:
+                raise v.error(f"the layer (thickness {T[k]:.6g}) is thicker than the "
+                              f"feature it sits in: its edge does not meet the segment "
+                              f"it ends on at {_fmt(p)}", layers[k].key)
+            q = p + u * d
+            ends[i], starts[(i + 1) % m] = q, q.copy()
+        out = []
+        for i, s in enumerate(segs):
+            k = int(own[i])
+            if s.kind == "line":
+                t_old = s.end - s.start
+                t_new = ends[i] - starts[i]
+                if t_new @ t_old <= 1e-6 * (t_old @ t_old):
+                    key = layers[k].key if k >= 0 else layers[int(own[(i + 1) % m])
+                                                             if own[(i + 1) % m] >= 0
+                                                             else int(own[i - 1])].key
+                    raise v.error(f"the layer is thicker than the feature it sits in: "
+                                  f"segment {i} of {loop.label} ({s.length:.6g} long) "
+                                  f"would vanish", key)
+                out.append(Segment("line", starts[i], ends[i], name=s.name, key=s.key))
+                continue
+            if k < 0:
+                out.append(s)
+                continue
+            r = _offset_radius(s, T[k])
+            if r <= 1e-9 * s.radius:
+                raise v.error(f"the layer (thickness {T[k]:.6g}) is thicker than the "
+                              f"radius {s.radius:.6g} of the arc it follows",
+                              layers[k].key)
+            full = abs(s.theta1 - s.theta0) >= 2 * math.pi - 1e-12
+            if full:
+                t0, t1 = s.theta0, s.theta1
+                st = s.center + r * np.array([math.cos(t0), math.sin(t0)])
+                out.append(Segment("arc", st, st.copy(), s.center, r, t0, t1, s.name,
+                                   s.key))
+                continue
+            t0 = _unwrap(math.atan2(*(starts[i] - s.center)[::-1]), s.theta0)
+            t1 = _unwrap(math.atan2(*(ends[i] - s.center)[::-1]), s.theta1)
+            if (t1 - t0) * (s.theta1 - s.theta0) <= 0:
+                raise v.error(f"the layer is thicker than the feature it sits in: the "
+                              f"arc {i} of {loop.label} would vanish", layers[k].key)
+            out.append(Segment("arc", starts[i], ends[i], s.center, r, t0, t1, s.name,
+                               s.key))
+        new_loops.append(Loop(tuple(out), loop.key, loop.label))
+
+    _check_offsets(v, domain, new_loops, owner, layers, _check_crossings)
+    offset = Domain(outer=new_loops[0], holes=tuple(new_loops[1:]), size=domain.size)
+    return offset, chosen
+
+
+def _unwrap(theta: float, near: float) -> float:
+    return theta + 2 * math.pi * round((near - theta) / (2 * math.pi))
+
+
+class _Catch:
+    """A validator stand-in whose errors are plain exceptions."""
+
+    class Hit(Exception):
+        pass
+
+    def error(self, message, key):
+        return self.Hit(message)
+
+
+def _check_offsets(v, domain, new_loops, owner, layers, check_crossings) -> None:
+    """No offset loop crosses itself, another loop or another layer."""
+    scale = max(float(np.ptp(domain.outer.polyline(), axis=0).max()),
+                np.finfo(float).tiny)
+    seg_loop = np.concatenate([np.full(len(loop.segments), li)
+                               for li, loop in enumerate(domain.loops)])
+    loop_layers = [sorted(set(owner[seg_loop == li].tolist()) - {-1})
+                   for li in range(len(new_loops))]
+    catch = _Catch()
+    for li, loop in enumerate(new_loops):
+        if not loop_layers[li]:
+            continue
+        try:
+            check_crossings(catch, [loop], scale)
+        except _Catch.Hit:
+            raise v.error(f"the layer is thicker than the feature it sits in: its "
+                          f"edge along {loop.label} crosses itself",
+                          layers[loop_layers[li][0]].key) from None
+        for lj, other in enumerate(new_loops):
+            if lj == li or (loop_layers[lj] and lj < li):
+                continue
+            try:
+                check_crossings(catch, [loop, other], scale)
+            except _Catch.Hit:
+                k = loop_layers[li][0]
+                if loop_layers[lj]:
+                    raise v.error(f"this layer overlaps {_label(layers[loop_layers[lj][0]].key)}"
+                                  f" (along {other.label}): together they are thicker "
+                                  f"than the gap between the loops",
+                                  layers[k].key) from None
+                raise v.error(f"the layer (thickness {layers[k].thickness:.6g}) is "
+                              f"thicker than the feature it sits in: its edge along "
+                              f"{loop.label} reaches {other.label}", layers[k].key) from None
+
+
+def _label(key) -> str:
+    from .case import format_key
+    return format_key(key)
+
+
+def _fmt(p) -> str:
+    return f"({p[0]:.6g}, {p[1]:.6g})"
+
+
+def with_edges(layers, chosen, segment_edges) -> tuple[BoundaryLayer, ...]:
+    """Outline layers with their coarse edges (``segment_edges[g]`` (K, 2) per segment)."""
+    return tuple(replace(layer, edges=np.concatenate([segment_edges[g] for g in segs]))
+                 for layer, segs in zip(layers, chosen))
+
+
+# --------------------------------------------------------------------------
+# the mesh
+
+
+@dataclass(frozen=True, eq=False)
+class _Sides:
+    """The mesh sides of one layer: u -> v in boundary direction.
+
+    nodes : (S, 2) int64 mesh nodes; normal : (S, 2) outward unit normal of a
+    straight side's coarse edge (unused where curved); center : (S, 2);
+    curved : (S,) bool; patch : (S,) int64 the interior patch behind it.
+    """
+
+    nodes: np.ndarray
+    normal: np.ndarray
+    center: np.ndarray
+    curved: np.ndarray
+    patch: np.ndarray
+    edge_ends: np.ndarray
+
+
+def _layer_sides(topo, layer) -> _Sides:
+    """The mesh sides along ``layer.edges`` (documented node numbering)."""
+    case = topo.case
+    ids = layer.edges
+    key = layer.key + ("edges",)
+    known = np.isin(ids, topo.vertex_ids)
+    if not known.all():
+        i, j = np.argwhere(~known)[0]
+        raise case.error(f"point {ids[i, j]} is not a corner of any patch", key + (int(i),))
+    n_v = topo.vertex_ids.size
+    vi = np.searchsorted(topo.vertex_ids, ids)
+    bkey = topo.boundary_edges[:, 0].astype(np.int64) * n_v + topo.boundary_edges[:, 1]
+    order = np.argsort(bkey)
+    sk = bkey[order]
+
+    def find(a, b):
+        want = a.astype(np.int64) * n_v + b
+        pos = np.minimum(np.searchsorted(sk, want), sk.size - 1)
+        return np.where(sk[pos] == want, order[pos], -1)
+
+    fwd, back = find(vi[:, 0], vi[:, 1]), find(vi[:, 1], vi[:, 0])
+    bidx = np.where(fwd >= 0, fwd, back)
+    if (bidx < 0).any():
+        i = int(np.flatnonzero(bidx < 0)[0])
+        raise case.error(f"edge [{ids[i, 0]}, {ids[i, 1]}] is not a boundary edge of the "
+                         f"decomposition (a side of exactly one patch); a layer grows "
+                         f"out of the domain from boundary edges", key + (i,))
+    uniq, cnt = np.unique(bidx, return_counts=True)
+    if (cnt > 1).any():
+        i = int(np.flatnonzero(bidx == uniq[np.flatnonzero(cnt > 1)[0]])[1])
+        raise case.error(f"edge [{ids[i, 0]}, {ids[i, 1]}] is listed twice", key + (i,))
+    ab = topo.boundary_edges[bidx].astype(np.int64)          # boundary direction
+    lo, hi = np.minimum(ab[:, 0], ab[:, 1]), np.maximum(ab[:, 0], ab[:, 1])
+    ekey = topo.edges[:, 0].astype(np.int64) * n_v + topo.edges[:, 1]
+    e = np.searchsorted(ekey, lo * n_v + hi)
+    d = np.asarray(topo.edge_divisions)[e]
+    start = n_v + np.concatenate([[0], np.cumsum(np.asarray(topo.edge_divisions) - 1)[:-1]])
+    xy = topo.vertex_xy
+    tang = xy[ab[:, 1]] - xy[ab[:, 0]]
+    tang /= np.hypot(tang[:, 0], tang[:, 1])[:, None]
+    normal = np.stack([tang[:, 1], -tang[:, 0]], axis=1)     # right: out of the domain
+    curved = np.zeros(e.size, dtype=bool)
+    center = np.zeros((e.size, 2))
+    if topo.curved is not None and topo.curved.edge.size:
+        ce = topo.curved.edge
+        corder = np.argsort(ce)
+        pos = np.minimum(np.searchsorted(ce[corder], e), ce.size - 1)
+        hit = ce[corder][pos] == e
+        curved = hit
+        center[hit] = topo.curved.center[corder[pos[hit]]]
+    patch = topo.boundary_sides[bidx, 0].astype(np.int64)
+    nodes, normals, centers, curveds, patches, edge_ends = [], [], [], [], [], []
+    for dd in np.unique(d).tolist():                         # a handful of counts
+        sel = np.flatnonzero(d == dd)
+        inner = start[e[sel]][:, None] + np.arange(dd - 1)
+        inner = np.where((ab[sel, 0] < ab[sel, 1])[:, None], inner, inner[:, ::-1])
+        chain = np.concatenate([ab[sel, :1], inner, ab[sel, 1:]], axis=1)
+        nodes.append(np.stack([chain[:, :-1], chain[:, 1:]], axis=-1).reshape(-1, 2))
+        for src, dst in ((normal, normals), (center, centers), (curved, curveds),
+                         (patch, patches), (ab, edge_ends)):
+            dst.append(np.repeat(src[sel], dd, axis=0))
+    return _Sides(np.concatenate(nodes), np.concatenate(normals),
+                  np.concatenate(centers), np.concatenate(curveds),
+                  np.concatenate(patches), np.concatenate(edge_ends))
+
+
+def layer_counts(topo) -> tuple[int, int]:
+    """(nodes, quads) the case's boundary layers add to the mesh of ``topo``."""
+    nodes = quads = 0
+    for layer in getattr(topo.case, "boundary_layers", ()):
+        sides = _layer_sides(topo, layer)
+        nodes += np.unique(sides.nodes).size * layer.count
+        quads += sides.nodes.shape[0] * layer.count
+    return nodes, quads
+
+
+def attach(mesh):
+    """``mesh`` with the boundary layers of its case attached (see the module
+    docstring); the mesh itself when the case has none.
+
+    ``mesh`` is the (smoothed or not) mesh of ``mesh.coarse`` in the
+    documented numbering, before second order and renumbering.
+    """
+    topo = mesh.coarse
+    layers = getattr(getattr(topo, "case", None), "boundary_layers", ())
+    for layer in layers:
+        mesh = _attach_one(mesh, topo, layer)
+    return mesh
+
+
+def _normals_at(sides: _Sides, which: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Outward unit normal of sides ``which`` at points ``x`` (K, 2)."""
+    n = sides.normal[which].copy()
+    c = sides.curved[which]
+    if c.any():
+        r = x[c] - sides.center[which][c]
+        r /= np.hypot(r[:, 0], r[:, 1])[:, None]
+        # outward: the same side of the chord as the straight normal
+        flip = (r * sides.normal[which][c]).sum(axis=1) < 0
+        r[flip] *= -1
+        n[c] = r
+    return n
+
+
+def _attach_one(mesh, topo, layer):
+    case = topo.case
+    sides = _layer_sides(topo, layer)
+    T = layer.thickness
+    D = layer.offsets()
+    count = layer.count
+    pts = mesh.points
+    u, v = sides.nodes[:, 0], sides.nodes[:, 1]
+    S = u.size
+    nodes = np.unique(sides.nodes)
+    n_old = pts.shape[0]
+    # the side entering and the side leaving every layer node (-1 at the ends)
+    rank = np.searchsorted(nodes, sides.nodes)
+    enter = np.full(nodes.size, -1)
+    leave = np.full(nodes.size, -1)
+    enter[rank[:, 1]] = np.arange(S)
+    leave[rank[:, 0]] = np.arange(S)
+    if np.bincount(rank[:, 0], minlength=nodes.size).max() > 1 or \
+            np.bincount(rank[:, 1], minlength=nodes.size).max() > 1:
+        raise case.error("the layer's edges pinch (two of them leave one point)",
+                         layer.key + ("edges",))
+    x = pts[nodes]
+    mid = (enter >= 0) & (leave >= 0)
+    m = np.zeros_like(x)
+    n_in = _normals_at(sides, np.where(mid, enter, 0), x)
+    n_out = _normals_at(sides, np.where(mid, leave, 0), x)
+    dot = (n_in * n_out).sum(axis=1)
+    if (dot[mid] < -1 + 1e-3).any():
+        k = int(np.flatnonzero(mid & (dot < -1 + 1e-3))[0])
+        raise case.error(f"the boundary turns back at {_fmt(x[k])}; a layer cannot "
+                         f"follow it round", layer.key)
+    m[mid] = (n_in[mid] + n_out[mid]) / (1 + dot[mid])[:, None]
+    ends = np.flatnonzero(~mid)
+    if ends.size:
+        m[ends] = _end_directions(mesh, topo, layer, sides, nodes, x, ends, enter, leave, T)
+    m = _blend_corners(topo, sides, nodes, x, m, enter, leave, T)
+    wall = x + T * m
+    # rows: (nodes, count) new node ids, row j = wall + D_j / T (x - wall)
+    frac = D[:count] / T
+    row_xy = wall[:, None, :] + frac[None, :, None] * (x - wall)[:, None, :]
+    row_id = n_old + np.arange(nodes.size * count).reshape(nodes.size, count)
+    table = np.concatenate([row_id, nodes[:, None]], axis=1)   # (nodes, count + 1)
+    tu, tv = table[rank[:, 0]], table[rank[:, 1]]                # (S, count + 1)
+    quads = np.stack([tu[:, :-1], tv[:, :-1], tv[:, 1:], tu[:, 1:]], axis=-1).reshape(-1, 4)
+    points = np.concatenate([pts, row_xy.reshape(-1, 2)])
+    from .mesh import signed_areas
+    area = signed_areas(points, quads)
+    if not (area > 0).all():
+        q = int(np.flatnonzero(area <= 0)[0])
+        at = points[quads[q]].mean(axis=0)
+        raise case.error(f"the layer (thickness {T:.6g}) folds near {_fmt(at)}: it is "
+                         f"thicker than the mesh along its wall allows there (a corner "
+                         f"or a feature narrower than the layer); make it thinner",
+                         layer.key)
+    m_old = mesh.n_quads
+    index = mesh.quads.dtype if points.shape[0] < 2**31 - 1 else np.int64
+    new_quads = np.concatenate([mesh.quads, quads.astype(index)])
+    patch = np.concatenate([mesh.patch, np.repeat(sides.patch, count).astype(mesh.patch.dtype)])
+    region = None
+    if mesh.region is not None:
+        region = np.concatenate([mesh.region, mesh.region[_owner_quads(mesh, sides)]
+                                 .repeat(count)])
+    sets = _move_sets(mesh, sides, m_old, count, enter, leave, rank, nodes)
+    return replace(mesh, points=points, quads=new_quads, patch=patch, region=region,
+                   boundary_sets=sets)
+
+
+def _boundary_sides(mesh):
+    """Every boundary side of ``mesh`` from its loop sets: (K, 2) [quad, side], (K, 2) nodes."""
+    loops = [s for n, s in mesh.boundary_sets.items() if mesh.boundary_kinds.get(n) == "loop"]
+    qs = np.concatenate(loops)
+    return qs, mesh.side_nodes(qs)[:, :2]
+
+
+def _owner_quads(mesh, sides: _Sides) -> np.ndarray:
+    """The interior quad on each layer side."""
+    qs, ends = _boundary_sides(mesh)
+    n = mesh.n_nodes
+    key = ends[:, 0].astype(np.int64) * n + ends[:, 1]
+    order = np.argsort(key)
+    want = sides.nodes[:, 0] * n + sides.nodes[:, 1]
+    pos = np.minimum(np.searchsorted(key[order], want), key.size - 1)
+    return qs[order[pos], 0]
+
+
+#: Along a straight wall, the rays of the nodes next to a corner turn from the
+#: corner's miter (or end) direction to the normal over this many times the
+#: miter's tangential reach ``T |m . t|`` (at most half the coarse edge).
+BLEND = 3.0
+
+
+def _blend_corners(topo, sides, nodes, x, m, enter, leave, T):
+    """Turn the rays near corners and layer ends gradually (see :data:`BLEND`).
+
+    At a corner the ray is the miter, which reaches ``T (m . t)`` along the
+    wall; a node at distance ``s`` from the corner on a straight coarse edge
+    gets ``m = n + (m_c . t) max(0, 1 - s / l) t`` with ``l = BLEND T |m_c . t|``,
+    so its wall point moves along the wall monotonically and the wall's first
+    elements at a concave corner keep about their length instead of
+    ``h - T`` (which folds once the mesh spacing ``h`` is below ``T``).
+    Row lines stay at their distances from the wall (the normal part is 1).
+    """
+    n_v = topo.vertex_ids.size
+    is_vertex = nodes < n_v
+    # each node on a straight side: the side's coarse edge ends (vertex nodes)
+    s_idx = np.where(leave >= 0, leave, enter)
+    straight = ~sides.curved[s_idx] & ~is_vertex
+    if not straight.any():
+        return m
+    edge_of = sides.edge_ends[s_idx]                     # (K, 2) mesh nodes a, b
+    pos = np.searchsorted(nodes, edge_of)
+    out = m.copy()
+    t = np.stack([-sides.normal[s_idx, 1], sides.normal[s_idx, 0]], axis=1)
+    length = np.hypot(*(x[pos[:, 1]] - x[pos[:, 0]]).T)
+    extra = np.zeros(nodes.size)
+    for end in (0, 1):
+        mc = m[pos[:, end]]
+        c = (mc * t).sum(axis=1)
+        reach = np.minimum(BLEND * T * np.abs(c), 0.45 * length)
+        dist = np.hypot(*(x - x[pos[:, end]]).T)
+        w = np.where(reach > 0, np.clip(1 - dist / np.where(reach > 0, reach, 1), 0, 1), 0)
+        extra += c * w
+    sel = straight
+    out[sel] = sides.normal[s_idx[sel]] + extra[sel, None] * t[sel]
+    return out
+
+
+def _end_directions(mesh, topo, layer, sides, nodes, x, ends, enter, leave, T):
+    """``m`` at the layer's ends: along the boundary side it ends on, to the wall."""
+    case = topo.case
+    qs, bnodes = _boundary_sides(mesh)
+    out = np.zeros((ends.size, 2))
+    for k, i in enumerate(ends.tolist()):               # two per open layer
+        node = nodes[i]
+        if leave[i] >= 0:            # the layer starts here: the side entering it
+            other = np.flatnonzero(bnodes[:, 1] == node)
+            s = leave[i]
+        else:                        # the layer ends here: the side leaving it
+            other = np.flatnonzero(bnodes[:, 0] == node)
+            s = enter[i]
+        if other.size != 1:
+            raise case.error(f"the layer ends at {_fmt(x[i])}, where the boundary "
+                             f"pinches", layer.key)
+        a, b = bnodes[other[0]]
+        d = mesh.points[b] - mesh.points[a]
+        if leave[i] < 0:
+            d = -d
+        d /= np.hypot(*d)
+        n = _normals_at(sides, np.array([s]), x[i:i + 1])[0]
+        if sides.curved[s]:
+            c = sides.center[s]
+            r0 = np.hypot(*(x[i] - c))
+            r = r0 + T if (x[i] - c) @ n > 0 else r0 - T
+            f = x[i] - c
+            b_, cc = float(f @ d), float(f @ f) - r * r
+            disc = b_ * b_ - cc
+            roots = [] if disc < 0 else [-b_ - math.sqrt(disc), -b_ + math.sqrt(disc)]
+            pos = [t for t in roots if t > 0]
+            along = min(pos) if pos else None
+        else:
+            along = T / (d @ n) if d @ n > 0.1 else None
+        if along is None or d @ n <= 0.1:
+            raise case.error(f"the layer cannot end at {_fmt(x[i])}: the boundary it "
+                             f"ends on does not leave the wall (it must run away from "
+                             f"the layer's side)", layer.key)
+        out[k] = d * along / T
+    return out
+
+
+def _move_sets(mesh, sides, m_old, count, enter, leave, rank, nodes):
+    """Boundary sets with the layer's sides moved to the wall, end columns added."""
+    n = mesh.n_nodes
+    skey = sides.nodes[:, 0] * n + sides.nodes[:, 1]
+    order = np.argsort(skey)
+    sk = skey[order]
+    starts = np.flatnonzero(enter < 0)                 # layer nodes where it begins
+    finishes = np.flatnonzero(leave < 0)
+    # the end columns, boundary order: down to the wall at a start, up at a finish
+    col_start = {int(nodes[i]): np.stack([m_old + leave[i] * count + np.arange(count)[::-1],
+                                          np.full(count, 3)], axis=1) for i in starts}
+    col_end = {int(nodes[i]): np.stack([m_old + enter[i] * count + np.arange(count),
+                                        np.full(count, 1)], axis=1) for i in finishes}
+    out = {}
+    for name, qs in mesh.boundary_sets.items():        # a handful of sets
+        ends = mesh.side_nodes(qs)[:, :2].astype(np.int64)
+        key = ends[:, 0] * n + ends[:, 1]
+        pos = np.minimum(np.searchsorted(sk, key), sk.size - 1)
+        on = sk[pos] == key
+        moved = qs.copy()
+        moved[on, 0] = m_old + order[pos[on]] * count
+        moved[on, 1] = 0
+        if col_start or col_end:
+            pieces, last = [], 0
+            after = np.flatnonzero(np.isin(ends[:, 1], list(col_start)) & ~on)
+            before = np.flatnonzero(np.isin(ends[:, 0], list(col_end)) & ~on)
+            cuts = sorted([(int(j) + 1, col_start[int(ends[j, 1])]) for j in after]
+                          + [(int(j), col_end[int(ends[j, 0])]) for j in before],
+                          key=lambda t: t[0])
+            for at, col in cuts:
+                pieces += [moved[last:at], col.astype(moved.dtype)]
+                last = at
+            pieces.append(moved[last:])
+            moved = np.concatenate(pieces)
+        out[name] = moved
+    return out
+
+
+__all__ = ["BoundaryLayer", "attach", "layer_counts", "offset_domain", "parse_layers",
+           "with_edges"]
