@@ -21,6 +21,7 @@ from .mesher import SCHEMES, counts, refine
 from .case import load_case
 from .errors import QuadmeshError
 from .multilevel import smooth_mesh
+from .layers import attach as attach_layers
 from .smooth import requested as smoothing_requested
 from click import UsageError
 from .topology import coarse_topology
@@ -173,6 +174,7 @@ def build(case_file, outputs, divisions, element_type, msh_version, max_quads,
     options = smoothing_requested(case.smooth, smooth)
     if options is not None:
         mesh, smoothing = smooth_mesh(topo, mesh, scheme, options)
+    mesh = attach_layers(mesh)       # boundary layers grow from the smoothed interior
     t3 = time.perf_counter()
     # second order and renumbering after smoothing: mid-side nodes are midpoints
     if order == 2:
@@ -303,6 +305,8 @@ def check(case_file, divisions, scheme, as_json) -> None:
     _warn(topo.warnings)
     scheme = scheme or case.scheme
     size = counts(topo, scheme)
+    from .layers import layer_counts
+    layer_nodes, layer_quads = layer_counts(topo)     # also checks their edges
     summary = {
         "name": case.name,
         "divisions": case.divisions,
@@ -311,8 +315,8 @@ def check(case_file, divisions, scheme, as_json) -> None:
         "edges": int(topo.edges.shape[0]),
         "boundary_loops": topo.n_loops,
         "holes": topo.n_holes,
-        "nodes": size.nodes,
-        "quads": size.quads,
+        "nodes": size.nodes + layer_nodes,
+        "quads": size.quads + layer_quads,
         "area": float(topo.patch_areas().sum()),
     }
     if as_json:
@@ -457,6 +461,7 @@ def plot(source, output, divisions, numbers, color, coarse) -> None:
         mesh = refine(topo)
         if case.smooth is not None:           # the mesh 'quadmesh build' makes
             mesh, _ = smooth_mesh(topo, mesh, case.scheme, case.smooth)
+        mesh = attach_layers(mesh)
         path = plot_mesh(mesh, output, **options)
     else:
         if divisions is not None or coarse:

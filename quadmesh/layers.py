@@ -220,7 +220,7 @@ def offset_domain(v, domain, layers):
     the segments the layer follows.  Raises located errors for unknown names,
     layers that overlap or meet, and layers thicker than their feature.
     """
-    from .outline import Domain, Loop, Segment, _check_crossings
+    from .outline import Domain, Loop, Segment, _check_crossings, _check_nesting
 
     loops = domain.loops
     flat = [(li, si, s) for li, loop in enumerate(loops) for si, s in enumerate(loop.segments)]
@@ -347,7 +347,7 @@ def offset_domain(v, domain, layers):
                                s.key))
         new_loops.append(Loop(tuple(out), loop.key, loop.label))
 
-    _check_offsets(v, domain, new_loops, owner, layers, _check_crossings)
+    _check_offsets(v, domain, new_loops, owner, layers, _check_crossings, _check_nesting)
     offset = Domain(outer=new_loops[0], holes=tuple(new_loops[1:]), size=domain.size)
     return offset, chosen
 
@@ -366,7 +366,8 @@ class _Catch:
         return self.Hit(message)
 
 
-def _check_offsets(v, domain, new_loops, owner, layers, check_crossings) -> None:
+def _check_offsets(v, domain, new_loops, owner, layers, check_crossings,
+                   _check_nesting) -> None:
     """No offset loop crosses itself, another loop or another layer."""
     scale = max(float(np.ptp(domain.outer.polyline(), axis=0).max()),
                 np.finfo(float).tiny)
@@ -399,6 +400,12 @@ def _check_offsets(v, domain, new_loops, owner, layers, check_crossings) -> None
                 raise v.error(f"the layer (thickness {layers[k].thickness:.6g}) is "
                               f"thicker than the feature it sits in: its edge along "
                               f"{loop.label} reaches {other.label}", layers[k].key) from None
+    try:
+        _check_nesting(catch, new_loops)
+    except _Catch.Hit as hit:
+        k = next(ks[0] for ks in loop_layers if ks)
+        raise v.error(f"a layer is thicker than the feature it sits in: with the layers' "
+                      f"edges in place of their walls, {hit}", layers[k].key) from None
 
 
 def _label(key) -> str:

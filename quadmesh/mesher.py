@@ -128,7 +128,8 @@ def build(case: Case | Topology, *, divisions: int | None = None,
         topo = coarse_topology(case)
     elif divisions is not None:
         topo = coarse_topology(topo.case.with_divisions(divisions))
-    return refine(topo, max_quads=max_quads, scheme=scheme)
+    from .layers import attach
+    return attach(refine(topo, max_quads=max_quads, scheme=scheme))
 
 
 def refine(topo: Topology, *, max_quads: int | None = None,

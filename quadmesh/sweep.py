@@ -105,6 +105,8 @@ def run_level(case: Case, level: Level, patterns: Sequence[str], options: dict) 
     smoothing = requested(scaled.smooth, options.get("smooth"))
     if smoothing is not None:                 # the mesh 'quadmesh build' makes
         mesh, _ = smooth_mesh(topo, mesh, scheme, smoothing)
+    from .layers import attach
+    mesh = attach(mesh)
     t1 = time.perf_counter()
     q = quality.summary(quality.metrics(mesh.points, mesh.quads))
     t2 = time.perf_counter()

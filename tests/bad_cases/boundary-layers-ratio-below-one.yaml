@@ -1,0 +1,8 @@
+# expect: line=8 key=boundary_layers[0].ratio message="ratio must be at least 1"
+# boundary layers: rows that shrink away from the wall
+domain:
+  outer: [[0, 0], [1, 0], [1, 1], [0, 1]]
+  holes: [{circle: {center: [0.5, 0.5], radius: 0.1}}]
+size: 0.05
+boundary_layers:
+  - {along: hole-1, first: 0.002, ratio: 0.8, count: 6}
