@@ -595,8 +595,10 @@ def _attach_one(mesh, topo, layer):
     points = np.concatenate([pts, row_xy.reshape(-1, 2)])
     from .mesh import signed_areas
     area = signed_areas(points, quads)
-    if not (area > 0).all():
-        q = int(np.flatnonzero(area <= 0)[0])
+    from .quality import scaled_jacobian
+    bad = (area <= 0) | ~(scaled_jacobian(points, quads) > 0)
+    if bad.any():
+        q = int(np.flatnonzero(bad)[0])
         at = points[quads[q]].mean(axis=0)
         raise case.error(f"the layer (thickness {T:.6g}) folds near {_fmt(at)}: it is "
                          f"thicker than the mesh along its wall allows there (a corner "
@@ -643,35 +645,52 @@ def _blend_corners(topo, sides, nodes, x, m, enter, leave, T):
     """Turn the rays near corners and layer ends gradually (see :data:`BLEND`).
 
     At a corner the ray is the miter, which reaches ``T (m . t)`` along the
-    wall; a node at distance ``s`` from the corner on a straight coarse edge
-    gets ``m = n + (m_c . t) max(0, 1 - s / l) t`` with ``l = BLEND T |m_c . t|``,
-    so its wall point moves along the wall monotonically and the wall's first
-    elements at a concave corner keep about their length instead of
-    ``h - T`` (which folds once the mesh spacing ``h`` is below ``T``).
-    Row lines stay at their distances from the wall (the normal part is 1).
+    wall; a node at distance ``s`` from the corner along its straight wall
+    gets ``m = n + (m_c . t) max(0, 1 - s / l) t`` with ``l = BLEND T |m_c . t|``
+    (at most 0.45 of the run to the next corner), so its wall point moves
+    along the wall monotonically and the wall's first elements at a concave
+    corner keep about their length instead of ``h - T`` (which folds once
+    the mesh spacing ``h`` is below ``T``).  Row lines stay at their distances
+    from the wall (the normal part of ``m`` is 1).
     """
     n_v = topo.vertex_ids.size
-    is_vertex = nodes < n_v
-    # each node on a straight side: the side's coarse edge ends (vertex nodes)
     s_idx = np.where(leave >= 0, leave, enter)
-    straight = ~sides.curved[s_idx] & ~is_vertex
-    if not straight.any():
+    straight = ~sides.curved[s_idx]
+    normal = sides.normal[s_idx]
+    t = np.stack([-normal[:, 1], normal[:, 0]], axis=1)
+    c_node = (m * t).sum(axis=1)
+    # corners: vertices whose ray leaves the normal (miters, layer ends)
+    corner = np.flatnonzero((nodes < n_v) & (np.abs((m * normal).sum(axis=1) - 1) + 
+                                              np.abs(c_node) > 1e-9))
+    free = np.flatnonzero(straight & ~np.isin(np.arange(nodes.size), corner))
+    if not corner.size or not free.size:
         return m
-    edge_of = sides.edge_ends[s_idx]                     # (K, 2) mesh nodes a, b
-    pos = np.searchsorted(nodes, edge_of)
     out = m.copy()
-    t = np.stack([-sides.normal[s_idx, 1], sides.normal[s_idx, 0]], axis=1)
-    length = np.hypot(*(x[pos[:, 1]] - x[pos[:, 0]]).T)
-    extra = np.zeros(nodes.size)
-    for end in (0, 1):
-        mc = m[pos[:, end]]
-        c = (mc * t).sum(axis=1)
-        reach = np.minimum(BLEND * T * np.abs(c), 0.45 * length)
-        dist = np.hypot(*(x - x[pos[:, end]]).T)
-        w = np.where(reach > 0, np.clip(1 - dist / np.where(reach > 0, reach, 1), 0, 1), 0)
-        extra += c * w
-    sel = straight
-    out[sel] = sides.normal[s_idx[sel]] + extra[sel, None] * t[sel]
+    scale = float(np.ptp(x, axis=0).max()) or 1.0
+    cx = x[corner]
+    cm = m[corner]
+    per_chunk = max(1, (1 << 22) // corner.size)
+    for lo in range(0, free.size, per_chunk):            # chunks of nodes
+        f = free[lo:lo + per_chunk]
+        rel = cx[None, :, :] - x[f, None, :]              # (F, C, 2)
+        along = (rel * t[f, None, :]).sum(axis=2)
+        off = np.abs((rel * normal[f, None, :]).sum(axis=2))
+        on_line = off <= 1e-9 * scale
+        extra = np.zeros(f.size)
+        ahead = np.where(on_line & (along > 0), along, np.inf)
+        behind = np.where(on_line & (along < 0), -along, np.inf)
+        ia, ib = ahead.argmin(axis=1), behind.argmin(axis=1)
+        da, db = ahead[np.arange(f.size), ia], behind[np.arange(f.size), ib]
+        run = da + db
+        for dist, ic in ((da, ia), (db, ib)):
+            c = (cm[ic] * t[f]).sum(axis=1)
+            reach = np.minimum(BLEND * T * np.abs(c), 0.45 * np.where(np.isfinite(run), run,
+                                                                       np.inf))
+            ok = np.isfinite(dist) & (reach > 0)
+            w = np.zeros(f.size)
+            w[ok] = np.clip(1 - dist[ok] / reach[ok], 0, 1)
+            extra += c * w
+        out[f] = normal[f] + extra[:, None] * t[f]
     return out
 
 

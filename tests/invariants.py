@@ -167,3 +167,58 @@ def check_sets(mesh: QuadMesh, topo: Topology) -> None:
     assert np.array_equal(np.unique(regions), np.arange(len(mesh.region_names)))
     for name, nodes in mesh.node_sets.items():
         assert (nodes >= 0).all() and (nodes < topo.vertex_ids.size).all(), name
+
+
+def check_layered_mesh(mesh: QuadMesh, topo: Topology, area: float,
+                       area_rtol: float = 1e-12) -> None:
+    """Assert the invariants of a mesh with boundary layers (quadmesh.layers).
+
+    The interior (the first ``counts(topo).quads`` quads) is the mesh of
+    ``topo``; the layers add the closed-form ``layer_counts(topo)``; the whole
+    mesh covers ``area`` (the outline's true area, to ``area_rtol``).
+    """
+    from quadmesh.layers import layer_counts
+
+    size = counts(topo)
+    layer_nodes, layer_quads = layer_counts(topo)
+    assert mesh.n_quads == size.quads + layer_quads
+    assert mesh.n_nodes == size.nodes + layer_nodes
+    per = [_patch_quads(int(n), int(L), topo.case.scheme)
+           for n, L in zip(topo.divisions, topo.layers)]
+    assert np.array_equal(np.bincount(mesh.patch[:size.quads], minlength=topo.n_patches),
+                          per)
+    q_area = mesh.quad_areas()
+    assert (q_area > 0).all(), f"{(q_area <= 0).sum()} quads not counter-clockwise"
+    assert np.array_equal(np.unique(mesh.quads), np.arange(mesh.n_nodes)), "unused nodes"
+    np.testing.assert_allclose(q_area.sum(), area, rtol=area_rtol)
+    edges, use, directed = mesh_edges(mesh.quads)
+    assert use.max() <= 2
+    assert np.unique(directed, axis=0).shape[0] == directed.shape[0]
+    loops = boundary_loop_count(mesh.quads, mesh.n_nodes)
+    assert loops == topo.n_loops == topo.n_components + topo.n_holes
+    assert mesh.n_nodes - edges.shape[0] + mesh.n_quads == topo.n_components - topo.n_holes
+    # sets: loops in boundary order, closed, together every boundary side once
+    key = np.sort(directed, axis=1)
+    _, inverse, cnt = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    on_boundary = cnt[inverse.ravel()] == 1
+    sets, kinds = mesh.boundary_sets, mesh.boundary_kinds
+    for name, sides in sets.items():
+        assert on_boundary[sides[:, 0] * 4 + sides[:, 1]].all(), f"{name}: not boundary"
+        assert np.unique(sides, axis=0).shape[0] == sides.shape[0], f"{name}: repeated"
+    names = [n for n in sets if kinds[n] == "loop"]
+    assert names == ["outer"] + [f"hole-{k}" for k in range(1, topo.n_holes + 1)]
+    everything = np.concatenate([sets[n] for n in names])
+    assert np.array_equal(np.sort(everything[:, 0] * 4 + everything[:, 1]),
+                          np.flatnonzero(on_boundary))
+    for name in names:
+        ends = mesh.side_nodes(sets[name])[:, :2]
+        assert np.array_equal(ends[1:, 0], ends[:-1, 1]), f"{name}: not in boundary order"
+        assert ends[-1, 1] == ends[0, 0], f"{name}: does not close"
+        xy = mesh.points[ends]
+        a = 0.5 * (xy[:, 0, 0] * xy[:, 1, 1] - xy[:, 1, 0] * xy[:, 0, 1]).sum()
+        assert (a > 0) == (name == "outer"), f"{name}: wrong orientation"
+    for name in sets:
+        if kinds[name] == "case":           # a named segment: one connected run
+            ends = mesh.side_nodes(sets[name])[:, :2]
+            joined = np.count_nonzero(ends[1:, 0] != ends[:-1, 1])
+            assert joined <= topo.n_loops, f"{name}: in pieces"

@@ -1,0 +1,220 @@
+"""Boundary layers (issue 13 part 2): ``boundary_layers`` along outline boundaries.
+
+Invariants of layered meshes, graded row thicknesses on straight walls, rows on
+concentric circles along curved walls, corner quality on the five bench
+domains, sets on the wall, the decompose round trip and the explicit form.
+Bad input is in ``bad_cases/boundary-layers-*.yaml`` (test_errors.py).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from invariants import check_layered_mesh
+from quadmesh import build, case_from_data, coarse_topology, load_case, refine
+from quadmesh.cli import main
+from quadmesh.decompose import dump_case
+from quadmesh.layers import attach, layer_counts
+from quadmesh.mesher import counts
+from quadmesh.multilevel import smooth_mesh
+from quadmesh.outline import domain_from_data
+from quadmesh.quality import scaled_jacobian
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "bench"))
+from bench_outline import DOMAINS  # noqa: E402
+
+#: The bench domains' sizes (about 2-4k quads each) and the boundary each
+#: layer follows: the hole (the quarter plate's arc, named here).
+SIZES = {"square-hole": 0.02, "annulus": 0.1, "hexagon-hole": 0.02,
+         "pentagon-square-hole": 0.04, "quarter-plate": 0.02}
+
+
+def bench_case(name: str, size: float | None = None, **layer):
+    dom = copy.deepcopy(DOMAINS[name])
+    along = "hole-1"
+    if name == "quarter-plate":
+        dom["outer"][3] = {"arc": dom["outer"][3]["arc"], "name": "hole"}
+        dom["outer"][0] = {"line": [[0.3, 0], [1, 0]], "name": "bottom"}
+        along = "hole"
+    size = size or SIZES[name]
+    spec = {"along": along, "first": size / 20, "ratio": 1.2, "count": 8} | layer
+    return {"domain": dom, "size": size, "boundary_layers": [spec]}
+
+
+def built(data):
+    """The mesh ``quadmesh build`` makes: refine, smooth, attach the layers."""
+    case = case_from_data(data)
+    topo = coarse_topology(case)
+    mesh = refine(topo)
+    if case.smooth is not None:
+        mesh, _ = smooth_mesh(topo, mesh, case.scheme, case.smooth)
+    return case, topo, attach(mesh)
+
+
+@pytest.mark.parametrize("name", list(DOMAINS))
+def test_bench_domains_invariants_and_layer_quality(name):
+    case, topo, mesh = built(bench_case(name))
+    curved = name in ("annulus", "quarter-plate")
+    # curved walls: the mesh is the polygon through its nodes on the circles
+    check_layered_mesh(mesh, topo, abs(case.domain.area()),
+                       area_rtol=2e-3 if curved else 1e-12)
+    interior = counts(topo).quads
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    assert sj[interior:].min() >= 0.5, sj[interior:].min()
+    assert layer_counts(topo)[1] == mesh.n_quads - interior > 0
+
+
+def _rows(mesh, topo, count):
+    """Layer quads as (S, count, 4) node tables, wall row first."""
+    interior = counts(topo).quads
+    return mesh.quads[interior:].reshape(-1, count, 4)
+
+
+def test_row_thicknesses_on_a_straight_wall():
+    first, ratio, count = 0.001, 1.2, 8
+    case, topo, mesh = built(bench_case("square-hole", first=first, ratio=ratio,
+                                        count=count))
+    q = _rows(mesh, topo, count)
+    p = mesh.points
+    # distance of each row's upper line from the wall line, per column: sides on
+    # the hole's bottom wall y = 0.25 (the layer grows downwards there)
+    wall = p[q[:, 0, 0]]
+    on_bottom = (np.abs(wall[:, 1] - 0.25) < 1e-12) & (np.abs(p[q[:, 0, 1], 1] - 0.25) < 1e-12)
+    assert on_bottom.sum() > 10
+    lines = np.concatenate([p[q[on_bottom, :, 0], 1], p[q[on_bottom, -1:, 3], 1]], axis=1)
+    thick = -np.diff(lines, axis=1)                     # (columns, count)
+    expect = first * ratio ** np.arange(count)
+    np.testing.assert_allclose(thick, np.broadcast_to(expect, thick.shape), rtol=1e-9)
+
+
+def test_rows_on_concentric_circles_along_a_curved_wall():
+    first, ratio, count = 0.005, 1.2, 8
+    case, topo, mesh = built(bench_case("annulus", first=first, ratio=ratio, count=count))
+    q = _rows(mesh, topo, count)
+    r = np.hypot(*mesh.points[q[:, :, 0]].transpose(2, 0, 1))      # (S, count)
+    expect = 1.25 + np.concatenate([[0], np.cumsum(first * ratio ** np.arange(count - 1))])
+    np.testing.assert_allclose(r, np.broadcast_to(expect, r.shape), rtol=1e-12)
+    # the hole's set is on the true wall circle
+    ends = mesh.side_nodes(mesh.boundary_sets["hole-1"])[:, :2]
+    np.testing.assert_allclose(np.hypot(*mesh.points[ends].reshape(-1, 2).T), 1.25,
+                               rtol=1e-12)
+
+
+def test_layer_ending_on_other_boundaries_joins_their_sets():
+    case, topo, mesh = built(bench_case("quarter-plate"))
+    p = mesh.points
+    hole = mesh.side_nodes(mesh.boundary_sets["hole"])[:, :2]
+    np.testing.assert_allclose(np.hypot(*p[hole].reshape(-1, 2).T), 0.3, rtol=1e-12)
+    bottom = mesh.side_nodes(mesh.boundary_sets["bottom"])[:, :2]
+    xy = p[bottom]
+    np.testing.assert_allclose(xy[..., 1], 0, atol=1e-15)
+    # the bottom set now starts at the wall (0.3, 0) and runs to (1, 0) unbroken
+    assert np.isclose(xy[0, 0, 0], 0.3) and np.isclose(xy[-1, 1, 0], 1.0)
+    assert np.array_equal(bottom[1:, 0], bottom[:-1, 1])
+    # the layer's end column: count sides along y = 0 between 0.3 and 0.3 + T
+    T = case.boundary_layers[0].thickness
+    inside = (xy[:, 1, 0] <= 0.3 + T + 1e-12)
+    assert inside.sum() == 8
+
+
+def test_outline_and_decomposed_case_give_the_same_mesh(tmp_path):
+    data = bench_case("quarter-plate", size=0.05)
+    case, topo, mesh = built(data)
+    text = dump_case(case)
+    assert "boundary_layers:" in text
+    path = tmp_path / "coarse.yaml"
+    path.write_text(text)
+    again = load_case(path)
+    topo2 = coarse_topology(again)
+    mesh2 = refine(topo2)
+    mesh2, _ = smooth_mesh(topo2, mesh2, again.scheme, again.smooth)
+    mesh2 = attach(mesh2)
+    assert np.array_equal(mesh.points, mesh2.points)
+    assert np.array_equal(mesh.quads, mesh2.quads)
+    assert {k: v.tolist() for k, v in mesh.boundary_sets.items()} == \
+        {k: v.tolist() for k, v in mesh2.boundary_sets.items()}
+
+
+def test_cli_decompose_round_trip_and_check_counts(tmp_path):
+    import yaml
+
+    src = tmp_path / "plate.yaml"
+    src.write_text(yaml.safe_dump(bench_case("square-hole", size=0.05)))
+    runner = CliRunner()
+    r = runner.invoke(main, ["decompose", str(src), "-o", str(tmp_path / "c.yaml")])
+    assert r.exit_code == 0, r.output
+    outs = []
+    for case_file in (src, tmp_path / "c.yaml"):
+        out = tmp_path / f"{case_file.stem}.msh"
+        r = runner.invoke(main, ["build", str(case_file), "-o", str(out), "--json"])
+        assert r.exit_code == 0, r.output
+        outs.append(out.read_bytes())
+    assert outs[0] == outs[1]
+    import json
+    built_summary = json.loads(r.stdout)
+    r = runner.invoke(main, ["check", str(src), "--json"])
+    checked = json.loads(r.stdout)
+    assert (checked["nodes"], checked["quads"]) == (built_summary["nodes"],
+                                                    built_summary["quads"])
+
+
+def test_library_build_attaches_layers():
+    data = bench_case("hexagon-hole", size=0.05)
+    case = case_from_data(data)
+    mesh = build(case)
+    topo = coarse_topology(case)
+    assert mesh.n_quads == counts(topo).quads + layer_counts(topo)[1]
+    check_layered_mesh(mesh, mesh.coarse, case.domain.area())
+
+
+def test_layer_along_the_outer_loop_convex_corners():
+    data = {"domain": {"outer": [[0, 0], [1, 0], [1, 1], [0, 1]],
+                       "holes": [{"circle": {"center": [0.5, 0.5], "radius": 0.2}}]},
+            "size": 0.04,
+            "boundary_layers": [{"along": "outer", "first": 0.002, "ratio": 1.2, "count": 6},
+                                {"along": "hole-1", "first": 0.002, "ratio": 1.1, "count": 4}]}
+    case, topo, mesh = built(data)
+    check_layered_mesh(mesh, topo, case.domain.area(), area_rtol=2e-3)
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    assert sj[counts(topo).quads:].min() >= 0.5
+    ends = mesh.side_nodes(mesh.boundary_sets["outer"])[:, :2]
+    xy = mesh.points[ends].reshape(-1, 2)
+    on_wall = np.isclose(xy, 0, atol=1e-12) | np.isclose(xy, 1, rtol=0, atol=1e-12)
+    assert on_wall.any(axis=1).all()
+
+
+def test_layers_with_paper_scheme_and_no_smoothing():
+    data = bench_case("pentagon-square-hole", size=0.08) | {"scheme": "paper",
+                                                            "smooth": False}
+    case, topo, mesh = built(data)
+    check_layered_mesh(mesh, topo, case.domain.area())
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_random_polygon_holes(seed):
+    """Random convex polygon holes in a square: valid layers, SJ >= 0.5 there."""
+    rng = np.random.default_rng(seed)
+    k = int(rng.integers(3, 8))
+    # corners spread round the circle (no sliver edges), jittered
+    angles = np.linspace(0, 2 * np.pi, k, endpoint=False) + rng.uniform(0, 0.3, k)
+    r = rng.uniform(0.12, 0.2)
+    hole = (0.5 + r * np.stack([np.cos(angles), np.sin(angles)], axis=1)).tolist()
+    size = 0.02
+    data = {"domain": {"outer": [[0, 0], [1, 0], [1, 1], [0, 1]], "holes": [hole]},
+            "size": size,
+            "boundary_layers": [{"along": "hole-1", "first": size / 20, "ratio": 1.2,
+                                 "count": 8}]}
+    case, topo, mesh = built(data)
+    check_layered_mesh(mesh, topo, case.domain.area())
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    # a hole corner of interior angle a leaves the domain 360 - a; its miter
+    # quads have corner angles (360 - a) / 2 and 180 minus that
+    assert sj[counts(topo).quads:].min() >= 0.5
