@@ -613,8 +613,39 @@ def _attach_one(mesh, topo, layer):
         region = np.concatenate([mesh.region, mesh.region[_owner_quads(mesh, sides)]
                                  .repeat(count)])
     sets = _move_sets(mesh, sides, m_old, count, enter, leave, rank, nodes)
+    node_sets = {name: _to_wall(ids, nodes, row_id) for name, ids in mesh.node_sets.items()}
+    curved = _curved_rows(mesh.curved, sides, tu, tv, points)
     return replace(mesh, points=points, quads=new_quads, patch=patch, region=region,
-                   boundary_sets=sets)
+                   boundary_sets=sets, node_sets=node_sets, curved=curved)
+
+
+def _to_wall(ids: np.ndarray, nodes: np.ndarray, row_id: np.ndarray) -> np.ndarray:
+    """Node group ``ids`` with every layer node replaced by the wall node below it."""
+    pos = np.minimum(np.searchsorted(nodes, ids), nodes.size - 1)
+    on = nodes[pos] == ids
+    out = ids.copy()
+    out[on] = row_id[pos[on], 0]
+    return out
+
+
+def _curved_rows(curved, sides: _Sides, tu, tv, points):
+    """``mesh.curved`` plus every row side of the layer's curved columns: rows
+    along a curved wall are concentric circles (elevation puts their mid-side
+    nodes on them)."""
+    from .mesh import CurvedSides
+
+    c = np.flatnonzero(sides.curved)
+    if not c.size:
+        return curved
+    count = tu.shape[1] - 1
+    pairs = np.stack([tu[c, :count], tv[c, :count]], axis=-1).reshape(-1, 2)
+    center = np.repeat(sides.center[c], count, axis=0)
+    radius = np.hypot(*(points[pairs[:, 0]] - center).T)
+    if curved is not None and curved.size:
+        pairs = np.concatenate([curved.nodes, pairs.astype(curved.nodes.dtype)])
+        center = np.concatenate([curved.center, center])
+        radius = np.concatenate([curved.radius, radius])
+    return CurvedSides(nodes=pairs, center=center, radius=radius)
 
 
 def _boundary_sides(mesh):

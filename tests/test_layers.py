@@ -24,7 +24,7 @@ from quadmesh.decompose import dump_case
 from quadmesh.layers import attach, layer_counts
 from quadmesh.mesher import counts
 from quadmesh.multilevel import smooth_mesh
-from quadmesh.outline import domain_from_data
+from quadmesh.pipeline import pipeline
 from quadmesh.quality import scaled_jacobian
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -49,14 +49,11 @@ def bench_case(name: str, size: float | None = None, **layer):
     return {"domain": dom, "size": size, "boundary_layers": [spec]}
 
 
-def built(data):
-    """The mesh ``quadmesh build`` makes: refine, smooth, attach the layers."""
+def built(data, **options):
+    """The mesh ``quadmesh build`` makes (the pipeline: refine, smooth, layers)."""
     case = case_from_data(data)
-    topo = coarse_topology(case)
-    mesh = refine(topo)
-    if case.smooth is not None:
-        mesh, _ = smooth_mesh(topo, mesh, case.scheme, case.smooth)
-    return case, topo, attach(mesh)
+    result = pipeline(case, quality=False, **options)
+    return case, result.topology, result.mesh
 
 
 @pytest.mark.parametrize("name", list(DOMAINS))
