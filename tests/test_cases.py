@@ -188,12 +188,19 @@ def _mesh_and_check(case, expect: dict, label: str, scheme: str = "paper"):
     assert not bad, f"{label}: {bad}"
     mesh = refine(topo, scheme=scheme)
     holes = expect["holes"]
-    check_mesh(mesh, topo, holes=holes, scheme=scheme)
+    rtol = expect["area_rtol"]
+    if case.boundary_layers:            # the layers are attached to the interior
+        from invariants import check_layered_mesh
+        from quadmesh.layers import attach
+        check_mesh(mesh, topo, holes=holes, scheme=scheme)
+        mesh = attach(mesh)
+        check_layered_mesh(mesh, topo, expect["area"], area_rtol=rtol)
+    else:
+        check_mesh(mesh, topo, holes=holes, scheme=scheme)
+        assert topo.patch_areas().sum() == pytest.approx(mesh.area, rel=1e-12)
     assert topo.n_components == 1
     assert boundary_loop_count(mesh.quads, mesh.n_nodes) == 1 + holes
-    rtol = expect["area_rtol"]
     assert mesh.area == pytest.approx(expect["area"], rel=rtol), label
-    assert topo.patch_areas().sum() == pytest.approx(mesh.area, rel=1e-12)
 
     # Nodes are never merged by coordinates: two nodes share a place only on
     # the two faces of a crack, and there they must stay two nodes.

@@ -215,3 +215,36 @@ def test_random_polygon_holes(seed):
     # a hole corner of interior angle a leaves the domain 360 - a; its miter
     # quads have corner angles (360 - a) / 2 and 180 minus that
     assert sj[counts(topo).quads:].min() >= 0.5
+
+
+def test_second_order_layer_rows_follow_the_circles():
+    case, topo, mesh = built(bench_case("annulus"), order=2)
+    interior = counts(topo).quads
+    q, hi = mesh.quads[interior:], mesh.higher[interior:]
+    p = mesh.points
+    for side in (0, 2):                          # the row sides (along the wall)
+        r_mid = np.hypot(*p[hi[:, side]].T)
+        r_end = np.hypot(*p[q[:, side]].T)
+        np.testing.assert_allclose(r_mid, r_end, rtol=1e-12)
+    # the radial sides are straight: midpoints
+    np.testing.assert_allclose(p[hi[:, 1]], 0.5 * (p[q[:, 1]] + p[q[:, 2]]), atol=1e-15)
+
+
+def test_a_named_node_at_a_corner_the_layer_moves_is_the_wall_node():
+    data = bench_case("quarter-plate", size=0.05) | {"nodes": {"hole-top": [0, 0.3]}}
+    case, topo, mesh = built(data)
+    node = mesh.node_sets["hole-top"]
+    np.testing.assert_allclose(mesh.points[node], [[0, 0.3]], atol=1e-15)
+    # and the decomposed case names the same node
+    again = case_from_data(__import__("yaml").safe_load(dump_case(case)))
+    mesh2 = pipeline(again, quality=False).mesh
+    assert np.array_equal(mesh2.node_sets["hole-top"], node)
+
+
+def test_divisions_option_keeps_the_rows():
+    data = bench_case("square-hole", size=0.05)
+    case = case_from_data(data)
+    fine = pipeline(case, divisions=2 * case.divisions, quality=False)
+    check_layered_mesh(fine.mesh, fine.topology, case.domain.area())
+    assert layer_counts(fine.topology)[1] == \
+        2 * layer_counts(pipeline(case, quality=False).topology)[1]
