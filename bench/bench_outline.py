@@ -22,6 +22,7 @@ data to the smoothed mesh (decomposition included), Gmsh its
     python bench/bench_outline.py                  # ~100k quads, every domain
     python bench/bench_outline.py --quads 1000000 --json out.json
     python bench/bench_outline.py --big            # 1M coarse triangles, n = 2
+    python bench/bench_outline.py --layers         # a boundary layer on each hole
 
 ``run_quadmesh(name, quads)`` and ``run_gmsh(name, quads, pipeline)`` are
 importable (bench_quality.py can call them).
@@ -109,6 +110,48 @@ def run_quadmesh(name: str, quads: int, *, scheme: str = "blocks",
            "seconds_decompose": t1 - t0, "seconds_mesh": t2 - t1,
            "seconds_smooth": None if report is None else t3 - t2,
            "seconds": t3 - t0, "wall": w3 - w0}
+    out.update(_quality(mesh.points, mesh.quads))
+    return out
+
+
+def layered_domain(name: str, size: float) -> dict:
+    """Outline data of domain ``name`` with a boundary layer on its hole (the
+    quarter plate's arc, named ``hole`` here): first = size / 20, ratio 1.2,
+    8 rows (the issue's target: min SJ >= 0.5 in the layer)."""
+    import copy
+
+    dom = copy.deepcopy(DOMAINS[name])
+    along = "hole-1"
+    if name == "quarter-plate":
+        dom["outer"][3] = {"arc": dom["outer"][3]["arc"], "name": "hole"}
+        along = "hole"
+    return {"domain": dom, "size": size,
+            "boundary_layers": [{"along": along, "first": size / 20, "ratio": 1.2,
+                                 "count": 8}]}
+
+
+def run_layers(name: str, quads: int) -> dict:
+    """``run_quadmesh`` with a boundary layer on the hole (:func:`layered_domain`),
+    through the pipeline; the layer's own quality and CPU time."""
+    from quadmesh.mesher import counts
+    from quadmesh.pipeline import pipeline
+    from quadmesh.quality import scaled_jacobian
+
+    size = math.sqrt(math.sqrt(3) * _area(name) / quads)
+    import scipy.spatial  # noqa: F401
+    t0 = time.process_time()
+    case = case_from_data(layered_domain(name, size))
+    result = pipeline(case, quality=False)
+    seconds = time.process_time() - t0
+    mesh = result.mesh
+    interior = counts(result.topology).quads
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    out = {"tool": "quadmesh+layers", "domain": name, "size": size,
+           "divisions": case.divisions, "seconds": seconds,
+           "seconds_layers": result.seconds.get("layers"),
+           "layer_quads": mesh.n_quads - interior,
+           "layer_min_sj": float(sj[interior:].min()),
+           "layer_mean_sj": float(sj[interior:].mean())}
     out.update(_quality(mesh.points, mesh.quads))
     return out
 
@@ -241,8 +284,22 @@ def main(argv=None) -> int:
     parser.add_argument("--no-blossom", action="store_true")
     parser.add_argument("--big", action="store_true",
                         help="only time 1M coarse triangles at n = 2")
+    parser.add_argument("--layers", action="store_true",
+                        help="only quadmesh with a boundary layer on each hole "
+                             "(first = size/20, ratio 1.2, 8 rows)")
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
+    if args.layers:
+        print(f"{'domain':22s} {'quads':>9s} {'layer':>7s} {'minSJ':>7s} "
+              f"{'layer minSJ':>11s} {'layer mean':>10s} {'seconds':>8s} {'layers s':>8s}")
+        rows = [run_layers(name, args.quads) for name in args.domains]
+        for r in rows:
+            print(f"{r['domain']:22s} {r['quads']:9,d} {r['layer_quads']:7,d} "
+                  f"{r['min_sj']:7.3f} {r['layer_min_sj']:11.3f} {r['layer_mean_sj']:10.3f} "
+                  f"{r['seconds']:8.2f} {r['seconds_layers']:8.3f}")
+        if args.json:
+            args.json.write_text(json.dumps(rows, indent=1))
+        return 0
     if args.big:
         result = big()
         print(json.dumps(result, indent=1))
