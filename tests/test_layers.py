@@ -248,3 +248,71 @@ def test_divisions_option_keeps_the_rows():
     check_layered_mesh(fine.mesh, fine.topology, case.domain.area())
     assert layer_counts(fine.topology)[1] == \
         2 * layer_counts(pipeline(case, quality=False).topology)[1]
+
+
+# --------------------------------------------------------------------------
+# random inputs of the same kind as the bench domains
+
+
+from hypothesis import HealthCheck, Phase, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from quadmesh.errors import CaseError  # noqa: E402
+
+
+@st.composite
+def layered_plates(draw):
+    """A rectangle with one circular or convex polygonal hole (corners jittered
+    round a circle) and layers of random grading on the hole, the outer loop
+    or both."""
+    width = draw(st.floats(1.0, 2.0))
+    cx = draw(st.floats(0.35, width - 0.35))
+    cy = draw(st.floats(0.35, 0.65))
+    r = draw(st.floats(0.08, 0.22))
+    sides = draw(st.sampled_from([0, 3, 4, 5, 6, 8]))
+    if sides:
+        turn = draw(st.floats(0, 2 * math.pi))
+        jitter = draw(st.lists(st.floats(0, 0.3), min_size=sides, max_size=sides))
+        a = turn + np.linspace(0, 2 * np.pi, sides, endpoint=False) + \
+            np.array(jitter) * (2 * np.pi / sides)
+        hole = (np.array([cx, cy]) + r * np.stack([np.cos(a), np.sin(a)], axis=1)).tolist()
+    else:
+        hole = {"circle": {"center": [cx, cy], "radius": r}}
+    size = draw(st.floats(0.015, 0.04))
+    where = draw(st.sampled_from([["hole-1"], ["outer"], ["outer", "hole-1"]]))
+    layers = [{"along": name, "first": size * draw(st.floats(0.02, 0.2)),
+               "ratio": draw(st.floats(1.0, 1.3)), "count": draw(st.integers(1, 10))}
+              for name in where]
+    return {"domain": {"outer": [[0, 0], [width, 0], [width, 1], [0, 1]],
+                       "holes": [hole]}, "size": size, "boundary_layers": layers}
+
+
+def _corner_bound(data) -> float:
+    """sin(a / 2) for the sharpest corner ``a`` of the domain (the hole's
+    corners leave the domain 360 - a): what a miter quad there reaches."""
+    hole = data["domain"]["holes"][0]
+    bound = math.sin(math.radians(45))                 # the rectangle's corners
+    if isinstance(hole, list):
+        p = np.array(hole)
+        u, w = np.roll(p, 1, axis=0) - p, np.roll(p, -1, axis=0) - p
+        a = np.arccos(np.clip((u * w).sum(1) / np.hypot(*u.T) / np.hypot(*w.T), -1, 1))
+        bound = min(bound, float(np.sin(a / 2).min()))
+    return bound
+
+
+@settings(max_examples=12, deadline=None, phases=[Phase.explicit, Phase.generate],
+          suppress_health_check=[HealthCheck.too_slow])
+@given(layered_plates())
+def test_random_layered_plates_mesh_validly_or_refuse(data):
+    """Valid, or refused as too thick; the layer's quads reach min(0.5,
+    sin(a / 2)) at the sharpest corner ``a`` (0.5 whenever no corner is below
+    60 degrees)."""
+    try:
+        case, topo, mesh = built(data)
+    except CaseError as exc:       # a layer too thick for its place: said so
+        assert any(w in str(exc) for w in ("thicker", "overlaps", "folds")), str(exc)
+        return
+    curved = not isinstance(data["domain"]["holes"][0], list)
+    check_layered_mesh(mesh, topo, case.domain.area(), area_rtol=2e-3 if curved else 1e-12)
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    assert sj[counts(topo).quads:].min() >= min(0.5, _corner_bound(data)) - 1e-9
