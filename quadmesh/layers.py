@@ -281,32 +281,40 @@ def offset_domain(v, domain, layers):
                 n1, n2 = _inward(a, True), _inward(b, False)
                 if abs(_cross(n1, n2)) < 1e-9 and n1 @ n2 > 0:
                     q = p + T[ka] * n1
+                elif 1 + n1 @ n2 < 1e-3:
+                    raise v.error(f"the boundary turns back at {_fmt(p)}; a layer "
+                                  f"cannot follow it round", layers[ka].key)
                 elif a.kind == "line" and b.kind == "line":
-                    if 1 + n1 @ n2 < 1e-3:
-                        raise v.error(f"the boundary turns back at {_fmt(p)}; a layer "
-                                      f"cannot follow it round", layers[ka].key)
                     q = p + T[ka] * (n1 + n2) / (1 + n1 @ n2)
                 else:
-                    raise v.error(f"the layer turns a corner between an arc and another "
-                                  f"segment at {_fmt(p)}; a layer follows arcs only "
-                                  f"where they join tangentially (or ends at the corner)",
-                                  layers[ka].key)
+                    # where the two moved curves meet (near the miter point)
+                    guess = p + T[ka] * (n1 + n2) / (1 + n1 @ n2)
+                    q = _meet(_moved(a, p, True, T[ka]), _moved(b, p, False, T[ka]), guess)
+                    if q is None or np.hypot(*(q - guess)) > 2 * T[ka]:
+                        raise v.error(f"the layer cannot turn the corner at {_fmt(p)}: "
+                                      f"its moved sides do not meet there",
+                                      layers[ka].key)
                 ends[i], starts[(i + 1) % m] = q, q.copy()
                 continue
             # the layer ends here on a segment it does not follow
             k = ka if ka >= 0 else kb
             layered, other = (a, b) if ka >= 0 else (b, a)
-            if other.kind != "line":
-                raise v.error(f"the layer ends at {_fmt(p)} on an arc; a layer must end "
-                              f"on a straight segment", layers[k].key)
             d = _tangent(other, False) if ka >= 0 else -_tangent(other, True)
-            u = _line_hits(p, d, layered, T[k], ka < 0)
-            if u is None or u >= other.length * (1 - 1e-9) or \
-                    (d @ _inward(layered, ka >= 0)) < 0.1:
+            if (d @ _inward(layered, ka >= 0)) < 0.1:
+                raise v.error(f"the layer cannot end at {_fmt(p)}: the boundary it ends "
+                              f"on does not leave the wall", layers[k].key)
+            if other.kind == "line":
+                u = _line_hits(p, d, layered, T[k], ka < 0)
+                q = None if u is None else p + u * d
+                short = u is None or u >= other.length * (1 - 1e-9)
+            else:
+                q = _meet(_moved(layered, p, ka >= 0, T[k]),
+                          ("circle", other.center, other.radius), p + T[k] * d)
+                short = q is None or np.hypot(*(q - p)) >= 0.5 * other.length
+            if short:
                 raise v.error(f"the layer (thickness {T[k]:.6g}) is thicker than the "
                               f"feature it sits in: its edge does not meet the segment "
                               f"it ends on at {_fmt(p)}", layers[k].key)
-            q = p + u * d
             ends[i], starts[(i + 1) % m] = q, q.copy()
         out = []
         for i, s in enumerate(segs):
@@ -324,7 +332,18 @@ def offset_domain(v, domain, layers):
                 out.append(Segment("line", starts[i], ends[i], name=s.name, key=s.key))
                 continue
             if k < 0:
-                out.append(s)
+                if np.array_equal(starts[i], s.start) and np.array_equal(ends[i], s.end):
+                    out.append(s)
+                    continue
+                t0 = _unwrap(math.atan2(*(starts[i] - s.center)[::-1]), s.theta0)
+                t1 = _unwrap(math.atan2(*(ends[i] - s.center)[::-1]), s.theta1)
+                if (t1 - t0) * (s.theta1 - s.theta0) <= 0:
+                    raise v.error(f"the layer is thicker than the feature it sits in: "
+                                  f"the arc {i} of {loop.label} would vanish",
+                                  layers[int(own[(i + 1) % m]) if own[(i + 1) % m] >= 0
+                                         else int(own[i - 1])].key)
+                out.append(Segment("arc", starts[i], ends[i], s.center, s.radius, t0, t1,
+                                   s.name, s.key))
                 continue
             r = _offset_radius(s, T[k])
             if r <= 1e-9 * s.radius:
@@ -350,6 +369,51 @@ def offset_domain(v, domain, layers):
     _check_offsets(v, domain, new_loops, owner, layers, _check_crossings, _check_nesting)
     offset = Domain(outer=new_loops[0], holes=tuple(new_loops[1:]), size=domain.size)
     return offset, chosen
+
+
+def _moved(s, p, at_end: bool, T: float):
+    """Segment ``s`` moved into the domain by ``T``, as a curve for :func:`_meet`."""
+    if s.kind == "line":
+        return ("line", p + T * _inward(s, at_end), _tangent(s, at_end))
+    return ("circle", s.center, _offset_radius(s, T))
+
+
+def _meet(c1, c2, guess):
+    """The point where curves ``c1`` and ``c2`` meet nearest ``guess`` (None if
+    they do not).  A curve is ``("line", point, unit direction)`` or
+    ``("circle", centre, radius)``."""
+    if c1[0] == "circle" and c2[0] == "line":
+        c1, c2 = c2, c1
+    found = []
+    if c1[0] == "line" and c2[0] == "line":
+        p, d = np.asarray(c1[1]), np.asarray(c1[2])
+        q, e = np.asarray(c2[1]), np.asarray(c2[2])
+        den = _cross(d, e)
+        if abs(den) > 1e-12:
+            found = [p + (_cross(q - p, e) / den) * d]
+    elif c1[0] == "line":
+        p, d = np.asarray(c1[1]), np.asarray(c1[2])
+        c, r = np.asarray(c2[1]), float(c2[2])
+        f = p - c
+        b, cc = float(f @ d), float(f @ f) - r * r
+        disc = b * b - cc
+        if disc >= 0:
+            found = [p + (-b + sg * math.sqrt(disc)) * d for sg in (-1.0, 1.0)]
+    else:
+        c, r = np.asarray(c1[1]), float(c1[2])
+        e, R = np.asarray(c2[1]), float(c2[2])
+        w = e - c
+        dd = float(np.hypot(*w))
+        if dd > 0:
+            a = (r * r - R * R + dd * dd) / (2 * dd)
+            h2 = r * r - a * a
+            if h2 >= 0:
+                base = c + a * w / dd
+                off = math.sqrt(h2) * np.array([-w[1], w[0]]) / dd
+                found = [base + off, base - off]
+    if not found:
+        return None
+    return min(found, key=lambda z: float(np.hypot(*(z - guess))))
 
 
 def _unwrap(theta: float, near: float) -> float:
@@ -581,13 +645,43 @@ def _attach_one(mesh, topo, layer):
                          f"follow it round", layer.key)
     m[mid] = (n_in[mid] + n_out[mid]) / (1 + dot[mid])[:, None]
     ends = np.flatnonzero(~mid)
+    end_curves = {}
     if ends.size:
-        m[ends] = _end_directions(mesh, topo, layer, sides, nodes, x, ends, enter, leave, T)
+        m[ends], end_curves = _end_directions(mesh, topo, layer, sides, nodes, x, ends,
+                                              enter, leave, T)
+    # corners with a curved side, and the layer's ends: the rows are where the
+    # two row curves (or the row curve and the boundary the layer ends on)
+    # meet, exactly
+    mixed = np.flatnonzero(mid & (nodes < topo.vertex_ids.size)
+                           & (sides.curved[np.where(mid, enter, 0)]
+                              | sides.curved[np.where(mid, leave, 0)])
+                           & (np.abs(n_in[:, 0] * n_out[:, 1] - n_in[:, 1] * n_out[:, 0])
+                              > 1e-9))
+    exact = {}
+    for i in mixed.tolist() + ends.tolist():            # a handful of nodes
+        if i in end_curves:
+            s_l = leave[i] if leave[i] >= 0 else enter[i]
+            pair = (_row_curve(sides, s_l, x[i]), lambda o, c=end_curves[i]: c)
+        else:
+            pair = (_row_curve(sides, enter[i], x[i]), _row_curve(sides, leave[i], x[i]))
+        rows = np.empty((count, 2))
+        for j in range(count):
+            o = T - D[j]
+            guess = x[i] + o * m[i]
+            hit = _meet(pair[0](o), pair[1](o), guess)
+            if hit is None or np.hypot(*(hit - guess)) > 2 * T:
+                raise case.error(f"the layer cannot turn the corner at {_fmt(x[i])}: its "
+                                 f"rows do not meet there", layer.key)
+            rows[j] = hit
+        exact[i] = rows
+        m[i] = (rows[0] - x[i]) / T
     m = _blend_corners(topo, sides, nodes, x, m, enter, leave, T)
     wall = x + T * m
     # rows: (nodes, count) new node ids, row j = wall + D_j / T (x - wall)
     frac = D[:count] / T
     row_xy = wall[:, None, :] + frac[None, :, None] * (x - wall)[:, None, :]
+    for i, rows in exact.items():
+        row_xy[i] = rows
     row_id = n_old + np.arange(nodes.size * count).reshape(nodes.size, count)
     table = np.concatenate([row_id, nodes[:, None]], axis=1)   # (nodes, count + 1)
     tu, tv = table[rank[:, 0]], table[rank[:, 1]]                # (S, count + 1)
@@ -615,6 +709,7 @@ def _attach_one(mesh, topo, layer):
     sets = _move_sets(mesh, sides, m_old, count, enter, leave, rank, nodes)
     node_sets = {name: _to_wall(ids, nodes, row_id) for name, ids in mesh.node_sets.items()}
     curved = _curved_rows(mesh.curved, sides, tu, tv, points)
+    curved = _curved_ends(curved, end_curves, table, nodes)
     return replace(mesh, points=points, quads=new_quads, patch=patch, region=region,
                    boundary_sets=sets, node_sets=node_sets, curved=curved)
 
@@ -626,6 +721,37 @@ def _to_wall(ids: np.ndarray, nodes: np.ndarray, row_id: np.ndarray) -> np.ndarr
     out = ids.copy()
     out[on] = row_id[pos[on], 0]
     return out
+
+
+def _row_curve(sides: _Sides, s: int, x: np.ndarray):
+    """``o -> curve``: the line or circle of layer side ``s`` at node ``x`` moved
+    out of the domain by ``o`` (``o = T - D_j``: row ``j``)."""
+    n = sides.normal[s]
+    if not sides.curved[s]:
+        t = np.array([-n[1], n[0]])
+        return lambda o: ("line", x + o * n, t)
+    c = sides.center[s]
+    u = x - c
+    r = float(np.hypot(*u))
+    sign = 1.0 if u @ n > 0 else -1.0            # outward: away from the centre?
+    return lambda o: ("circle", c, r + sign * o)
+
+
+def _curved_ends(curved, end_curves, table, nodes):
+    """``curved`` plus the end columns that lie on a circle they end on."""
+    from .mesh import CurvedSides
+
+    extra = [(i, c) for i, c in end_curves.items() if c[0] == "circle"]
+    if not extra:
+        return curved
+    pairs = np.concatenate([np.stack([table[i, :-1], table[i, 1:]], axis=1) for i, _ in extra])
+    center = np.concatenate([np.broadcast_to(c[1], (table.shape[1] - 1, 2)) for _, c in extra])
+    radius = np.concatenate([np.full(table.shape[1] - 1, c[2]) for _, c in extra])
+    if curved is not None and curved.size:
+        pairs = np.concatenate([curved.nodes, pairs.astype(curved.nodes.dtype)])
+        center = np.concatenate([curved.center, center])
+        radius = np.concatenate([curved.radius, radius])
+    return CurvedSides(nodes=pairs, center=center, radius=radius)
 
 
 def _curved_rows(curved, sides: _Sides, tu, tv, points):
@@ -730,6 +856,12 @@ def _end_directions(mesh, topo, layer, sides, nodes, x, ends, enter, leave, T):
     case = topo.case
     qs, bnodes = _boundary_sides(mesh)
     out = np.zeros((ends.size, 2))
+    curves = {}
+    on_circle = {}
+    if mesh.curved is not None and mesh.curved.size:
+        cn = mesh.curved.nodes.astype(np.int64)
+        key = np.minimum(cn[:, 0], cn[:, 1]) * mesh.n_nodes + np.maximum(cn[:, 0], cn[:, 1])
+        on_circle = {"key": key, "curved": mesh.curved}
     for k, i in enumerate(ends.tolist()):               # two per open layer
         node = nodes[i]
         if leave[i] >= 0:            # the layer starts here: the side entering it
@@ -746,6 +878,13 @@ def _end_directions(mesh, topo, layer, sides, nodes, x, ends, enter, leave, T):
         if leave[i] < 0:
             d = -d
         d /= np.hypot(*d)
+        curves[i] = ("line", x[i], d)
+        if on_circle:
+            want = min(int(a), int(b)) * mesh.n_nodes + max(int(a), int(b))
+            hit = np.flatnonzero(on_circle["key"] == want)
+            if hit.size:
+                cs = on_circle["curved"]
+                curves[i] = ("circle", cs.center[hit[0]], float(cs.radius[hit[0]]))
         n = _normals_at(sides, np.array([s]), x[i:i + 1])[0]
         if sides.curved[s]:
             c = sides.center[s]
@@ -764,7 +903,7 @@ def _end_directions(mesh, topo, layer, sides, nodes, x, ends, enter, leave, T):
                              f"ends on does not leave the wall (it must run away from "
                              f"the layer's side)", layer.key)
         out[k] = d * along / T
-    return out
+    return out, curves
 
 
 def _move_sets(mesh, sides, m_old, count, enter, leave, rank, nodes):

@@ -316,3 +316,52 @@ def test_random_layered_plates_mesh_validly_or_refuse(data):
     check_layered_mesh(mesh, topo, case.domain.area(), area_rtol=2e-3 if curved else 1e-12)
     sj = scaled_jacobian(mesh.points, mesh.quads)
     assert sj[counts(topo).quads:].min() >= min(0.5, _corner_bound(data)) - 1e-9
+
+
+QUARTER_PLATE = {"outer": [{"line": [[0.3, 0], [1, 0]], "name": "bottom"},
+                           {"line": [[1, 0], [1, 1]], "name": "right"},
+                           {"line": [[1, 1], [0, 1]], "name": "top"},
+                           {"line": [[0, 1], [0, 0.3]], "name": "left"},
+                           {"arc": {"center": [0, 0], "radius": 0.3, "start": 90, "end": 0},
+                            "name": "hole"}]}
+
+
+@pytest.mark.parametrize("along", [["outer"], ["bottom"], ["left", "hole", "bottom"]],
+                         ids=["outer", "bottom-ends-on-the-arc", "three-segments"])
+def test_corners_with_arcs_and_ends_on_arcs(along):
+    first, ratio, count = 0.001, 1.2, 8
+    data = {"domain": QUARTER_PLATE, "size": 0.02,
+            "boundary_layers": [{"along": along, "first": first, "ratio": ratio,
+                                 "count": count}]}
+    case, topo, mesh = built(data, order=2)
+    interior = counts(topo).quads
+    p = mesh.points
+    lin = replace_higher(mesh)
+    check_layered_mesh(lin, topo, case.domain.area(), area_rtol=2e-3)
+    sj = scaled_jacobian(p, mesh.quads)
+    assert sj[interior:].min() >= 0.5
+    # the hole's set (with the end column of a layer ending on the arc) and
+    # its mid-side nodes are on the true circle
+    sides = mesh.boundary_sets["hole"]
+    on_hole = np.concatenate([mesh.side_nodes(sides)[:, :2].ravel(),
+                              mesh.higher[sides[:, 0], sides[:, 1]]])
+    np.testing.assert_allclose(np.hypot(*p[on_hole].T), 0.3, rtol=1e-12)
+    # the bottom wall: its set on y = 0 from x = 0.3 to 1, and rows at the
+    # graded distances above it (columns away from the corners)
+    bottom = mesh.side_nodes(mesh.boundary_sets["bottom"])[:, :2]
+    assert np.abs(p[bottom, 1]).max() == 0
+    assert np.isclose(p[bottom, 0].min(), 0.3) and np.isclose(p[bottom, 0].max(), 1.0)
+    q = mesh.quads[interior:]
+    wall = (p[q[:, 0], 1] == 0) & (p[q[:, 1], 1] == 0)
+    expect = np.concatenate([[0], np.cumsum(first * ratio ** np.arange(count))])
+    assert wall.sum() > 10
+    rows = p[q[np.flatnonzero(wall)[:, None] + np.arange(count)][:, :, 3], 1]
+    np.testing.assert_allclose(rows, np.broadcast_to(expect[1:], rows.shape), rtol=1e-9)
+
+
+def replace_higher(mesh):
+    """The 4-node mesh under a second-order one (for the corner invariants)."""
+    from dataclasses import replace
+    used = np.unique(mesh.quads)
+    assert np.array_equal(used, np.arange(used.size))
+    return replace(mesh, points=mesh.points[:used.size], higher=None)
