@@ -344,8 +344,18 @@ def check(case: Case | str | os.PathLike, *, divisions: int | None = None,
         "holes": topo.n_holes,
         "nodes": size_.nodes + layer_nodes,
         "quads": size_.quads + layer_quads,
-        "area": float(topo.patch_areas().sum()),
+        "area": _layered_area(topo, scheme) if case.boundary_layers
+        else float(topo.patch_areas().sum()),
     }
+
+
+def _layered_area(topo: Topology, scheme: str) -> float:
+    """The area of the mesh with its boundary layers.  Smoothing keeps every
+    boundary node on its line or circle, so the unsmoothed mesh has the same
+    area; the layers are measured on it (their coarse patches do not hold them)."""
+    from .layers import attach
+    from .mesher import refine
+    return attach(refine(topo, scheme=scheme)).area
 
 
 def decompose(case: Case | str | os.PathLike, output: str | os.PathLike, *,

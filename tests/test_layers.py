@@ -161,6 +161,8 @@ def test_cli_decompose_round_trip_and_check_counts(tmp_path):
     checked = json.loads(r.stdout)
     assert (checked["nodes"], checked["quads"]) == (built_summary["nodes"],
                                                     built_summary["quads"])
+    assert checked["area"] == pytest.approx(built_summary["area"], rel=1e-12)
+    assert checked["area"] == pytest.approx(0.75, rel=1e-12)
 
 
 def test_library_build_attaches_layers():
