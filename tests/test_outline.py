@@ -21,7 +21,10 @@ from quadmesh.quality import metrics
 from invariants import check_mesh
 
 CASES = Path(__file__).resolve().parent.parent / "cases"
-OUTLINE_CASES = sorted(p for p in CASES.glob("outline-*.yaml"))
+#: (cases with boundary layers mesh an offset domain and add the layers after
+#: refinement: tests/test_layers.py, test_cases.py and test_combinations.py)
+OUTLINE_CASES = sorted(p for p in CASES.glob("outline-*.yaml")
+                       if not load_case(p).boundary_layers)
 CURVED = [p for p in OUTLINE_CASES if load_case(p).curves]
 
 
