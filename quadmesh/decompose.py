@@ -253,7 +253,10 @@ def describe(case: Case) -> str:
             f"{_num(case.divisions * d.size)}).\n"
             f"Boundary edges on circles are listed under curves: their mesh nodes "
             f"go on the circle.\n"
-            f"Edit freely; `quadmesh build` meshes this file as it is.")
+            + (f"The fans stop at the boundary layers' outer edges: boundary_layers "
+               f"grows their rows out of the listed edges, to the walls.\n"
+               if case.boundary_layers else "")
+            + "Edit freely; `quadmesh build` meshes this file as it is.")
 
 
 __all__ = ["Decomposition", "auto_divisions", "decompose", "dump_case", "describe"]

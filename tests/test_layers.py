@@ -367,3 +367,20 @@ def replace_higher(mesh):
     used = np.unique(mesh.quads)
     assert np.array_equal(used, np.arange(used.size))
     return replace(mesh, points=mesh.points[:used.size], higher=None)
+
+
+def test_hole_names_follow_the_domain_order():
+    data = {"domain": {"outer": [[0, 0], [2, 0], [2, 1], [0, 1]],
+                       "holes": [{"circle": {"center": [0.5, 0.5], "radius": 0.2}},
+                                 [[1.3, 0.3], [1.7, 0.3], [1.7, 0.7], [1.3, 0.7]]]},
+            "size": 0.04,
+            "boundary_layers": [{"along": "hole-2", "first": 0.002, "ratio": 1.2,
+                                 "count": 5}]}
+    case, topo, mesh = built(data)
+    check_layered_mesh(mesh, topo, case.domain.area(), area_rtol=2e-3)
+    wall = mesh.points[mesh.side_nodes(mesh.boundary_sets["hole-2"])[:, :2]].reshape(-1, 2)
+    # the square hole's wall, exactly where the outline puts it
+    on_square = np.isclose(wall[:, 0], 1.3) | np.isclose(wall[:, 0], 1.7) | \
+        np.isclose(wall[:, 1], 0.3) | np.isclose(wall[:, 1], 0.7)
+    assert on_square.all() and wall[:, 0].min() >= 1.3 - 1e-12
+    assert mesh.n_quads - counts(topo).quads == layer_counts(topo)[1] > 0
