@@ -193,6 +193,10 @@ class Case:
     scheme : {"paper", "blocks"}
         The case's ``scheme:``: the paper's for explicit cases unless given,
         ``blocks`` for outline input.
+    boundary_layers : tuple of quadmesh.layers.BoundaryLayer
+        Graded rows of quads grown out of coarse boundary edges after
+        refinement and smoothing (``boundary_layers:``; an outline case's are
+        resolved to the coarse edges of its layers' outer edges).
     """
 
     name: str
@@ -208,9 +212,6 @@ class Case:
     domain: Any = None
     smooth: SmoothOptions | None = None
     scheme: str = "paper"
-    #: ``boundary_layers`` entries (:class:`quadmesh.layers.BoundaryLayer`),
-    #: each with its coarse edges: attached to the mesh by
-    #: :func:`quadmesh.layers.attach` after refinement and smoothing.
     boundary_layers: tuple = ()
 
     def error(self, message: str, key: tuple = ()) -> CaseError:

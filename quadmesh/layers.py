@@ -188,7 +188,7 @@ def _offset_radius(s, T: float) -> float:
     return s.radius - T if ccw else s.radius + T
 
 
-def _line_hits(p, d, s, T_s, back: bool):
+def _line_hits(p, d, s, T_s):
     """Smallest u > 0 with ``p + u d`` on segment ``s`` moved in by ``T_s``."""
     if s.kind == "line":
         n = _inward(s, False)
@@ -304,7 +304,7 @@ def offset_domain(v, domain, layers):
                 raise v.error(f"the layer cannot end at {_fmt(p)}: the boundary it ends "
                               f"on does not leave the wall", layers[k].key)
             if other.kind == "line":
-                u = _line_hits(p, d, layered, T[k], ka < 0)
+                u = _line_hits(p, d, layered, T[k])
                 q = None if u is None else p + u * d
                 short = u is None or u >= other.length * (1 - 1e-9)
             else:
@@ -613,6 +613,7 @@ def _normals_at(sides: _Sides, which: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 
 def _attach_one(mesh, topo, layer):
+    """``mesh`` with one layer: its nodes, quads, sets and curved sides added."""
     case = topo.case
     sides = _layer_sides(topo, layer)
     T = layer.thickness
