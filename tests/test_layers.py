@@ -384,3 +384,12 @@ def test_hole_names_follow_the_domain_order():
         np.isclose(wall[:, 1], 0.3) | np.isclose(wall[:, 1], 0.7)
     assert on_square.all() and wall[:, 0].min() >= 1.3 - 1e-12
     assert mesh.n_quads - counts(topo).quads == layer_counts(topo)[1] > 0
+
+
+def test_the_layers_phase_is_timed_in_order():
+    from quadmesh.pipeline import PHASES
+
+    result = pipeline(ROOT / "cases" / "outline-quarter-plate-layers.yaml", order=2)
+    assert list(result.seconds) == [p for p in PHASES if p in result.seconds]
+    assert {"smooth", "layers", "elevate"} <= set(result.seconds)
+    assert result.summary()["quads"] == result.mesh.n_quads

@@ -104,7 +104,8 @@ def test_seconds_name_their_phases_and_add_up(tmp_path):
                       plot=tmp_path / "m.png")
     wall = time.perf_counter() - start
     assert list(result.seconds) == [p for p in PHASES if p in result.seconds]
-    assert set(result.seconds) == set(PHASES)       # every phase ran here
+    # every phase ran here but the boundary layers' (tests/test_layers.py)
+    assert set(result.seconds) == set(PHASES) - {"layers"}
     total = sum(result.seconds.values())
     assert 0 < total <= wall
     # the phases cover the pipeline's whole wall time, bar the return itself
