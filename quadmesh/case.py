@@ -47,7 +47,7 @@ MAX_DIVISIONS = 100_000
 Path_ = tuple  # a key path such as ("fans", 0, "n1", 2)
 
 _TOP_KEYS = ("name", "divisions", "points", "fans", "rings", "boundaries", "nodes",
-             "domain", "size", "curves", "smooth", "scheme")
+             "domain", "size", "curves", "smooth", "scheme", "boundary_layers")
 #: The global ``n`` of an outline case meshed by the paper's scheme that gives
 #: none (the blocks scheme chooses its own: :func:`quadmesh.decompose.auto_divisions`).
 OUTLINE_DIVISIONS = 2
@@ -196,6 +196,10 @@ class Case:
     warnings : tuple of str
         Notes for stderr made while reading (a drawing's units); the coarse
         topology's warnings start with them.
+    boundary_layers : tuple of quadmesh.layers.BoundaryLayer
+        Graded rows of quads grown out of coarse boundary edges after
+        refinement and smoothing (``boundary_layers:``; an outline case's are
+        resolved to the coarse edges of its layers' outer edges).
     """
 
     name: str
@@ -212,6 +216,7 @@ class Case:
     smooth: SmoothOptions | None = None
     scheme: str = "paper"
     warnings: tuple[str, ...] = ()
+    boundary_layers: tuple = ()
 
     def error(self, message: str, key: tuple = ()) -> CaseError:
         """A :class:`CaseError` located at ``key`` (its nearest marked prefix)."""
@@ -604,11 +609,16 @@ def case_from_data(data: Any, *, file: str | None = None, marks: Mapping | None 
     node_groups = _named_sets(v, top, "nodes", known)
     _check_set_names(v, entries, boundaries, node_groups)
     curves = _curves(v, top["curves"]) if "curves" in top else ()
+    layers = ()
+    if "boundary_layers" in top:
+        from .layers import parse_layers
+        layers = parse_layers(v, top["boundary_layers"], outline=False)
     return Case(name=name, divisions=divisions, point_ids=point_ids,
                 point_xy=point_xy, entries=tuple(entries), file=file,
                 marks=dict(marks or {}), boundaries=boundaries,
                 node_groups=node_groups, curves=curves,
-                smooth=_smooth(v, top.get("smooth")), scheme=_scheme(v, top, "paper"))
+                smooth=_smooth(v, top.get("smooth")), scheme=_scheme(v, top, "paper"),
+                boundary_layers=layers)
 
 
 def _case_name(v: _Validator, top: dict, default_name: str) -> str:
@@ -642,12 +652,22 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name,
     scheme = _scheme(v, top, "blocks")
     if domain is None:
         domain = parse_domain(v, top["domain"], top["size"])
+    meshed, layers = domain, ()
+    if "boundary_layers" in top:
+        # the layers' walls move in by their thickness; the rest is meshed
+        # from the layers' outer edges (quadmesh.layers)
+        from .layers import offset_domain, parse_layers
+        layers = parse_layers(v, top["boundary_layers"], outline=True)
+        meshed, layer_segments = offset_domain(v, domain, layers)
     if "divisions" in top:
         divisions = v.even_count(top["divisions"], ("divisions",))
     else:
-        divisions = OUTLINE_DIVISIONS if scheme == "paper" else auto_divisions(domain)
-    parts = decompose(domain, divisions, error=v.error)
-    node_groups = _outline_nodes(v, top.get("nodes"), domain, parts)
+        divisions = OUTLINE_DIVISIONS if scheme == "paper" else auto_divisions(meshed)
+    parts = decompose(meshed, divisions, error=v.error)
+    if layers:
+        from .layers import with_edges
+        layers = with_edges(layers, layer_segments, parts.segment_edges)
+    node_groups = _outline_nodes(v, top.get("nodes"), domain, parts, meshed)
     _check_set_names(v, (parts.entry,), parts.boundaries, node_groups)
     # outline input smooths unless told not to: the user gave no coarse
     # decomposition to be kept exactly, only the outline and the size
@@ -656,10 +676,12 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name,
                 point_xy=parts.point_xy, entries=(parts.entry,), file=file,
                 marks=dict(marks or {}), boundaries=parts.boundaries,
                 node_groups=node_groups, curves=parts.curves, domain=domain,
-                smooth=smooth, scheme=scheme, warnings=domain.notes)
+                smooth=smooth, scheme=scheme, warnings=domain.notes,
+                boundary_layers=layers)
 
 
-def _outline_nodes(v: _Validator, value, domain, parts) -> tuple[NamedSet, ...]:
+def _outline_nodes(v: _Validator, value, domain, parts,
+                   meshed=None) -> tuple[NamedSet, ...]:
     """An outline case's ``nodes: {name: [x, y]}``: each names the mesh node at
     a point where segments or arcs of the outline meet (a loop's vertex), so
     that a solver script can find it (e.g. the stress concentration point)."""
@@ -683,6 +705,11 @@ def _outline_nodes(v: _Validator, value, domain, parts) -> tuple[NamedSet, ...]:
                           f"segments meet (the nearest such point is "
                           f"[{nearest[0]:.12g}, {nearest[1]:.12g}]); split a segment "
                           f"there to name the node", key)
+        if meshed is not None and meshed is not domain:
+            # a corner a boundary layer moved: the coarse point is the moved
+            # one (quadmesh.layers.attach names the wall node below it)
+            moved = np.array([s.start for loop in meshed.loops for s in loop.segments])
+            xy = moved[int(np.argmin(np.abs(ends - xy).max(axis=1)))]
         distance = np.abs(parts.point_xy - xy).max(axis=1)
         pid = parts.point_ids[int(np.argmin(distance))]
         out.append(NamedSet(name=str(name), ids=np.array([pid], dtype=np.int64), key=key))

@@ -3,8 +3,8 @@
 The stages run in one order, whoever asks (``quadmesh build``, ``sweep``,
 ``plot``, :func:`quadmesh.build`, the examples and the benchmarks)::
 
-    load -> divisions -> topology -> mesh (refine) -> smooth -> elevate
-         -> renumber -> quality -> summary -> write
+    load -> divisions -> topology -> mesh (refine) -> smooth -> layers
+         -> elevate -> renumber -> quality -> summary -> write
 
 Smoothing comes before elevation (mid-side nodes are placed on the smoothed
 corners, on the circle for curved sides) and renumbering last (it only
@@ -38,12 +38,13 @@ from .topology import Topology
 #: The phases of ``Result.seconds``, in the order they run.  A key is present
 #: when its phase ran: ``load`` (read and validate the case and the output
 #: requests, scale the divisions), ``topology`` (coarse topology and its
-#: checks), ``mesh`` (refinement), ``smooth``, ``elevate`` (second order),
+#: checks), ``mesh`` (refinement), ``smooth``, ``layers`` (boundary layers,
+#: :mod:`quadmesh.layers`), ``elevate`` (second order),
 #: ``renumber``, ``quality`` (the quality summary, and the per-element
 #: fields when asked for), ``summary`` (area, counts and set sizes),
 #: ``write`` (every output file, summed) and ``plot`` (the picture).
-PHASES = ("load", "topology", "mesh", "smooth", "elevate", "renumber", "quality",
-          "summary", "write", "plot")
+PHASES = ("load", "topology", "mesh", "smooth", "layers", "elevate", "renumber",
+          "quality", "summary", "write", "plot")
 
 ORDERS = (1, 2)
 RENUMBERINGS = ("none", "rcm")
@@ -260,6 +261,12 @@ def pipeline(
         mesh, smoothing = smooth_mesh(topo, mesh, scheme, options)
         clock.lap("smooth")
 
+    if case.boundary_layers:
+        # graded rows grow from the (smoothed) interior's boundary nodes
+        from .layers import attach
+        mesh = attach(mesh)
+        clock.lap("layers")
+
     if order == 2:
         from .highorder import elevate
         mesh = elevate(mesh, quad9=quad9)
@@ -325,6 +332,8 @@ def check(case: Case | str | os.PathLike, *, divisions: int | None = None,
             on_warning(message)
     scheme = scheme or case.scheme
     size_ = counts(topo, scheme)
+    from .layers import layer_counts
+    layer_nodes, layer_quads = layer_counts(topo)      # also checks their edges
     return {
         "name": case.name,
         "divisions": case.divisions,
@@ -333,10 +342,20 @@ def check(case: Case | str | os.PathLike, *, divisions: int | None = None,
         "edges": int(topo.edges.shape[0]),
         "boundary_loops": topo.n_loops,
         "holes": topo.n_holes,
-        "nodes": size_.nodes,
-        "quads": size_.quads,
-        "area": float(topo.patch_areas().sum()),
+        "nodes": size_.nodes + layer_nodes,
+        "quads": size_.quads + layer_quads,
+        "area": _layered_area(topo, scheme) if case.boundary_layers
+        else float(topo.patch_areas().sum()),
     }
+
+
+def _layered_area(topo: Topology, scheme: str) -> float:
+    """The area of the mesh with its boundary layers.  Smoothing keeps every
+    boundary node on its line or circle, so the unsmoothed mesh has the same
+    area; the layers are measured on it (their coarse patches do not hold them)."""
+    from .layers import attach
+    from .mesher import refine
+    return attach(refine(topo, scheme=scheme)).area
 
 
 def decompose(case: Case | str | os.PathLike, output: str | os.PathLike, *,

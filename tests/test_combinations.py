@@ -47,6 +47,7 @@ SAMPLES = {
     "cracked-square": ((), "crack-1-a, 1, 2", "crack-1-b, P, 1."),   # the slit opens
     "outline-quarter-plate": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
     "outline-plate-two-holes": ((), "outer, 1, 2", "hole-1, P, 1.\nhole-2, P, 1."),
+    "outline-quarter-plate-layers": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
     # CAD drawings given directly (examples/drawings/make_bracket.py)
     "../examples/drawings/bracket.dxf": (("--size", "4"), "bolt-holes, 1, 2", "slot, P, 1."),
     "../examples/drawings/bracket.svg": (("--size", "4"), "bolt-1, 1, 2\nbolt-2, 1, 2",
