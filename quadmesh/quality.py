@@ -95,6 +95,7 @@ __all__ = [
     "histogram_text",
     "metrics",
     "summary",
+    "summary_of",
 ]
 
 #: ``VERDICT_DBL_MIN`` of ``verdict.h``: lengths / areas below it are degenerate.
@@ -347,6 +348,158 @@ _NAN_FILL = {
 }
 
 
+
+def _as_complex(pts: np.ndarray) -> np.ndarray:
+    """(N,) complex128 ``x + iy`` of (N, 2) float64 points: a view when the
+    rows are contiguous aligned pairs (a mesh's points are), else a copy."""
+    if pts.shape[0] == 0:
+        return np.empty(0, dtype=np.complex128)
+    if pts.strides != (16, 8) or pts.ctypes.data % 16:
+        pts = np.array(pts, dtype=np.float64, order="C")
+    return pts.view(np.complex128).reshape(-1)
+
+
+class _ChunkTerms:
+    """The edge and corner terms of a chunk of quads, in reused buffers.
+
+    One gather per corner (the node as one complex ``x + iy``) and no
+    temporaries: every array is a buffer made once for chunks of ``c``
+    quads.  Each (5, c) buffer holds the four corners / edges in rows 0..3
+    plus one row repeated so that the neighbours are views, not copies:
+    ``Z`` (corners) repeats corner 0 in row 4; ``EX``, ``EY`` (edges
+    ``L_i = P_{i+1} - P_i`` in rows 1..4), ``L2`` and ``L`` repeat edge 3 in
+    row 0, so ``ex = EX[1:]`` and ``pex = EX[:4]`` are ``L_i`` and ``L_{i-1}``.
+    Every value is computed with the same operations, in the same order, as
+    :func:`_corner_terms`, so the results equal the reference bit for bit.
+
+    After :meth:`load`, (4, k) views: ``ex, ey, pex, pey`` (edge components),
+    ``l2`` (``|L_i|^2``), ``lp2`` (``|L_{i-1}|^2``), ``l``, ``lp``, ``J``
+    (``alpha_i = L_{i-1} x L_i``), ``dot`` (``L_{i-1} . L_i = -D_i``),
+    ``den`` (``|L_i| |L_{i-1}|``) and a scratch ``tmp``; (k,) scratch
+    ``e1, e2, e3``.
+    """
+
+    def __init__(self, c: int) -> None:
+        self.c = c
+        self._buffers = {
+            "idx": np.empty((4, c), dtype=np.intp),
+            "Z": np.empty((5, c), dtype=np.complex128),
+            "E": np.empty((5, c), dtype=np.complex128),
+            **{name: np.empty((5, c)) for name in ("EX", "EY", "L2", "L")},
+            **{name: np.empty((4, c)) for name in ("J", "dot", "den", "tmp")},
+            **{name: np.empty(c) for name in ("e1", "e2", "e3")},
+        }
+
+    def load(self, z: np.ndarray, quads: np.ndarray) -> None:
+        """Fill the terms of ``quads`` ((k, 4) int, k <= c) on nodes ``z``."""
+        k = quads.shape[0]
+        b = self._buffers if k == self.c else {n: a[..., :k] for n, a in self._buffers.items()}
+        Z, E, EX, EY, L2, L = b["Z"], b["E"], b["EX"], b["EY"], b["L2"], b["L"]
+        np.copyto(b["idx"], quads.T)
+        np.take(z, b["idx"], out=Z[:4])
+        Z[4] = Z[0]
+        np.subtract(Z[1:], Z[:4], out=E[1:])    # both real differences, bit for bit
+        E[0] = E[4]
+        np.copyto(EX, E.real)
+        np.copyto(EY, E.imag)
+        ex, ey, pex, pey = EX[1:], EY[1:], EX[:4], EY[:4]
+        J, dot, den, tmp = b["J"], b["dot"], b["den"], b["tmp"]
+        np.multiply(ex, ex, out=tmp)
+        np.multiply(ey, ey, out=den)
+        np.add(tmp, den, out=L2[1:])
+        L2[0] = L2[4]
+        np.sqrt(L2, out=L)
+        np.multiply(pex, ey, out=J)
+        np.multiply(pey, ex, out=tmp)
+        np.subtract(J, tmp, out=J)
+        np.multiply(pex, ex, out=dot)
+        np.multiply(pey, ey, out=tmp)
+        np.add(dot, tmp, out=dot)
+        np.multiply(L[1:], L[:4], out=den)
+        self.k, self.Z = k, Z
+        self.ex, self.ey, self.pex, self.pey = ex, ey, pex, pey
+        self.l2, self.lp2, self.l, self.lp = L2[1:], L2[:4], L[1:], L[:4]
+        self.J, self.dot, self.den, self.tmp = J, dot, den, tmp
+        self.e1, self.e2, self.e3 = b["e1"], b["e2"], b["e3"]
+
+    def corners(self) -> tuple[np.ndarray, np.ndarray]:
+        """(4, k) x and y of the corners (copies), for :func:`_block`."""
+        return self.Z[:4].real.copy(), self.Z[:4].imag.copy()
+
+
+def _metrics_into(t: _ChunkTerms, out: dict[str, np.ndarray]) -> None:
+    """All metrics of the loaded chunk into the (k,) arrays ``out``: the
+    operations of :func:`_block`, on the terms ``t`` (same values, bit for bit)."""
+    J, l, lp, tmp = t.J, t.l, t.lp, t.tmp
+    short = np.minimum.reduce(l, axis=0) < DBL_MIN
+    anyneg = np.minimum.reduce(J, axis=0) < 0.0
+    # scaled Jacobian: den > 0 except in short elements, which get 0
+    np.divide(J, t.den, out=tmp)
+    sj = out["scaled_jacobian"]
+    np.minimum.reduce(tmp, axis=0, out=sj)
+    np.clip(sj, -1.0, 1.0, out=sj)
+    sj[short] = 0.0
+    # angles: degrees(atan2(|alpha|, D)), D = -dot
+    np.abs(J, out=tmp)
+    np.negative(t.dot, out=t.dot)
+    np.arctan2(tmp, t.dot, out=tmp)
+    np.degrees(tmp, out=tmp)
+    mn, mx = out["min_angle"], out["max_angle"]
+    np.minimum.reduce(tmp, axis=0, out=mn)
+    np.maximum.reduce(tmp, axis=0, out=mx)
+    np.subtract(360.0, mx, out=mx, where=anyneg)
+    mn[short] = 360.0
+    mx[short] = 0.0
+    # aspect ratio: .5 Lmax (sum L) / (|J_1| + |J_3|)
+    e1, e2, e3 = t.e1, t.e2, t.e3
+    np.maximum.reduce(l, axis=0, out=e1)
+    np.multiply(0.5, e1, out=e1)
+    np.add.reduce(l, axis=0, out=e2)
+    np.multiply(e1, e2, out=e1)
+    np.abs(J[1], out=e2)
+    np.abs(J[3], out=e3)
+    np.add(e2, e3, out=e2)
+    ok = e2 >= DBL_MIN
+    ar = out["aspect_ratio"]
+    np.divide(e1, e2, out=ar)
+    np.minimum(ar, DBL_MAX, out=ar)
+    ar[~ok] = DBL_MAX
+    # condition: max_k (|L_k|^2 + |L_{k-1}|^2) / (2 alpha_k), DBL_MAX if some alpha_k < DBL_MIN
+    np.add(t.l2, t.lp2, out=tmp)
+    np.divide(tmp, J, out=tmp)
+    tmp[J < DBL_MIN] = DBL_MAX
+    cond = out["condition"]
+    np.maximum.reduce(tmp, axis=0, out=cond)
+    big = cond >= DBL_MAX
+    np.multiply(0.5, cond, out=cond)
+    cond[big] = DBL_MAX
+    # area: mean of the corner areas
+    area = out["area"]
+    np.add.reduce(J, axis=0, out=area)
+    np.multiply(0.25, area, out=area)
+    np.clip(area, -DBL_MAX, DBL_MAX, out=area)
+    # principal axes X1 = L_0 - L_2, X2 = L_1 - L_3, cross derivative -(L_0 + L_2)
+    ex, ey = t.ex, t.ey
+    x1, y1 = ex[0] - ex[2], ey[0] - ey[2]
+    x2, y2 = ex[1] - ex[3], ey[1] - ey[3]
+    n1, n2 = _norm(x1, y1), _norm(x2, y2)
+    ok = (n1 >= DBL_MIN) & (n2 >= DBL_MIN)
+    skew = out["skew"]
+    np.abs(_div(x1, n1, ok) * _div(x2, n2, ok) + _div(y1, n1, ok) * _div(y2, n2, ok), out=skew)
+    np.minimum(skew, 1.0, out=skew)
+    skew[~ok] = 0.0
+    nmin = np.minimum(n1, n2)
+    ok = nmin >= DBL_MIN
+    taper = out["taper"]
+    np.divide(_norm(-(ex[0] + ex[2]), -(ey[0] + ey[2])), np.where(ok, nmin, 1.0), out=taper)
+    np.minimum(taper, DBL_MAX, out=taper)
+    taper[~ok] = DBL_MAX
+    for name, fill in _NAN_FILL.items():
+        a = out[name]
+        if not np.isfinite(a).all():
+            np.nan_to_num(a, copy=False, nan=fill, posinf=DBL_MAX, neginf=-DBL_MAX)
+
+
 def metrics(points, quads, *, chunk_size: int = DEFAULT_CHUNK_SIZE) -> QualityMetrics:
     """Verdict quality metrics of every quad.
 
@@ -378,15 +531,14 @@ def metrics(points, quads, *, chunk_size: int = DEFAULT_CHUNK_SIZE) -> QualityMe
         raise ValueError(f"chunk_size must be a positive integer, got {chunk_size!r}")
     pts, q = _check(points, quads)
     m = q.shape[0]
-    px = np.ascontiguousarray(pts[:, 0])
-    py = np.ascontiguousarray(pts[:, 1])
     out = {name: np.empty(m, dtype=np.float64) for name in METRIC_NAMES}
+    c = min(int(chunk_size), max(m, 1))
+    z = _as_complex(pts)
+    terms = _ChunkTerms(c)
     with np.errstate(all="ignore"):
-        for s in range(0, m, int(chunk_size)):
-            qt = q[s : s + int(chunk_size)].T  # (4, c): one row per corner
-            res = _block(px[qt], py[qt])
-            for name in METRIC_NAMES:
-                out[name][s : s + qt.shape[1]] = res[name]
+        for s in range(0, m, c):
+            terms.load(z, q[s : s + c])
+            _metrics_into(terms, {name: a[s : s + terms.k] for name, a in out.items()})
     return QualityMetrics(**out)
 
 
@@ -597,3 +749,242 @@ def histogram_text(
     if outside:
         lines.append(f"outside [{lo:g}, {hi:g}]: {outside:,}")
     return "\n".join(lines)
+
+
+
+# --------------------------------------------------------------------------- #
+# the fused summary: summary(metrics(...)) in one chunked pass
+# --------------------------------------------------------------------------- #
+
+#: Elements per chunk of :func:`summary_of`; its buffers take about 40 float64
+#: values per element (2.6 MB).  Measured at 10M quads (CPU time, min of 3):
+#: 1.15 s with 2**13, 1.22 s with 2**14, 1.32 s with 2**12, 2.6 s with 2**10.
+SUMMARY_CHUNK_SIZE = 1 << 13
+
+# Corner-angle keys within this of the best are evaluated exactly where the
+# key is ill-conditioned (see _AngleExtreme).
+_KEY_SLACK = 1e-12
+# Edges at least this long could overflow a product: such chunks take the
+# reference kernel (_block), whose overflow guard gives Verdict's values.
+_HUGE_EDGE = 1e150
+
+
+class _AngleExtreme:
+    """The smallest (or largest) per-element angle of a mesh, found by key.
+
+    ``atan2`` on every corner would dominate the pass, so each element gets a
+    cheap *key* that is monotone in its angle: ``-cos`` (``dot / (|L||Lp|)``)
+    of its extreme corner, shifted by 4 for an inverted element's maximum
+    (``360 - max``).  Only an element that sets a new best key is evaluated,
+    with the reference kernel (:func:`_block`), so the value is always an
+    element's reference value.  Keys carry a rounding error of a few ulp:
+    where ``|cos| <= 0.98`` (angles from 11.5 to 168.5 degrees) two elements
+    whose keys tie or swap differ in angle by less than 12 ulp / sin, under
+    4e-13 degrees.  Nearer 0 or 180 degrees ``acos`` is ill-conditioned, so
+    there every element whose key is within ``_KEY_SLACK`` of the chunk's
+    best is evaluated and the exact values are compared: the result is the
+    reference value itself.
+    """
+
+    def __init__(self, sign: float, name: str, initial: float) -> None:
+        self.sign = sign            # +1: smallest key wins; -1: largest
+        self.name = name            # the _block field evaluated exactly
+        self.best_key = math.inf    # sign * key of the best element so far
+        self.value = initial
+
+    def _take(self, values: np.ndarray) -> None:
+        pick = float(values.min() if self.sign > 0 else values.max())
+        self.value = min(self.value, pick) if self.sign > 0 else max(self.value, pick)
+
+    def may_improve(self, key: np.ndarray) -> bool:
+        """Whether a chunk with these (c,) keys (+-inf where an element cannot
+        win) may hold a better element; if so, call :meth:`offer`."""
+        best = float(key.min() if self.sign > 0 else -key.max())
+        return best <= self.best_key + _KEY_SLACK       # False for an all-inf chunk
+
+    def offer(self, key: np.ndarray, terms: _ChunkTerms) -> None:
+        k = key if self.sign > 0 else -key
+        i = int(np.argmin(k))
+        best = float(k[i])
+        cos = abs(best) if abs(best) <= 2.0 else abs(abs(best) - 4.0)
+        if cos <= 0.98:
+            if best < self.best_key:
+                x, y = terms.corners()
+                self._take(_block(x[:, i:i + 1], y[:, i:i + 1])[self.name])
+        else:
+            idx = np.flatnonzero(k <= best + _KEY_SLACK)
+            x, y = terms.corners()
+            self._take(_block(x[:, idx], y[:, idx])[self.name])
+        self.best_key = min(self.best_key, best)
+
+    def offer_values(self, values: np.ndarray) -> None:
+        """Reference values of a whole chunk (the overflow fallback)."""
+        if values.size:
+            self._take(values)
+
+
+class _Smallest:
+    """The ``k`` smallest values of a stream, in O(k) memory (no full sort).
+
+    Holds every value at most ``threshold``, the k-th smallest so far; when
+    the held values reach ``2 k`` (plus a chunk), they are partitioned and
+    cut back to ``k``, so the total work is linear in the stream.
+    """
+
+    def __init__(self, k: int, chunk: int) -> None:
+        self.k, self.limit = k, 2 * k + chunk
+        self.threshold = math.inf
+        self.parts: list[np.ndarray] = []
+        self.held = 0
+
+    def add(self, values: np.ndarray) -> None:
+        if self.threshold < math.inf:
+            values = values[values <= self.threshold]
+        else:
+            values = values.copy()
+        self.parts.append(values)
+        self.held += values.size
+        if self.held >= self.limit:
+            self._cut()
+
+    def _cut(self) -> np.ndarray:
+        buf = np.concatenate(self.parts) if len(self.parts) > 1 else self.parts[0]
+        if buf.size > self.k:
+            buf.partition(self.k - 1)
+            buf = buf[: self.k].copy()
+        if buf.size == self.k:
+            self.threshold = float(buf.max())
+        self.parts, self.held = [buf], buf.size
+        return buf
+
+    def smallest(self) -> np.ndarray:
+        """The ``k`` smallest values (all, if fewer came), sorted."""
+        return np.sort(self._cut()) if self.parts else np.empty(0)
+
+
+def _percentile_of_smallest(smallest: np.ndarray, n: int, q: float) -> float:
+    """``np.percentile(a, q)`` (method ``linear``) of ``n`` values, from the
+    sorted ``floor((n - 1) q / 100) + 2`` smallest of them (all, if fewer),
+    with numpy's virtual index and ``_lerp`` rounding."""
+    vi = (n - 1) * (q / 100.0)
+    if vi >= n - 1:
+        return float(smallest[n - 1])
+    lo = math.floor(vi)
+    a, b = np.float64(smallest[lo]), np.float64(smallest[lo + 1])
+    t = np.float64(vi - lo)
+    diff = b - a
+    return float(b - diff * (1 - t) if t >= 0.5 else a + diff * t)
+
+
+def summary_of(points, quads, *, poor_threshold: float = 0.2,
+               chunk_size: int = SUMMARY_CHUNK_SIZE) -> dict:
+    """``summary(metrics(points, quads))``, in one fused chunked pass.
+
+    The same dict, at a fraction of the time and memory: no (M,) array is
+    made.  The pass computes only what the summary needs (the scaled
+    Jacobian, the aspect ratio and angle keys) with the operations of
+    :func:`metrics`, so the scaled Jacobian, its minimum, 1st percentile and
+    counts and the largest aspect ratio are the reference values; the mean
+    sums chunk by chunk (equal to rounding, about 1e-16 relative).  The
+    extreme angles are reference values of the elements found by key
+    (:class:`_AngleExtreme`; equal to under 4e-13 degrees, exact near 0 and
+    180).  The 1st percentile keeps only the ``0.01 M + 2`` smallest scaled
+    Jacobians (:class:`_Smallest`): no sort of all M.
+
+    Memory: the chunk's buffers (about 2.6 MB) and the kept smallest values
+    (8 bytes for 1 % to 2 % of the elements).
+
+    Parameters
+    ----------
+    points : (N, 2) array_like of float
+    quads : (M, 4) array_like of int
+    poor_threshold : float
+        As in :func:`summary`.
+    chunk_size : int
+        Elements processed at once; only the mean's last bits depend on it.
+
+    Raises
+    ------
+    ValueError
+        As :func:`metrics`.
+    """
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)) or chunk_size < 1:
+        raise ValueError(f"chunk_size must be a positive integer, got {chunk_size!r}")
+    pts, q = _check(points, quads)
+    m = q.shape[0]
+    empty = np.empty(0)
+    out = summary({"scaled_jacobian": empty, "min_angle": empty, "max_angle": empty,
+                   "aspect_ratio": empty}, poor_threshold=poor_threshold)
+    if m == 0:
+        return out
+    thr = float(poor_threshold)
+    c = min(int(chunk_size), m)
+    z = _as_complex(pts)
+    t = _ChunkTerms(c)
+    low = _Smallest(min(m, math.floor((m - 1) * 0.01) + 2), c)
+    sums: list[float] = []
+    n_poor = n_invalid = 0
+    sj_min, ar_max = math.inf, -math.inf
+    min_angle = _AngleExtreme(+1.0, "min_angle", 360.0)
+    max_angle = _AngleExtreme(-1.0, "max_angle", 0.0)
+
+    with np.errstate(all="ignore"):
+        for s in range(0, m, c):
+            t.load(z, q[s:s + c])
+            J, l, tmp, e1, e2, e3 = t.J, t.l, t.tmp, t.e1, t.e2, t.e3
+            np.maximum.reduce(l, axis=0, out=e1)                 # L_max
+            if float(e1.max()) >= _HUGE_EDGE:
+                res = _block(*t.corners())
+                sj = res["scaled_jacobian"]
+                min_angle.offer_values(res["min_angle"])
+                max_angle.offer_values(res["max_angle"])
+                ar_max = max(ar_max, float(res["aspect_ratio"].max()))
+            else:
+                short = np.minimum.reduce(l, axis=0) < DBL_MIN
+                anyneg = np.minimum.reduce(J, axis=0) < 0.0      # some alpha_i < 0
+                # aspect ratio, as _block: .5 Lmax (sum L) / (|J_1| + |J_3|)
+                np.multiply(0.5, e1, out=e1)
+                np.add.reduce(l, axis=0, out=e2)
+                np.multiply(e1, e2, out=e1)
+                np.abs(J[1], out=e2)
+                np.abs(J[3], out=e3)
+                np.add(e2, e3, out=e2)
+                ok = e2 >= DBL_MIN
+                np.divide(e1, e2, out=e1)
+                ar = float(np.minimum(e1, DBL_MAX, out=e1, where=ok).max(initial=-math.inf, where=ok))
+                ar_max = max(ar_max, ar if ok.all() else DBL_MAX)
+                # the angle keys: -cos of each corner, min / max per element
+                np.divide(t.dot, t.den, out=tmp)
+                np.minimum.reduce(tmp, axis=0, out=e1)
+                e1[short] = np.inf
+                if min_angle.may_improve(e1):
+                    min_angle.offer(e1, t)
+                np.maximum.reduce(tmp, axis=0, out=e1)
+                np.subtract(4.0, e1, out=e1, where=anyneg)
+                e1[short] = -np.inf
+                if max_angle.may_improve(e1):
+                    max_angle.offer(e1, t)
+                # scaled Jacobian, as _scaled_jacobian (den > 0 unless short)
+                np.divide(J, t.den, out=tmp)
+                sj = e3
+                np.minimum.reduce(tmp, axis=0, out=sj)
+                np.clip(sj, -1.0, 1.0, out=sj)
+                sj[short] = 0.0
+            sums.append(float(np.add.reduce(sj)))
+            sj_min = min(sj_min, float(sj.min()))
+            n_poor += int(np.count_nonzero(sj < thr))
+            n_invalid += int(np.count_nonzero(sj <= 0.0))
+            low.add(sj)
+
+    out.update(
+        n_elements=m,
+        scaled_jacobian_min=sj_min,
+        scaled_jacobian_p01=_percentile_of_smallest(low.smallest(), m, 1.0),
+        scaled_jacobian_mean=math.fsum(sums) / m,
+        min_angle=min_angle.value,
+        max_angle=max_angle.value,
+        max_aspect_ratio=ar_max,
+        n_poor=n_poor,
+        n_invalid=n_invalid,
+    )
+    return out
