@@ -14,7 +14,6 @@ import time
 from pathlib import Path
 
 import click
-import numpy as np
 
 from . import __version__
 from .mesher import SCHEMES, counts, refine
@@ -186,7 +185,9 @@ def build(case_file, outputs, divisions, element_type, msh_version, max_quads,
         mesh, before, after = rcm(mesh)
         band = {"before": before, "after": after}
     t3b = time.perf_counter()
-    metrics = None if no_quality else Q.metrics(mesh.points, mesh.quads)
+    metrics = Q.metrics(mesh.points, mesh.quads) if quality_fields else None
+    quality = None if no_quality else (Q.summary(metrics) if metrics is not None
+                                       else Q.summary_of(mesh.points, mesh.quads))
     t4 = time.perf_counter()
     fields = metrics.as_dict() if quality_fields else None
     written: list[str] = []
@@ -208,7 +209,7 @@ def build(case_file, outputs, divisions, element_type, msh_version, max_quads,
     seconds = {"load": t1 - t0, "mesh": (t2 - t1) + (t3b - t3)}   # refine, elevate, rcm
     if smoothing is not None:
         seconds["smooth"] = t3 - t2
-    if metrics is not None:
+    if quality is not None:
         seconds["quality"] = t4 - t3b
     seconds["write"] = t5 - t4
     summary = {
@@ -222,7 +223,7 @@ def build(case_file, outputs, divisions, element_type, msh_version, max_quads,
         "nodes_per_element": mesh.nodes_per_element,
         "area": mesh.area,
         "sets": _set_sizes(mesh),
-        "quality": None if metrics is None else Q.summary(metrics),
+        "quality": quality,
         "smooth": None if smoothing is None else smoothing.as_dict(),
         "outputs": written,
         "seconds": {k: round(v, 6) for k, v in seconds.items()},
@@ -328,15 +329,8 @@ def check(case_file, divisions, scheme, as_json) -> None:
 
 def _set_sizes(mesh) -> dict:
     """Every named set and its size, for ``--json`` and the summary."""
-    return {
-        "boundaries": {name: {"kind": mesh.boundary_kinds.get(name, "case"),
-                              "sides": int(sides.shape[0]),
-                              "nodes": int(mesh.set_nodes(name).size)}
-                       for name, sides in mesh.boundary_sets.items()},
-        "nodes": {name: int(nodes.size) for name, nodes in mesh.node_sets.items()},
-        "regions": dict(zip(mesh.region_names, np.bincount(
-            mesh.regions, minlength=len(mesh.region_names)).tolist())),
-    }
+    from .summary import set_sizes
+    return set_sizes(mesh)
 
 
 @main.command()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, Mapping
@@ -90,7 +91,9 @@ class QuadMesh:
 
     @property
     def area(self) -> float:
-        return float(self.quad_areas().sum())
+        """Total signed area, ``quad_areas().sum()`` to rounding, without an
+        (M,) array: see :func:`total_area`."""
+        return total_area(self)
 
     @property
     def nodes_per_element(self) -> int:
@@ -137,3 +140,67 @@ def signed_areas(points: np.ndarray, polygons: np.ndarray) -> np.ndarray:
     x = points[:, 0][polygons]
     y = points[:, 1][polygons]
     return 0.5 * (x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y).sum(axis=1)
+
+
+def total_area(mesh: QuadMesh) -> float:
+    """The sum of the signed quad areas, from the boundary when the mesh has it.
+
+    The quads' shoelace terms over their interior edges cancel in pairs (each
+    interior edge is run once each way), so the sum of the signed quad areas
+    *is* the shoelace of the boundary chain, for any node positions: after
+    smoothing, curved edges, inverted quads.  The ``"loop"`` boundary sets
+    (``outer`` and ``hole-K``, see :mod:`quadmesh.sets`) are that chain:
+    every boundary side once, the domain on its left.  So a mesh from the
+    mesher costs O(boundary sides); one without loop sets (read from a file)
+    takes :func:`quad_area_sum`, one pass over the quads.
+    """
+    loops = [sides for name, sides in mesh.boundary_sets.items()
+             if mesh.boundary_kinds.get(name) == "loop"]
+    if not loops or mesh.n_quads == 0:
+        return quad_area_sum(mesh.points, mesh.quads)
+    sides = np.concatenate(loops)
+    q, k = sides[:, 0], sides[:, 1]
+    start = mesh.points[mesh.quads[q, k]]
+    end = mesh.points[mesh.quads[q, (k + 1) % 4]]
+    start -= mesh.points[mesh.quads[0, 0]]      # a nearby origin: less cancellation
+    end -= mesh.points[mesh.quads[0, 0]]
+    return 0.5 * float(np.sum(start[:, 0] * end[:, 1] - end[:, 0] * start[:, 1]))
+
+
+#: Quads per chunk of :func:`quad_area_sum` (buffers of about 200 kB).
+AREA_CHUNK_SIZE = 1 << 13
+
+
+def quad_area_sum(points: np.ndarray, quads: np.ndarray, *,
+                  chunk_size: int = AREA_CHUNK_SIZE) -> float:
+    """Sum of the signed areas of (M, 4) quads, ``signed_areas(...).sum()`` to
+    rounding, in one chunked pass with no (M,) or (M, 4, 2) temporaries.
+
+    A quad's area is half the cross product of its diagonals,
+    ``(P2 - P0) x (P3 - P1) / 2``: one complex gather per corner, two
+    differences and one product per quad.
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    m = int(quads.shape[0])
+    if m == 0:
+        return 0.0
+    if pts.strides != (16, 8) or pts.ctypes.data % 16:
+        pts = np.array(pts, dtype=np.float64, order="C")
+    z = pts.view(np.complex128).reshape(-1)
+    c = min(int(chunk_size), m)
+    idx = np.empty((4, c), dtype=np.intp)
+    corner = np.empty((4, c), dtype=np.complex128)
+    d1, d2 = np.empty(c, dtype=np.complex128), np.empty(c, dtype=np.complex128)
+    total = []
+    for s in range(0, m, c):
+        k = min(c, m - s)
+        if k < c:
+            idx, corner, d1, d2 = idx[:, :k], corner[:, :k], d1[:k], d2[:k]
+        np.copyto(idx, quads[s:s + k].T)
+        np.take(z, idx, out=corner)
+        np.subtract(corner[2], corner[0], out=d1)
+        np.subtract(corner[3], corner[1], out=d2)
+        np.conjugate(d1, out=d1)
+        np.multiply(d1, d2, out=d1)             # imag: d1 x d2
+        total.append(float(d1.imag.sum()))
+    return 0.5 * math.fsum(total)

@@ -106,7 +106,7 @@ def run_level(case: Case, level: Level, patterns: Sequence[str], options: dict) 
     if smoothing is not None:                 # the mesh 'quadmesh build' makes
         mesh, _ = smooth_mesh(topo, mesh, scheme, smoothing)
     t1 = time.perf_counter()
-    q = quality.summary(quality.metrics(mesh.points, mesh.quads))
+    q = quality.summary_of(mesh.points, mesh.quads)
     t2 = time.perf_counter()
     written: list[str] = []
     for pattern in patterns:
