@@ -50,6 +50,11 @@ class QuadMesh:
     higher : (M, 4) or (M, 5) int or None
         Second-order nodes of every quad: the mid-side nodes of sides 0..3
         (quad8), then the centre (quad9); None for 4-node quads.
+    curved : CurvedSides or None
+        The mesh sides that lie on circular boundaries, with their circles
+        (None: every side is straight).  Later stages read it instead of the
+        coarse topology: smoothing keeps these nodes fixed, elevation puts
+        their mid-side nodes on the circle, renumbering renames their nodes.
     """
 
     points: np.ndarray
@@ -63,6 +68,7 @@ class QuadMesh:
     region: np.ndarray | None = None
     region_names: tuple[str, ...] = ("domain",)
     higher: np.ndarray | None = None
+    curved: "CurvedSides | None" = None
 
     @property
     def patch_corners(self) -> np.ndarray:
@@ -131,6 +137,45 @@ class QuadMesh:
         return np.unique(self.side_nodes(self.boundary_sets[name]))
 
 
+@dataclass(frozen=True, eq=False)
+class CurvedSides:
+    """Mesh sides on circular boundaries.
+
+    Attributes
+    ----------
+    nodes : (S, 2) int64
+        The two corner nodes of each side (mesh node indices, either order).
+    center : (S, 2) float64
+        The centre of the circle each side lies on.
+    radius : (S,) float64
+        Its radius.
+    """
+
+    nodes: np.ndarray
+    center: np.ndarray
+    radius: np.ndarray
+
+    @property
+    def size(self) -> int:
+        return int(self.nodes.shape[0])
+
+    def renamed(self, new: np.ndarray) -> "CurvedSides":
+        """The same sides with node ``i`` renamed ``new[i]``."""
+        return CurvedSides(nodes=new[self.nodes], center=self.center, radius=self.radius)
+
+    def midpoints(self, points: np.ndarray) -> np.ndarray:
+        """(S, 2) float64: the point of each side's circle halfway (in angle)
+        between its two nodes at ``points`` (N, 2), on the shorter arc."""
+        a = points[self.nodes[:, 0]] - self.center
+        b = points[self.nodes[:, 1]] - self.center
+        half = a + b
+        length = np.hypot(half[:, 0], half[:, 1])
+        # a side spans far less than half its circle, so the chord's midpoint
+        # is never at the centre; guard anyway against a zero division
+        length[length == 0] = 1.0
+        return self.center + half * (self.radius / length)[:, None]
+
+
 def signed_areas(points: np.ndarray, polygons: np.ndarray) -> np.ndarray:
     """Signed shoelace area of each polygon.
 
@@ -152,18 +197,20 @@ def total_area(mesh: QuadMesh) -> float:
     (``outer`` and ``hole-K``, see :mod:`quadmesh.sets`) are that chain:
     every boundary side once, the domain on its left.  So a mesh from the
     mesher costs O(boundary sides); one without loop sets (read from a file)
-    takes :func:`quad_area_sum`, one pass over the quads.
+    takes :func:`quad_area_sum`, one pass over the quads.  So does a mesh
+    whose loop sets do not close (every start node an end node) or lack a
+    loop its ``boundary_kinds`` names: they are not the whole boundary.
     """
-    loops = [sides for name, sides in mesh.boundary_sets.items()
-             if mesh.boundary_kinds.get(name) == "loop"]
-    if not loops or mesh.n_quads == 0:
+    names = [name for name, kind in mesh.boundary_kinds.items() if kind == "loop"]
+    if not names or mesh.n_quads == 0 or any(n not in mesh.boundary_sets for n in names):
         return quad_area_sum(mesh.points, mesh.quads)
-    sides = np.concatenate(loops)
+    sides = np.concatenate([np.asarray(mesh.boundary_sets[n]).reshape(-1, 2) for n in names])
     q, k = sides[:, 0], sides[:, 1]
-    start = mesh.points[mesh.quads[q, k]]
-    end = mesh.points[mesh.quads[q, (k + 1) % 4]]
-    start -= mesh.points[mesh.quads[0, 0]]      # a nearby origin: less cancellation
-    end -= mesh.points[mesh.quads[0, 0]]
+    a, b = mesh.quads[q, k], mesh.quads[q, (k + 1) % 4]
+    if not np.array_equal(np.sort(a), np.sort(b)):
+        return quad_area_sum(mesh.points, mesh.quads)
+    origin = mesh.points[mesh.quads[0, 0]]       # a nearby origin: less cancellation
+    start, end = mesh.points[a] - origin, mesh.points[b] - origin
     return 0.5 * float(np.sum(start[:, 0] * end[:, 1] - end[:, 0] * start[:, 1]))
 
 

@@ -92,11 +92,16 @@ def test_the_area_follows_moved_nodes():
 def test_a_mesh_without_loops_takes_the_pass():
     mesh = refine(coarse_topology(load_case(CASES / "annulus-16.yaml")))
     bare = dataclasses.replace(mesh, boundary_sets={}, boundary_kinds={})
-    wrong = dataclasses.replace(mesh, boundary_sets={"outer": mesh.boundary_sets["outer"]})
     assert close(bare.area, quad_sum(mesh), mesh)
     assert bare.area == quad_area_sum(mesh.points, mesh.quads)
-    # sets not marked as loops are never trusted for the area
-    assert wrong.area == quad_area_sum(mesh.points, mesh.quads)
+    # loop sets that are not the whole boundary are not trusted for the area:
+    # a loop the kinds name is missing, a loop does not close, or no set is a loop
+    outer = mesh.boundary_sets["outer"]
+    for sets, kinds in [({"outer": outer}, mesh.boundary_kinds),
+                        ({**mesh.boundary_sets, "outer": outer[:-3]}, mesh.boundary_kinds),
+                        (mesh.boundary_sets, {name: "case" for name in mesh.boundary_kinds})]:
+        wrong = dataclasses.replace(mesh, boundary_sets=sets, boundary_kinds=kinds)
+        assert wrong.area == quad_area_sum(mesh.points, mesh.quads)
 
 
 def test_empty_mesh():
