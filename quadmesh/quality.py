@@ -103,6 +103,11 @@ DBL_MIN = 1.0e-30
 #: ``VERDICT_DBL_MAX`` of ``verdict.h``: the clamp and the "infinitely bad" value.
 DBL_MAX = 1.0e30
 
+# Edges at least this long could overflow a product: such chunks take the
+# reference formulas (all four corners' atan2; in summary_of, _block), whose
+# overflow guard gives Verdict's values.
+_HUGE_EDGE = 1e150
+
 #: Default number of elements processed at once.  The temporaries take about
 #: 60 float64 values (~480 bytes) per element, ~4 MB for 2**13 elements;
 #: small chunks stay in cache and are faster than large ones (measured:
@@ -408,7 +413,8 @@ class _ChunkTerms:
         np.multiply(ey, ey, out=den)
         np.add(tmp, den, out=L2[1:])
         L2[0] = L2[4]
-        np.sqrt(L2, out=L)
+        np.sqrt(L2[1:], out=L[1:])
+        L[0] = L[4]
         np.multiply(pex, ey, out=J)
         np.multiply(pey, ex, out=tmp)
         np.subtract(J, tmp, out=J)
@@ -439,7 +445,9 @@ def _metrics_into(t: _ChunkTerms, out: dict[str, np.ndarray]) -> None:
     np.minimum.reduce(tmp, axis=0, out=sj)
     np.clip(sj, -1.0, 1.0, out=sj)
     sj[short] = 0.0
-    # angles: degrees(atan2(|alpha|, D)), D = -dot
+    # angles: degrees(atan2(|alpha|, D)), D = -dot, at every corner (atan2 is
+    # most of the cost, but choosing two corners by key would break the
+    # exact min / max of corner_angles on ties, e.g. every kite's pair)
     np.abs(J, out=tmp)
     np.negative(t.dot, out=t.dot)
     np.arctan2(tmp, t.dot, out=tmp)
@@ -764,9 +772,6 @@ SUMMARY_CHUNK_SIZE = 1 << 13
 # Corner-angle keys within this of the best are evaluated exactly where the
 # key is ill-conditioned (see _AngleExtreme).
 _KEY_SLACK = 1e-12
-# Edges at least this long could overflow a product: such chunks take the
-# reference kernel (_block), whose overflow guard gives Verdict's values.
-_HUGE_EDGE = 1e150
 
 
 class _AngleExtreme:

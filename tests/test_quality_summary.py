@@ -96,6 +96,21 @@ def test_metrics_equal_the_reference_kernel_bit_for_bit(mesh, chunk):
         assert np.array_equal(got[name], want[name]), name
 
 
+def test_metrics_angles_near_0_and_180_are_the_reference():
+    """Slivers and flat corners take all four corners' atan2: exact."""
+    pts, quads = [], []
+    for i, a in enumerate([1e-9, 1e-7, 0.01, 3.0, 177.0, 179.99, 180.0 - 1e-8]):
+        t = math.radians(a)
+        base = np.array([3.0 * i, 0.0])
+        pts += [base, base + (1.0, 0.0), base + (1.5 * math.cos(t), 1.5 * math.sin(t)),
+                base + (0.5 * math.cos(t), 0.5 * math.sin(t))]
+        quads.append(np.arange(4) + 4 * i)
+    pts, quads = np.array(pts), np.array(quads)
+    got, want = Q.metrics(pts, quads), reference_metrics(pts, quads)
+    assert np.array_equal(got.min_angle, want["min_angle"])
+    assert np.array_equal(got.max_angle, want["max_angle"])
+
+
 @PROPERTY
 @given(st.lists(st.floats(0.0, 1e-6) | st.floats(179.9999, 180.0), min_size=1, max_size=30),
        st.integers(1, 16))
