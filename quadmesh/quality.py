@@ -108,13 +108,17 @@ DBL_MAX = 1.0e30
 # overflow guard gives Verdict's values.
 _HUGE_EDGE = 1e150
 
-#: Default number of elements processed at once.  The temporaries take about
-#: 60 float64 values (~480 bytes) per element, ~4 MB for 2**13 elements;
-#: small chunks stay in cache and are faster than large ones (measured:
-#: 10M quads take 3.4 s with 2**15, 3.8 s with 2**16, 5.8 s with 2**20; on a
-#: 2 MB-L2 machine 110k quads take 19 ms with 2**13, 39 ms with 2**16 for
-#: :func:`metrics` and 13 ms against 27 ms for :func:`scaled_jacobian`; below
-#: 2**12 the per-chunk calls start to cost more than the cache saves).
+#: Default number of elements processed at once.  The reference kernel's
+#: temporaries take about 60 float64 values (~480 bytes) per element, ~4 MB
+#: for 2**13 elements; small chunks stay in cache and are faster than large
+#: ones (measured: 10M quads take 3.4 s with 2**15, 3.8 s with 2**16, 5.8 s
+#: with 2**20; on a 2 MB-L2 machine 110k quads take 19 ms with 2**13, 39 ms
+#: with 2**16 for :func:`metrics` and 13 ms against 27 ms for
+#: :func:`scaled_jacobian`; below 2**12 the per-chunk calls start to cost more
+#: than the cache saves).  :func:`metrics` now reuses about 45 values of
+#: buffers per element (_ChunkTerms): 2M quads, CPU seconds, min of 3 on a
+#: shared machine: 0.68 with 2**11, 0.59 with 2**12, 0.56 with 2**13, 0.54
+#: with 2**14.
 DEFAULT_CHUNK_SIZE = 1 << 13
 
 METRIC_NAMES = (
@@ -520,8 +524,10 @@ def metrics(points, quads, *, chunk_size: int = DEFAULT_CHUNK_SIZE) -> QualityMe
     chunk_size : int
         Elements processed at once.  Only the (M,) results are held for the
         whole mesh: 64 bytes per element, 640 MB for 10M quads.  The
-        temporaries take about 480 bytes per element of a chunk.  The result
-        does not depend on ``chunk_size``.
+        chunk's reused buffers take about 360 bytes per element of a chunk
+        (no (N,) copies of the coordinates).  The result does not depend on
+        ``chunk_size``, and equals the reference kernel's bit for bit.
+        For the summary alone, :func:`summary_of` holds no (M,) arrays.
 
     Returns
     -------
