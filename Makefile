@@ -4,12 +4,13 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= out
 
-.PHONY: help demo test bench bench-quality bench-outline clean
+.PHONY: help demo test bench bench-summary bench-quality bench-outline clean
 
 help:
 	@echo "make demo    create $(VENV), install quadmesh, mesh every case in cases/ into $(OUT)/"
 	@echo "make test    create $(VENV), install quadmesh with test extras, run the tests"
 	@echo "make bench   speed and memory benchmark (not part of the tests)"
+	@echo "make bench-summary  mesh summary and quality summary against the mesh time, 10M and 20M quads"
 	@echo "make bench-outline  outline-only input against Gmsh's all-quad pipelines"
 	@echo "make bench-quality  quality vs Gmsh on five domains at 100k and 1M quads (~20 min)"
 	@echo "make clean   remove $(OUT)/ and caches"
@@ -33,6 +34,10 @@ test: $(VENV)/.installed-test
 
 bench: $(VENV)/.installed-test
 	$(PY) bench/bench.py
+	$(PY) bench/bench_summary.py
+
+bench-summary: $(VENV)/.installed-test
+	$(PY) bench/bench_summary.py
 
 bench-outline: $(VENV)/.installed-test
 	$(PY) bench/bench_outline.py
