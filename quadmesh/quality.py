@@ -811,7 +811,8 @@ class _AngleExtreme:
         """Whether a chunk with these (c,) keys (+-inf where an element cannot
         win) may hold a better element; if so, call :meth:`offer`."""
         best = float(key.min() if self.sign > 0 else -key.max())
-        return best <= self.best_key + _KEY_SLACK       # False for an all-inf chunk
+        # an all-short chunk (every key inf) holds only the initial value
+        return best < math.inf and best <= self.best_key + _KEY_SLACK
 
     def offer(self, key: np.ndarray, terms: _ChunkTerms) -> None:
         k = key if self.sign > 0 else -key
