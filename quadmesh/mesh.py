@@ -225,7 +225,7 @@ def quad_area_sum(points: np.ndarray, quads: np.ndarray, *,
 
     A quad's area is half the cross product of its diagonals,
     ``(P2 - P0) x (P3 - P1) / 2``: one complex gather per corner, two
-    differences and one product per quad.
+    differences and a cross product per quad.
     """
     pts = np.asarray(points, dtype=np.float64)
     m = int(quads.shape[0])
@@ -238,16 +238,21 @@ def quad_area_sum(points: np.ndarray, quads: np.ndarray, *,
     idx = np.empty((4, c), dtype=np.intp)
     corner = np.empty((4, c), dtype=np.complex128)
     d1, d2 = np.empty(c, dtype=np.complex128), np.empty(c, dtype=np.complex128)
+    cross, tmp = np.empty(c), np.empty(c)
     total = []
     for s in range(0, m, c):
         k = min(c, m - s)
         if k < c:
-            idx, corner, d1, d2 = idx[:, :k], corner[:, :k], d1[:k], d2[:k]
+            idx, corner, d1, d2, cross, tmp = (idx[:, :k], corner[:, :k], d1[:k], d2[:k],
+                                               cross[:k], tmp[:k])
         np.copyto(idx, quads[s:s + k].T)
         np.take(z, idx, out=corner)
         np.subtract(corner[2], corner[0], out=d1)
         np.subtract(corner[3], corner[1], out=d2)
-        np.conjugate(d1, out=d1)
-        np.multiply(d1, d2, out=d1)             # imag: d1 x d2
-        total.append(float(d1.imag.sum()))
+        # d1 x d2 in real products: numpy's complex product may fuse a
+        # multiply-add, which leaves rounding noise where the cross is 0
+        np.multiply(d1.real, d2.imag, out=cross)
+        np.multiply(d1.imag, d2.real, out=tmp)
+        np.subtract(cross, tmp, out=cross)
+        total.append(float(cross.sum()))
     return 0.5 * math.fsum(total)

@@ -119,8 +119,12 @@ def test_quad_area_sum_is_the_shoelace_sum(n_nodes, n_quads, chunk, seed):
     pts = rng.normal(size=(n_nodes, 2)) * 10.0 ** rng.integers(-3, 4)
     quads = rng.integers(0, n_nodes, size=(n_quads, 4)).astype(np.int32)
     want = float(signed_areas(pts, quads).sum())
-    scale = float(np.abs(signed_areas(pts, quads)).sum()) + 1e-300
-    assert abs(quad_area_sum(pts, quads, chunk_size=chunk) - want) <= 1e-13 * scale
+    # each quad's rounding is a few ulp of its coordinates' products
+    scale = n_quads * float(np.abs(pts).max()) ** 2
+    assert abs(quad_area_sum(pts, quads, chunk_size=chunk) - want) <= 1e-14 * scale
+    # a quad whose diagonals are parallel (collapsed) has area 0 exactly
+    flat = np.array([[0, 1, 0, 0], [1, 0, 0, 1], [0, 1, 1, 0]], dtype=np.int32) % n_nodes
+    assert quad_area_sum(pts, flat, chunk_size=chunk) == 0.0
 
 
 @pytest.mark.parametrize("which", ["regions", "cracked-square", "square-duct"])
