@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, Mapping
@@ -96,7 +97,9 @@ class QuadMesh:
 
     @property
     def area(self) -> float:
-        return float(self.quad_areas().sum())
+        """Total signed area, ``quad_areas().sum()`` to rounding, without an
+        (M,) array: see :func:`total_area`."""
+        return total_area(self)
 
     @property
     def nodes_per_element(self) -> int:
@@ -182,3 +185,74 @@ def signed_areas(points: np.ndarray, polygons: np.ndarray) -> np.ndarray:
     x = points[:, 0][polygons]
     y = points[:, 1][polygons]
     return 0.5 * (x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y).sum(axis=1)
+
+
+def total_area(mesh: QuadMesh) -> float:
+    """The sum of the signed quad areas, from the boundary when the mesh has it.
+
+    The quads' shoelace terms over their interior edges cancel in pairs (each
+    interior edge is run once each way), so the sum of the signed quad areas
+    *is* the shoelace of the boundary chain, for any node positions: after
+    smoothing, curved edges, inverted quads.  The ``"loop"`` boundary sets
+    (``outer`` and ``hole-K``, see :mod:`quadmesh.sets`) are that chain:
+    every boundary side once, the domain on its left.  So a mesh from the
+    mesher costs O(boundary sides); one without loop sets (read from a file)
+    takes :func:`quad_area_sum`, one pass over the quads.  So does a mesh
+    whose loop sets do not close (every start node an end node) or lack a
+    loop its ``boundary_kinds`` names: they are not the whole boundary.
+    """
+    names = [name for name, kind in mesh.boundary_kinds.items() if kind == "loop"]
+    if not names or mesh.n_quads == 0 or any(n not in mesh.boundary_sets for n in names):
+        return quad_area_sum(mesh.points, mesh.quads)
+    sides = np.concatenate([np.asarray(mesh.boundary_sets[n]).reshape(-1, 2) for n in names])
+    q, k = sides[:, 0], sides[:, 1]
+    a, b = mesh.quads[q, k], mesh.quads[q, (k + 1) % 4]
+    if not np.array_equal(np.sort(a), np.sort(b)):
+        return quad_area_sum(mesh.points, mesh.quads)
+    origin = mesh.points[mesh.quads[0, 0]]       # a nearby origin: less cancellation
+    start, end = mesh.points[a] - origin, mesh.points[b] - origin
+    return 0.5 * float(np.sum(start[:, 0] * end[:, 1] - end[:, 0] * start[:, 1]))
+
+
+#: Quads per chunk of :func:`quad_area_sum` (buffers of about 200 kB).
+AREA_CHUNK_SIZE = 1 << 13
+
+
+def quad_area_sum(points: np.ndarray, quads: np.ndarray, *,
+                  chunk_size: int = AREA_CHUNK_SIZE) -> float:
+    """Sum of the signed areas of (M, 4) quads, ``signed_areas(...).sum()`` to
+    rounding, in one chunked pass with no (M,) or (M, 4, 2) temporaries.
+
+    A quad's area is half the cross product of its diagonals,
+    ``(P2 - P0) x (P3 - P1) / 2``: one complex gather per corner, two
+    differences and a cross product per quad.
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    m = int(quads.shape[0])
+    if m == 0:
+        return 0.0
+    if pts.strides != (16, 8) or pts.ctypes.data % 16:
+        pts = np.array(pts, dtype=np.float64, order="C")
+    z = pts.view(np.complex128).reshape(-1)
+    c = min(int(chunk_size), m)
+    idx = np.empty((4, c), dtype=np.intp)
+    corner = np.empty((4, c), dtype=np.complex128)
+    d1, d2 = np.empty(c, dtype=np.complex128), np.empty(c, dtype=np.complex128)
+    cross, tmp = np.empty(c), np.empty(c)
+    total = []
+    for s in range(0, m, c):
+        k = min(c, m - s)
+        if k < c:
+            idx, corner, d1, d2, cross, tmp = (idx[:, :k], corner[:, :k], d1[:k], d2[:k],
+                                               cross[:k], tmp[:k])
+        np.copyto(idx, quads[s:s + k].T)
+        np.take(z, idx, out=corner)
+        np.subtract(corner[2], corner[0], out=d1)
+        np.subtract(corner[3], corner[1], out=d2)
+        # d1 x d2 in real products: numpy's complex product may fuse a
+        # multiply-add, which leaves rounding noise where the cross is 0
+        np.multiply(d1.real, d2.imag, out=cross)
+        np.multiply(d1.imag, d2.real, out=tmp)
+        np.subtract(cross, tmp, out=cross)
+        total.append(float(cross.sum()))
+    return 0.5 * math.fsum(total)

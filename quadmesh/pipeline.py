@@ -28,7 +28,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 
 from .case import Case, load_case
 from .errors import QuadmeshError
@@ -286,7 +285,7 @@ def pipeline(
             metrics = Q.metrics(mesh.points, mesh.quads)
             summary_q, fields = Q.summary(metrics), metrics.as_dict()
         else:
-            summary_q = Q.summary(Q.metrics(mesh.points, mesh.quads))
+            summary_q = Q.summary_of(mesh.points, mesh.quads)   # one pass, no (M,) arrays
         clock.lap("quality")
 
     area, sets = _summarise(mesh)
@@ -435,17 +434,9 @@ def _checked_renumber(renumber) -> str:
 
 
 def _summarise(mesh: QuadMesh) -> tuple[float, dict]:
-    """The mesh's area and every named set with its size."""
-    sets = {
-        "boundaries": {name: {"kind": mesh.boundary_kinds.get(name, "case"),
-                              "sides": int(sides.shape[0]),
-                              "nodes": int(mesh.set_nodes(name).size)}
-                       for name, sides in mesh.boundary_sets.items()},
-        "nodes": {name: int(nodes.size) for name, nodes in mesh.node_sets.items()},
-        "regions": dict(zip(mesh.region_names, np.bincount(
-            mesh.regions, minlength=len(mesh.region_names)).tolist())),
-    }
-    return mesh.area, sets
+    """The mesh's area and every named set with its size (:mod:`quadmesh.summary`)."""
+    from .summary import set_sizes
+    return mesh.area, set_sizes(mesh)
 
 
 __all__ = ["PHASES", "Result", "build", "check", "decompose", "pipeline"]
