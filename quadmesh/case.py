@@ -94,9 +94,17 @@ class Entry:
     key : tuple
         Key path of the entry in the case file, e.g. ``("rings", 0)``.
     form : str
-        ``"lists"`` for the paper's n1/n2/n3 form, ``"loop"`` for the shorthand.
+        ``"lists"`` for the paper's n1/n2/n3 form, ``"loop"`` for the shorthand,
+        ``"cells"`` for the triangles of a mesh file (patch ``i`` is located
+        as ``key[i]``, e.g. ``triangles[17]``).
     region : str
         The region (material) of the entry's patches; ``"domain"`` by default.
+    regions : tuple of str
+        When not empty, the patches' regions one by one: patch ``i`` is in
+        ``regions[patch_region[i]]`` (a mesh file's physical groups), and
+        ``region`` is not used.
+    patch_region : (K,) int32 or None
+        Index into ``regions`` of every patch (with ``regions``).
     """
 
     kind: str
@@ -110,6 +118,8 @@ class Entry:
     key: tuple = ()
     form: str = "lists"
     region: str = DEFAULT_REGION
+    regions: tuple = ()
+    patch_region: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.n1.shape[0])
@@ -120,6 +130,8 @@ class Entry:
 
     def patch_key(self, i: int) -> tuple:
         """Key path that best locates patch ``i`` of this entry."""
+        if self.form == "cells":
+            return self.key + (i,)
         return self.key + (("loop", i) if self.form == "loop" else ("n1", i))
 
 

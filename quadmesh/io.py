@@ -951,17 +951,26 @@ def read(path: str | os.PathLike[str], notes: list[str] | None = None) -> QuadMe
 
 
 def _read_with_meshio(path: Path):
-    """(points, [(cell type, cells)]) from meshio's reader(s) for the extension.
+    """(points, [(cell type, cells, patch)]) from :func:`read_meshio`."""
+    mesh = read_meshio(path)
+    patch = mesh.cell_data.get("patch", [None] * len(mesh.cells))
+    return mesh.points, [(block.type, block.data, p) for block, p in zip(mesh.cells, patch)]
+
+
+def read_meshio(path: str | os.PathLike[str]):
+    """The ``meshio.Mesh`` of ``path`` from meshio's reader(s) for the extension.
 
     The format modules are called directly (``meshio.gmsh.read``, ...):
     ``meshio.read`` prints failed attempts on stdout and exits the process
-    when no reader succeeds.
+    when no reader succeeds.  Raises :class:`MeshReadError` (one line) when
+    no reader can read the file.
     """
     import contextlib
     import io as text_io
 
     import meshio
 
+    path = Path(path)
     file = str(path)
     ext = path.suffix.lower()
     formats = sorted(meshio.extension_to_filetypes.get(ext, []), key=lambda f: f != "gmsh")
@@ -978,8 +987,7 @@ def _read_with_meshio(path: Path):
         except Exception as exc:  # noqa: BLE001 - a reader raises anything on a bad file
             reasons.append(" ".join(str(exc).split()) or f"not a valid {name} file")
             continue
-        patch = mesh.cell_data.get("patch", [None] * len(mesh.cells))
-        return mesh.points, [(block.type, block.data, p) for block, p in zip(mesh.cells, patch)]
+        return mesh
     raise MeshReadError(f"cannot read as {' or '.join(formats)}: {reasons[0]}"[:300], file=file)
 
 

@@ -139,13 +139,32 @@ def coarse_sets(topo: "Topology") -> CoarseSets:
     nodes = {named.name: _vertex_indices(topo, named.ids, named.key)
              for named in case.node_groups}
 
-    region_names = tuple(dict.fromkeys(e.region for e in case.entries))
-    entry_region = np.array([region_names.index(e.region) for e in case.entries],
-                            dtype=np.int32)
+    region_names, patch_region = _patch_regions(case, topo)
     return CoarseSets(boundary_order=order, boundaries=boundaries, kinds=kinds,
                       nodes=nodes, region_names=region_names,
-                      patch_region=entry_region[topo.patch_entry],
-                      crack_edge=partner >= 0)
+                      patch_region=patch_region, crack_edge=partner >= 0)
+
+
+def _patch_regions(case, topo) -> tuple[tuple[str, ...], np.ndarray]:
+    """Region names in order of first use, and every patch's region index (P,) int32.
+
+    An entry's patches share its ``region`` unless it names them one by one
+    (``regions`` and ``patch_region``: the physical groups of a mesh file).
+    """
+    region_names = tuple(dict.fromkeys(
+        name for e in case.entries for name in (e.regions or (e.region,))))
+    if not any(e.regions for e in case.entries):
+        entry_region = np.array([region_names.index(e.region) for e in case.entries],
+                                dtype=np.int32)
+        return region_names, entry_region[topo.patch_entry]
+    parts = []
+    for e in case.entries:
+        if e.regions:
+            index = np.array([region_names.index(r) for r in e.regions], dtype=np.int32)
+            parts.append(index[e.patch_region])
+        else:
+            parts.append(np.full(len(e), region_names.index(e.region), dtype=np.int32))
+    return region_names, np.concatenate(parts) if len(parts) > 1 else parts[0]
 
 
 # --------------------------------------------------------------------------
