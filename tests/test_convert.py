@@ -1,0 +1,360 @@
+"""quadmesh convert: other tools' triangle meshes to all-quad meshes (issue 14).
+
+The meshes come from the gmsh package (a plate with a hole and physical
+groups), from meshio (the same triangles in every format it writes), by hand
+(Triangle's .node/.ele, and every bad mesh), and from hypothesis (Delaunay
+triangulations of random points).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import meshio
+
+from quadmesh.convert import mesh_topology, read_triangle_mesh
+from quadmesh.errors import QuadmeshError
+from quadmesh.mesher import refine
+from quadmesh.topology import coarse_topology
+from quadmesh import io
+
+from invariants import check_mesh
+
+gmsh = pytest.importorskip("gmsh")
+
+
+def _plate(path, version: str) -> None:
+    """A 2 x 1 plate with a hole of radius 0.2, meshed by Gmsh into triangles,
+    with a surface group 'Plate Steel' and curve groups 'Left Edge' and 'Hole'."""
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        occ = gmsh.model.occ
+        rect = occ.addRectangle(0, 0, 0, 2, 1)
+        disk = occ.addDisk(1, 0.5, 0, 0.2, 0.2)
+        occ.cut([(2, rect)], [(2, disk)])
+        occ.synchronize()
+        gmsh.model.addPhysicalGroup(2, [t for _, t in gmsh.model.getEntities(2)],
+                                    name="Plate Steel")
+        left, hole = [], []
+        for _, t in gmsh.model.getEntities(1):
+            x, y, _ = occ.getCenterOfMass(1, t)
+            if abs(x - 1) < 1e-9 and abs(y - 0.5) < 1e-9:
+                hole.append(t)
+            elif abs(x) < 1e-9:
+                left.append(t)
+        gmsh.model.addPhysicalGroup(1, left, name="Left Edge")
+        gmsh.model.addPhysicalGroup(1, hole, name="Hole")
+        gmsh.option.setNumber("Mesh.MeshSizeMax", 0.15)
+        gmsh.model.mesh.generate(2)
+        gmsh.option.setNumber("Mesh.MshFileVersion", float(version))
+        gmsh.write(str(path))
+    finally:
+        gmsh.finalize()
+
+
+@pytest.fixture(scope="module")
+def plates(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("plates")
+    out = {}
+    for version in ("4.1", "2.2"):
+        out[version] = folder / f"plate-{version}.msh"
+        _plate(out[version], version)
+    return out
+
+
+def _convert(path, divisions=2, scheme=None):
+    case = read_triangle_mesh(path).case(divisions)
+    topo = mesh_topology(case)
+    return case, topo, refine(topo, scheme=scheme)
+
+
+def _gmsh_groups(path) -> dict:
+    """{(dim, name): element count} of a .msh file, as the gmsh package reads it."""
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(str(path))
+        out = {}
+        for dim, tag in gmsh.model.getPhysicalGroups():
+            name = gmsh.model.getPhysicalName(dim, tag)
+            count = 0
+            for entity in gmsh.model.getEntitiesForPhysicalGroup(dim, tag):
+                _, elements, _ = gmsh.model.mesh.getElements(dim, entity)
+                count += sum(len(e) for e in elements)
+            out[(dim, name)] = count
+        return out
+    finally:
+        gmsh.finalize()
+
+
+@pytest.mark.parametrize("version", ["4.1", "2.2"])
+@pytest.mark.parametrize("out_version", ["4.1", "2.2"])
+def test_gmsh_groups_survive(plates, version, out_version, tmp_path):
+    src = meshio.read(plates[version])
+    triangles = sum(len(b.data) for b in src.cells if b.type == "triangle")
+    source = _gmsh_groups(plates[version])
+    case, topo, mesh = _convert(plates[version])
+    check_mesh(mesh, topo, holes=1)
+    assert mesh.n_quads == 3 * triangles
+    assert mesh.region_names == ("plate-steel",)
+    out = tmp_path / "quads.msh"
+    io.write(out, mesh, msh_version=out_version)
+    back = _gmsh_groups(out)
+    # every triangle edge of a boundary group is two sides of the quads
+    assert back[(1, "left-edge")] == 2 * source[(1, "Left Edge")] > 0
+    assert back[(1, "hole")] == 2 * source[(1, "Hole")] > 0
+    assert back[(2, "plate-steel")] == 3 * source[(2, "Plate Steel")] == mesh.n_quads
+    assert back[(1, "outer")] > 0 and back[(1, "hole-1")] == back[(1, "hole")]
+
+
+def test_counts_scale_with_divisions(plates):
+    triangles = read_triangle_mesh(plates["4.1"]).triangles.shape[0]
+    for n, per in ((2, 3), (4, 12), (6, 27)):
+        _, topo, mesh = _convert(plates["4.1"], n)
+        assert mesh.n_quads == per * triangles
+        check_mesh(mesh, topo, holes=1)
+
+
+def test_blocks_scheme(plates):
+    _, topo, mesh = _convert(plates["4.1"], 4, scheme="blocks")
+    check_mesh(mesh, topo, holes=1, scheme="blocks")
+
+
+def test_first_nodes_are_the_files(plates):
+    src = meshio.read(plates["4.1"])
+    _, _, mesh = _convert(plates["4.1"])
+    used = np.unique(np.concatenate([b.data.ravel() for b in src.cells
+                                     if b.type == "triangle"]))
+    assert np.array_equal(mesh.points[:used.size], src.points[used, :2])
+
+
+@pytest.mark.parametrize("ext", [".vtu", ".vtk", ".obj", ".ply", ".off"])
+def test_meshio_formats(plates, tmp_path, ext):
+    src = meshio.read(plates["4.1"])
+    tri = np.concatenate([b.data for b in src.cells if b.type == "triangle"])
+    path = tmp_path / f"plate{ext}"
+    meshio.write(path, meshio.Mesh(src.points, [("triangle", tri)]))
+    _, topo, mesh = _convert(path)
+    _, topo_msh, mesh_msh = _convert(plates["4.1"])
+    assert mesh.n_quads == 3 * tri.shape[0]
+    check_mesh(mesh, topo, holes=1)
+    np.testing.assert_allclose(mesh.area, mesh_msh.area, rtol=1e-9)
+
+
+def _write_triangle_files(base, points, triangles, first=1, regions=None):
+    attrs = 0 if regions is None else 1
+    with open(f"{base}.node", "w") as fh:
+        fh.write(f"# written by hand\n{len(points)} 2 0 1\n")
+        for i, (x, y) in enumerate(points):
+            fh.write(f"{i + first} {float(x)!r} {float(y)!r} 0  # node\n")
+    with open(f"{base}.ele", "w") as fh:
+        fh.write(f"{len(triangles)} 3 {attrs}\n")
+        for i, t in enumerate(triangles):
+            extra = "" if regions is None else f" {regions[i]}"
+            fh.write(f"{i + first} {t[0] + first} {t[1] + first} {t[2] + first}{extra}\n")
+
+
+SQUARE = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0.5]], dtype=float)
+FAN = np.array([[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]])
+
+
+@pytest.mark.parametrize("first", [0, 1])
+def test_triangle_files(tmp_path, first):
+    base = tmp_path / "square"
+    _write_triangle_files(base, SQUARE, FAN, first=first, regions=[1, 1, 2, 2])
+    for name in ("square.node", "square.ele"):
+        _, topo, mesh = _convert(tmp_path / name)
+        check_mesh(mesh, topo, holes=0)
+        assert mesh.region_names == ("region-1", "region-2")
+        assert np.bincount(mesh.region).tolist() == [6, 6]
+
+
+def _msh(tmp_path, points, cells, name="bad.msh", **kw):
+    path = tmp_path / name
+    meshio.write(path, meshio.Mesh(points, cells, **kw), file_format="gmsh22",
+                 binary=False)
+    return path
+
+
+def _error(path) -> str:
+    with pytest.raises(QuadmeshError) as info:
+        _convert(path)
+    text = str(info.value)
+    assert "\n" not in text and text.startswith(str(path))
+    return text
+
+
+def test_all_clockwise_is_turned_round(tmp_path):
+    path = _msh(tmp_path, SQUARE, [("triangle", FAN[:, ::-1])])
+    mesh = read_triangle_mesh(path)
+    assert any("clockwise" in w for w in mesh.warnings)
+    topo = coarse_topology(mesh.case())
+    check_mesh(refine(topo), topo, holes=0)
+    assert not topo.reoriented.any()
+
+
+def test_bad_zero_area(tmp_path):
+    points = np.vstack([SQUARE, [[2, 0]]])
+    path = _msh(tmp_path, points, [("triangle", np.vstack([FAN, [[1, 5, 1]]]))])
+    assert "zero area" in _error(path) and "triangles[4]" in _error(path)
+
+
+def test_bad_collinear(tmp_path):
+    points = np.vstack([SQUARE, [[2, 0], [3, 0]]])
+    path = _msh(tmp_path, points, [("triangle", np.vstack([FAN, [[1, 5, 6]]]))])
+    assert "zero area" in _error(path)
+
+
+def test_bad_inverted(tmp_path):
+    tri = FAN.copy()
+    tri[2] = tri[2, ::-1]
+    text = _error(_msh(tmp_path, SQUARE, [("triangle", tri)]))
+    assert "inverted" in text and "triangles[2]" in text
+
+
+def test_bad_non_manifold_edge(tmp_path):
+    # two more triangles on the fan's edge (1, 2) (ids 2, 3): three in all
+    points = np.vstack([SQUARE, [[1.5, 0.5], [1.8, 0.5]]])
+    tri = np.vstack([FAN, [[1, 5, 2], [1, 6, 2]]])
+    text = _error(_msh(tmp_path, points, [("triangle", tri)]))
+    assert "edge (2, 3)" in text and "3 patches" in text
+
+
+def _areas(points, tri):
+    a, b, c = points[tri[:, 0]], points[tri[:, 1]], points[tri[:, 2]]
+    return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1])
+
+
+def test_bad_hanging_node(tmp_path):
+    # a right neighbour whose node 8 at (1, 0.5) hangs on the fan's edge (2, 3)
+    points = np.vstack([SQUARE, [[2, 0], [2, 1], [1, 0.5]]])
+    tri = np.vstack([FAN, [[1, 5, 7], [5, 6, 7], [7, 6, 2]]])
+    text = _error(_msh(tmp_path, points, [("triangle", tri)]))
+    assert "hanging node" in text and "node 8 at (1, 0.5)" in text
+    assert "side (2, 3) of triangles[1]" in text
+
+
+def test_bad_hanging_node_inside(tmp_path):
+    # a square of four triangles, one of them split at the middle of a side
+    points = np.array([[0, 0], [2, 0], [2, 2], [0, 2], [1, 1], [1.5, 1.5]], dtype=float)
+    tri = np.array([[0, 1, 4], [1, 2, 5], [1, 5, 4], [2, 3, 4], [3, 0, 4]])
+    text = _error(_msh(tmp_path, points, [("triangle", tri)]))
+    assert "hanging node" in text and "node 6 at (1.5, 1.5)" in text
+
+
+def test_bad_out_of_plane(tmp_path):
+    points = np.hstack([SQUARE, [[0], [0], [0.5], [0], [0]]])
+    text = _error(_msh(tmp_path, points, [("triangle", FAN)]))
+    assert "out of the plane" in text and "node 3" in text
+
+
+def test_constant_z_is_planar(tmp_path):
+    points = np.hstack([SQUARE, np.full((5, 1), 7.0)])
+    _, topo, mesh = _convert(_msh(tmp_path, points, [("triangle", FAN)]))
+    check_mesh(mesh, topo, holes=0)
+
+
+def test_bad_no_triangles(tmp_path):
+    path = _msh(tmp_path, SQUARE, [("line", np.array([[0, 1], [1, 2]]))])
+    assert "no triangles" in _error(path)
+
+
+def test_bad_unreadable(tmp_path):
+    path = tmp_path / "junk.msh"
+    path.write_text("this is not a mesh\n")
+    assert "cannot read" in _error(path)
+
+
+def test_bad_unknown_format(tmp_path):
+    path = tmp_path / "mesh.xyz"
+    path.write_text("1 2 3\n")
+    assert "unknown mesh format" in _error(path)
+
+
+def test_bad_missing_file(tmp_path):
+    assert "no such file" in _error(tmp_path / "none.msh")
+
+
+def test_bad_quads(tmp_path):
+    points = np.vstack([SQUARE, [[2, 0], [2, 1]]])
+    path = _msh(tmp_path, points, [("triangle", FAN), ("quad", np.array([[1, 5, 6, 2]]))])
+    assert "quad" in _error(path)
+
+
+def test_bad_volume_cells(tmp_path):
+    points = np.hstack([SQUARE, np.zeros((5, 1))])
+    path = _msh(tmp_path, points, [("triangle", FAN), ("tetra", np.array([[0, 1, 2, 4]]))])
+    assert "tetra" in _error(path)
+
+
+def test_bad_node_reference(tmp_path):
+    path = tmp_path / "bad.node"
+    _write_triangle_files(tmp_path / "bad", SQUARE, np.vstack([FAN, [[1, 2, 9]]]))
+    assert "node 10" in _error(path)
+
+
+def test_bad_line_not_a_side(tmp_path):
+    path = _msh(tmp_path, SQUARE, [("triangle", FAN), ("line", np.array([[0, 2]]))],
+                cell_data={"gmsh:physical": [np.ones(4, int), np.full(1, 2)],
+                           "gmsh:geometrical": [np.ones(4, int), np.ones(1, int)]},
+                field_data={"steel": np.array([1, 2]), "diag": np.array([2, 1])})
+    text = _error(path)
+    assert "'diag'" in text and "no side" in text
+
+
+def test_interface_lines_left_out(tmp_path):
+    lines = np.array([[0, 1], [1, 4]])           # a boundary side and an inner one
+    path = _msh(tmp_path, SQUARE, [("triangle", FAN), ("line", lines)],
+                cell_data={"gmsh:physical": [np.array([1, 1, 3, 3]), np.full(2, 2)],
+                           "gmsh:geometrical": [np.ones(4, int), np.ones(2, int)]},
+                field_data={"A": np.array([1, 2]), "B": np.array([3, 2]),
+                            "cut": np.array([2, 1])})
+    imported = read_triangle_mesh(path)
+    assert any("between two triangles" in w for w in imported.warnings)
+    assert imported.boundaries["cut"].tolist() == [[1, 2]]
+    topo = coarse_topology(imported.case())
+    mesh = refine(topo)
+    assert mesh.region_names == ("a", "b")
+    assert np.bincount(mesh.region).tolist() == [6, 6]
+    assert mesh.boundary_sets["cut"].shape == (2, 2)
+
+
+def test_bad_names_collide(tmp_path):
+    path = _msh(tmp_path, SQUARE, [("triangle", FAN)],
+                cell_data={"gmsh:physical": [np.array([1, 1, 3, 3])],
+                           "gmsh:geometrical": [np.ones(4, int)]},
+                field_data={"Top Part": np.array([1, 2]), "top-part": np.array([3, 2])})
+    text = _error(path)
+    assert "'Top Part'" in text and "'top-part'" in text
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), count=st.integers(4, 60),
+       divisions=st.sampled_from([2, 4]), clockwise=st.booleans())
+def test_random_delaunay(tmp_path_factory, seed, count, divisions, clockwise):
+    """Any Delaunay triangulation converts, every invariant holding."""
+    from scipy.spatial import Delaunay
+
+    rng = np.random.default_rng(seed)
+    points = rng.random((count, 2)) * [3.0, 1.0]
+    tri = Delaunay(points).simplices
+    areas = _areas(points, tri)
+    keep = np.abs(areas) > 1e-6
+    tri = tri[keep]
+    tri[areas[keep] < 0] = tri[areas[keep] < 0][:, ::-1]
+    if clockwise:
+        tri = tri[:, ::-1]
+    path = tmp_path_factory.mktemp("delaunay") / "d.vtu"
+    meshio.write(path, meshio.Mesh(points, [("triangle", tri)]))
+    try:
+        case = read_triangle_mesh(path).case(divisions)
+        topo = coarse_topology(case)
+    except QuadmeshError as exc:     # dropping slivers can pinch the boundary
+        assert "boundary passes through point" in str(exc)
+        return
+    mesh = refine(topo)
+    check_mesh(mesh, topo)
+    assert mesh.n_quads == 3 * (divisions // 2) ** 2 * tri.shape[0]
