@@ -4,12 +4,13 @@ A triangle mesh is exactly the paper's many-patch input: every triangle is a
 coarse patch ``(n1, n2, n3)`` by node number, and the split into quads keeps
 the mesh conforming because shared edges are shared node ids, never because
 coordinates match.  This module reads a mesh file, checks what the coarse
-topology cannot see (the cells, the plane, each triangle's own shape and the
-orientation of the whole), and builds the :class:`~quadmesh.case.Case` straight
-from the arrays: one ``fans`` entry of ``T`` triangles, no Python loop over
-them, and no YAML validation.  The topology (:func:`quadmesh.topology.
-coarse_topology`) then refuses non-manifold edges, hanging nodes (T-junctions),
-folds and overlaps exactly as for a case file.
+topology cannot see (the cells, the plane, the node references), and builds
+the :class:`~quadmesh.case.Case` straight from the arrays: one ``fans`` entry
+of ``T`` triangles, no Python loop over them, and no YAML validation.
+:func:`mesh_topology` then runs :func:`quadmesh.topology.coarse_topology`,
+which refuses zero-area triangles, non-manifold edges, folds and overlaps
+exactly as for a case file, and adds what only a mesh file needs: one
+orientation for all triangles, and a hanging node named as such.
 
 Input
     Whatever meshio reads (Gmsh ``.msh`` 2.2 and 4.1, ``.vtu``, ``.vtk``,
@@ -55,7 +56,6 @@ import numpy as np
 
 from .case import MAX_COORDINATE, Case, Entry, NamedSet
 from .errors import CaseError, MeshReadError
-from .topology import DEGENERATE_AREA
 
 #: The global ``n`` of a converted mesh unless ``--divisions`` says otherwise:
 #: 3 quads per triangle.
@@ -161,12 +161,32 @@ def mesh_topology(case: Case):
     from .topology import coarse_topology
 
     try:
-        return coarse_topology(case)
+        topo = coarse_topology(case)
     except CaseError as exc:
-        hanging = _hanging_node(case)
+        # the topology's words for a hanging node, in patch terms
+        pinched = "boundary passes through point" in exc.message or \
+            "T-junction" in exc.message
+        hanging = _hanging_node(case) if pinched else None
         if hanging is None:
             raise
         raise CaseError(hanging, file=exc.file, key=exc.key) from None
+    turned = topo.reoriented
+    count, total = int(np.count_nonzero(turned)), topo.n_patches
+    if count == total:
+        # one orientation, the other way round: the mesh seen from -z
+        note = next(i for i, w in enumerate(topo.warnings) if "reoriented" in w)
+        topo.warnings[note] = (f"{case.file}: all {total:,} triangles turn clockwise (the "
+                               f"mesh is seen from -z); each was turned round")
+    elif count:
+        minority = turned if 2 * count <= total else ~turned
+        t = int(np.flatnonzero(minority)[0])
+        entry = case.entries[0]
+        nodes = ", ".join(str(int(c[t])) for c in (entry.n1, entry.n2, entry.n3))
+        raise CaseError(f"triangle with nodes {nodes} is inverted: "
+                        f"{min(count, total - count):,} of {total:,} triangles turn the "
+                        f"other way round from the rest", file=case.file,
+                        key=f"triangles[{t}]")
+    return topo
 
 
 def _hanging_node(case: Case) -> str | None:
@@ -431,35 +451,6 @@ def _imported(file: str, name: str, points, blocks, groups) -> ImportedMesh:
             raise error(f"nodes are out of the plane: z runs from {z[bottom]:.6g} "
                         f"(node {at(bottom)}) to {z[top]:.6g} (node {at(top)}); "
                         f"quadmesh converts planar meshes (one z)")
-
-    # Twice the signed areas, column by column (an axis of length 3 crawls).
-    a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
-    xa, ya = x[a], y[a]
-    area = (x[b] - xa) * (y[c] - ya)
-    area -= (x[c] - xa) * (y[b] - ya)
-    del xa, ya
-    box = float(np.ptp(ux) * np.ptp(uy))
-    flat = np.abs(area) <= 2 * DEGENERATE_AREA * max(box, np.finfo(float).tiny)
-    if flat.any():
-        bad = np.flatnonzero(flat)
-        t = int(bad[0])
-        more = f" ({bad.size:,} triangles have)" if bad.size > 1 else ""
-        raise error(f"triangle with nodes {_nodes(triangles[t])} has zero area{more}: "
-                    f"its corners are collinear or coincide", f"triangles[{t}]")
-    clockwise = area < 0
-    n_cw = int(np.count_nonzero(clockwise))
-    del area, flat
-    if n_cw == t_count:
-        triangles[:, [0, 1]] = triangles[:, [1, 0]]
-        warnings.append(f"{file}: all {t_count:,} triangles turn clockwise (the mesh "
-                        f"is seen from -z); each was turned round")
-    elif n_cw:
-        t = int(np.flatnonzero(clockwise if 2 * n_cw < t_count else ~clockwise)[0])
-        minority = min(n_cw, t_count - n_cw)
-        raise error(f"triangle with nodes {_nodes(triangles[t])} is inverted: "
-                    f"{minority:,} of {t_count:,} triangles turn the other way round "
-                    f"from the rest (a folded mesh?)", f"triangles[{t}]")
-    del clockwise
 
     regions, triangle_region, boundaries, node_groups = _sets(
         file, blocks, groups, tri_blocks, triangles, used, warnings)

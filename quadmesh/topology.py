@@ -643,8 +643,21 @@ class _Checker:
         # which timsort (kind="stable") merges in near-linear time; other
         # orders sort faster with numpy's default (SIMD) sort.
         descents = np.count_nonzero(keys[1:] < keys[:-1])
-        order = np.argsort(keys, kind="stable" if descents < keys.size >> 10 else None)
-        side = side[order]                           # sides by edge
+        kind = "stable" if descents < keys.size >> 10 else None
+        side_bits = max(1, int(4 * n_p - 1).bit_length())
+        if 2 * bits + side_bits <= 63:
+            # The payload fits under the key (up to ~1.5M patches): sort the
+            # keys themselves, which numpy's SIMD sort does ~6x faster than
+            # it argsorts them, and no order to gather through.
+            keys <<= side_bits
+            keys |= side
+            keys.sort(kind=kind)
+            np.bitwise_and(keys, (1 << side_bits) - 1, out=side, casting="unsafe")
+            keys >>= side_bits
+            order = None
+        else:
+            order = np.argsort(keys, kind=kind)
+            side = side[order]                       # sides by edge
         # The first side of each edge in sorted order, and the edges' keys,
         # from the sorted keys a chunk at a time: a whole sorted copy next to
         # the keys and the order would be the memory peak of the topology.
@@ -653,7 +666,8 @@ class _Checker:
         uniq = []
         before = None                                # the previous chunk's last key
         for lo in range(0, n_keys, KEY_CHUNK):
-            chunk = keys[order[lo:lo + KEY_CHUNK]]
+            chunk = keys[lo:lo + KEY_CHUNK] if order is None else \
+                keys[order[lo:lo + KEY_CHUNK]]
             at = first_mask[lo:lo + chunk.size]
             at[0] = before is None or chunk[0] != before
             np.not_equal(chunk[1:], chunk[:-1], out=at[1:])

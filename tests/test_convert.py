@@ -17,7 +17,6 @@ import meshio
 from quadmesh.convert import mesh_topology, read_triangle_mesh
 from quadmesh.errors import QuadmeshError
 from quadmesh.mesher import refine
-from quadmesh.topology import coarse_topology
 from quadmesh import io
 
 from invariants import check_mesh
@@ -189,11 +188,12 @@ def _error(path) -> str:
 
 def test_all_clockwise_is_turned_round(tmp_path):
     path = _msh(tmp_path, SQUARE, [("triangle", FAN[:, ::-1])])
-    mesh = read_triangle_mesh(path)
-    assert any("clockwise" in w for w in mesh.warnings)
-    topo = coarse_topology(mesh.case())
+    topo = mesh_topology(read_triangle_mesh(path).case())
+    assert [w for w in topo.warnings if "clockwise" in w] == [
+        f"{path}: all 4 triangles turn clockwise (the mesh is seen from -z); each was "
+        f"turned round"]
     check_mesh(refine(topo), topo, holes=0)
-    assert not topo.reoriented.any()
+    assert topo.reoriented.all()
 
 
 def test_bad_zero_area(tmp_path):
@@ -315,7 +315,7 @@ def test_interface_lines_left_out(tmp_path):
     imported = read_triangle_mesh(path)
     assert any("between two triangles" in w for w in imported.warnings)
     assert imported.boundaries["cut"].tolist() == [[1, 2]]
-    topo = coarse_topology(imported.case())
+    topo = mesh_topology(imported.case())
     mesh = refine(topo)
     assert mesh.region_names == ("a", "b")
     assert np.bincount(mesh.region).tolist() == [6, 6]
@@ -351,7 +351,7 @@ def test_random_delaunay(tmp_path_factory, seed, count, divisions, clockwise):
     meshio.write(path, meshio.Mesh(points, [("triangle", tri)]))
     try:
         case = read_triangle_mesh(path).case(divisions)
-        topo = coarse_topology(case)
+        topo = mesh_topology(case)
     except QuadmeshError as exc:     # dropping slivers can pinch the boundary
         assert "boundary passes through point" in str(exc)
         return
