@@ -455,3 +455,87 @@ class _NullFile:
 
     def isatty(self) -> bool:
         return False
+
+
+@main.command()
+@click.argument("mesh_file", metavar="MESH")  # the reader reports a bad path
+@click.option("--output", "-o", "outputs", multiple=True, metavar="OUT",
+              help="Write the quad mesh; the format comes from the extension "
+                   "(.vtu .vtk .msh .inp .csv). Repeat for several files.")
+@click.option("--divisions", "-n", type=int, default=None, metavar="N",
+              help="Divisions of every triangle edge (even): 3 (N/2)^2 quads per "
+                   "triangle.  [default: 2, three quads per triangle]")
+@click.option("--element-type", default="CPS4",
+              help="Abaqus/CalculiX element type for .inp (CPS4, CPE4, CAX4, ...).")
+@click.option("--msh-version", type=click.Choice(["4.1", "2.2"]), default="4.1",
+              help="Gmsh file format version for .msh.")
+@click.option("--max-quads", type=int, default=DEFAULT_MAX_QUADS,
+              help="Refuse to build a mesh with more quads than this.")
+@click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
+              metavar="FILE", help="Also draw the mesh to FILE (.png, .svg or .pdf).")
+@order_options
+@click.option("--scheme", type=click.Choice(SCHEMES), default="paper",
+              help="Refinement of each triangle: the paper's six-node-triangle split, "
+                   "or structured blocks (3 grids per triangle).")
+@click.option("--smooth/--no-smooth", default=False,
+              help="Move the nodes around the worst quads to improve them, never "
+                   "lowering the minimum scaled Jacobian.")
+@click.option("--quality-fields", is_flag=True,
+              help="Add the per-element quality metrics (scaled_jacobian, "
+                   "min_angle, ...) as cell data to .vtu .vtk .msh outputs.")
+@click.option("--no-quality", is_flag=True,
+              help="Skip the quality summary (for very large meshes: the metrics "
+                   "of 10M quads take about 4 s and 640 MB).")
+@json_option
+@_report_errors
+def convert(mesh_file, outputs, divisions, element_type, msh_version, max_quads,
+            plot_path, order, quad9, renumber, scheme, smooth, quality_fields,
+            no_quality, as_json) -> None:
+    """Convert the triangle mesh MESH to an all-quad mesh and write it to each OUT.
+
+    MESH is any triangle mesh meshio reads (Gmsh .msh 2.2 and 4.1, .vtu,
+    .vtk, .obj, .ply, .off, ...) or Triangle's .node/.ele pair.  Every
+    triangle is a coarse patch of the paper's split: 3 quads at the default
+    --divisions 2, 12 at 4; shared edges stay shared.  Gmsh physical groups
+    and cell sets carry over: triangle groups as regions, line groups as
+    boundary sets, point groups as node groups (names lower-cased, other
+    characters '-', 'group-' before a name not starting with a letter).
+
+    \b
+    Examples:
+      quadmesh convert part.msh -o part-quads.msh
+      quadmesh convert part.msh -n 4 -o part.inp --element-type CPE4
+      quadmesh convert part.vtu --scheme blocks --smooth -o part.vtu --json
+      quadmesh convert box.1.ele -o box.vtu
+    """
+    from .convert import load_mesh_case, mesh_topology
+    from .pipeline import pipeline
+
+    if quality_fields and no_quality:
+        raise QuadmeshError("--quality-fields needs the metrics; drop --no-quality")
+    start = time.perf_counter()
+    case = load_mesh_case(mesh_file, divisions, on_warning=lambda m: _warn([m]))
+    read = time.perf_counter()
+    topo = mesh_topology(case)
+    _warn(topo.warnings)
+    seconds = {"load": read - start, "topology": time.perf_counter() - read}
+    result = pipeline(topo, scheme=scheme, smooth=smooth, order=int(order), quad9=quad9,
+                      renumber=renumber, quality=not no_quality,
+                      quality_fields=quality_fields, max_quads=max_quads,
+                      outputs=outputs, element_type=element_type,
+                      msh_version=msh_version, plot=plot_path, progress=_progress_bar,
+                      on_warning=lambda message: _warn([message]))
+    summary = result.summary()
+    for phase, value in result.seconds.items():
+        seconds[phase] = seconds.get(phase, 0.0) + value
+    summary["seconds"] = {k: round(v, 6) for k, v in seconds.items()}
+    summary["input"] = {"file": str(mesh_file), "triangles": topo.n_patches,
+                        "nodes": int(case.point_ids.size)}
+    band = result.bandwidth
+    if band is not None:
+        click.echo(f"renumbered the nodes by reverse Cuthill-McKee: bandwidth "
+                   f"{band['before']:,} -> {band['after']:,}", err=True)
+    if as_json:
+        click.echo(json.dumps(summary))
+    else:
+        click.echo(_human_summary(summary), err=True)

@@ -358,3 +358,61 @@ def test_random_delaunay(tmp_path_factory, seed, count, divisions, clockwise):
     mesh = refine(topo)
     check_mesh(mesh, topo)
     assert mesh.n_quads == 3 * (divisions // 2) ** 2 * tri.shape[0]
+
+
+# --------------------------------------------------------------------------
+# the command line
+
+
+def _cli(*args):
+    from click.testing import CliRunner
+
+    from quadmesh.cli import main
+
+    return CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
+
+
+def test_cli_convert_json(plates, tmp_path):
+    import json
+
+    out = tmp_path / "plate.inp"
+    result = _cli("convert", plates["2.2"], "-o", out, "-o", tmp_path / "plate.msh",
+                  "-n", 4, "--json")
+    assert result.exit_code == 0, result.output
+    summary = json.loads(result.stdout)
+    triangles = summary["input"]["triangles"]
+    assert summary["quads"] == 12 * triangles and summary["patches"] == triangles
+    assert summary["scheme"] == "paper" and summary["smooth"] is None
+    assert set(summary["sets"]["boundaries"]) == {"outer", "hole-1", "left-edge", "hole"}
+    assert summary["sets"]["regions"] == {"plate-steel": 12 * triangles}
+    assert {"load", "topology", "mesh", "quality", "write"} <= set(summary["seconds"])
+    assert out.exists() and "*ELSET, ELSET=PLATE-STEEL" in out.read_text().upper()
+
+
+@pytest.mark.parametrize("options", [[], ["--scheme", "blocks", "--smooth"],
+                                     ["--order", "2", "--renumber", "rcm"]])
+def test_cli_convert_options(plates, tmp_path, options):
+    out = tmp_path / "plate.vtu"
+    result = _cli("convert", plates["4.1"], "-o", out, *options)
+    assert result.exit_code == 0, result.output
+    back = meshio.read(out)
+    kind = "quad8" if "--order" in options else "quad"
+    assert [b.type for b in back.cells] == [kind]
+
+
+def test_cli_convert_errors_exit_2(tmp_path):
+    points = np.vstack([SQUARE, [[2, 0]]])
+    path = _msh(tmp_path, points, [("triangle", np.vstack([FAN, [[1, 5, 1]]]))])
+    out = tmp_path / "out.msh"
+    result = _cli("convert", path, "-o", out)
+    assert result.exit_code == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"Error: {path}: triangles[4]:")
+    assert not out.exists() and list(tmp_path.iterdir()) == [path]
+
+
+def test_cli_convert_warns_clockwise(tmp_path):
+    path = _msh(tmp_path, SQUARE, [("triangle", FAN[:, ::-1])])
+    result = _cli("convert", path, "-o", tmp_path / "out.vtk")
+    assert result.exit_code == 0
+    assert "Warning: " in result.stderr and "turn clockwise" in result.stderr
