@@ -33,6 +33,7 @@ test: $(VENV)/.installed-test
 
 bench: $(VENV)/.installed-test
 	$(PY) bench/bench.py
+	$(PY) bench/bench_convert.py
 
 bench-outline: $(VENV)/.installed-test
 	$(PY) bench/bench_outline.py

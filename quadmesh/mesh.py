@@ -179,6 +179,29 @@ def signed_areas(points: np.ndarray, polygons: np.ndarray) -> np.ndarray:
     points : (N, 2) float; polygons : (M, K) int node indices.
     Returns (M,) float64, positive for counter-clockwise polygons.
     """
-    x = points[:, 0][polygons]
-    y = points[:, 1][polygons]
-    return 0.5 * (x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y).sum(axis=1)
+    # Column by column, a chunk of polygons at a time (an axis of length 4
+    # crawls, and (M, 4) gathers of x and y were the summary's memory peak):
+    # the terms x_k y_k+1 - x_k+1 y_k added in order k = 0, 1, ... as the
+    # row sum did, so the same bits.
+    x, y = np.ascontiguousarray(points[:, 0]), np.ascontiguousarray(points[:, 1])
+    m, k = polygons.shape
+    out = np.empty(m)
+    for lo in range(0, m, _AREA_CHUNK):
+        rows = polygons[lo:lo + _AREA_CHUNK]
+        xs = [x[rows[:, c]] for c in range(k)]
+        ys = [y[rows[:, c]] for c in range(k)]
+        total = out[lo:lo + rows.shape[0]]
+        for c in range(k):
+            n = (c + 1) % k
+            term = xs[c] * ys[n]
+            term -= xs[n] * ys[c]
+            if c:
+                total += term
+            else:
+                total[:] = term
+        total *= 0.5
+    return out
+
+
+#: Polygons per pass in :func:`signed_areas` (temporaries stay in cache).
+_AREA_CHUNK = 1 << 15

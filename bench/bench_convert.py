@@ -1,0 +1,268 @@
+"""Conversion speed and memory (``make bench`` runs it after bench.py).
+
+``quadmesh convert`` of a Gmsh-made triangle mesh (a 2 x 1 plate with a
+hole, physical groups on the surface and two curves, about 1M triangles,
+binary MSH 4.1) into about 3M quads written as binary MSH 4.1, against
+
+* meshio alone: ``meshio.read`` of the input plus ``meshio.write`` of the
+  output quads (binary MSH 4.1) -- the goal is at most 2x this;
+* Gmsh's subdivision of the same triangles: ``gmsh.open`` the input,
+  ``Mesh.SubdivisionAlgorithm = 1``, ``gmsh.model.mesh.refine()`` (each
+  triangle split into three quads, as the paper's n = 2), binary write.
+
+Times are CPU seconds of one process (``time.process_time``: the machine
+is shared, wall time is noise), the minimum of ``--repeat`` runs, quadmesh
+and meshio interleaved in one process.  Memory is the peak RSS above the
+baseline of a fresh process that converts once, against the output arrays
+(points, quads, patch).  A cProfile (CPU timer) of one conversion follows.
+
+    python bench/bench_convert.py                  # ~1M triangles
+    python bench/bench_convert.py --triangles 2e5 --repeat 3 --json c.json
+
+The input is made once by Gmsh (about a minute at 1M triangles) and kept in
+``out/bench-convert/``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import io as text_io
+import json
+import math
+import os
+import pstats
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+CPU = time.process_time
+
+
+def make_input(path: Path, triangles: float) -> None:
+    """Mesh the plate with Gmsh into about ``triangles`` triangles (binary 4.1)."""
+    import gmsh
+
+    area = 2.0 - math.pi * 0.2 ** 2
+    h = math.sqrt(area / triangles / (math.sqrt(3) / 4))
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.option.setNumber("General.NumThreads", 1)
+        occ = gmsh.model.occ
+        occ.cut([(2, occ.addRectangle(0, 0, 0, 2, 1))], [(2, occ.addDisk(1, 0.5, 0, 0.2, 0.2))])
+        occ.synchronize()
+        gmsh.model.addPhysicalGroup(2, [t for _, t in gmsh.model.getEntities(2)], name="Plate")
+        hole, left = [], []
+        for _, t in gmsh.model.getEntities(1):
+            x, y, _ = occ.getCenterOfMass(1, t)
+            if abs(x - 1) < 1e-9 and abs(y - 0.5) < 1e-9:
+                hole.append(t)
+            elif abs(x) < 1e-9:
+                left.append(t)
+        gmsh.model.addPhysicalGroup(1, hole, name="Hole")
+        gmsh.model.addPhysicalGroup(1, left, name="Left")
+        gmsh.option.setNumber("Mesh.MeshSizeMin", h)
+        gmsh.option.setNumber("Mesh.MeshSizeMax", h)
+        gmsh.option.setNumber("Mesh.Algorithm", 5)
+        gmsh.model.mesh.generate(2)
+        gmsh.option.setNumber("Mesh.Binary", 1)
+        gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        temp = path.with_suffix(".part.msh")
+        gmsh.write(str(temp))
+        os.replace(temp, path)
+    finally:
+        gmsh.finalize()
+
+
+def _convert(source: Path, out: Path):
+    """One conversion as ``quadmesh convert SOURCE -o OUT --no-quality`` runs it:
+    the CPU seconds of its three steps, and the result."""
+    from quadmesh.convert import load_mesh_case, mesh_topology
+    from quadmesh.pipeline import pipeline
+
+    t0 = CPU()
+    case = load_mesh_case(source)
+    t1 = CPU()
+    topo = mesh_topology(case)
+    t2 = CPU()
+    result = pipeline(topo, quality=False, outputs=[out])
+    t3 = CPU()
+    return {"read": t1 - t0, "topology": t2 - t1, "pipeline": t3 - t2,
+            "total": t3 - t0}, result
+
+
+def run_times(source: Path, repeat: int, folder: Path) -> dict:
+    """Min CPU seconds of quadmesh's conversion and of meshio's read and write."""
+    import meshio
+
+    best: dict[str, float] = {}
+
+    def keep(key, value):
+        best[key] = min(best.get(key, math.inf), value)
+
+    out = folder / "quadmesh.msh"
+    for _ in range(repeat):
+        t = CPU()
+        mesh_in = meshio.read(source)
+        keep("meshio_read", CPU() - t)
+        del mesh_in
+        seconds, result = _convert(source, out)
+        for key, value in seconds.items():
+            keep(key, value)
+        mesh = result.mesh
+        quads_out = meshio.Mesh(mesh.points, [("quad", mesh.quads)])
+        t = CPU()
+        meshio.write(folder / "meshio.msh", quads_out, file_format="gmsh", binary=True)
+        keep("meshio_write", CPU() - t)
+        facts = {"triangles": result.topology.n_patches, "quads": mesh.n_quads,
+                 "nodes": mesh.n_nodes, "wall_phases": result.seconds,
+                 "output_mb": out.stat().st_size / 1e6}
+        del result, mesh, quads_out
+    best["meshio"] = best["meshio_read"] + best["meshio_write"]
+    best["ratio"] = best["total"] / best["meshio"]
+    return {**facts, "cpu": best}
+
+
+def run_memory(source: Path, folder: Path) -> dict:
+    """Peak RSS of one conversion in this (fresh) process, against its outputs."""
+    import quadmesh.convert  # noqa: F401  (imports before the baseline)
+    import quadmesh.pipeline  # noqa: F401
+    import meshio  # noqa: F401
+
+    Path("/proc/self/clear_refs").write_text("5")
+    base = _status_gb("VmRSS")
+    _, result = _convert(source, folder / "quadmesh.msh")
+    peak = _status_gb("VmHWM") - base
+    mesh = result.mesh
+    out = (mesh.points.nbytes + mesh.quads.nbytes + mesh.patch.nbytes) / 1e9
+    return {"peak_gb": peak, "output_gb": out, "peak_over_output": peak / out}
+
+
+def run_profile(source: Path, folder: Path, top: int = 14) -> str:
+    """cProfile (CPU timer) of one conversion, the top entries by own time."""
+    _convert(source, folder / "quadmesh.msh")           # warm the caches
+    profile = cProfile.Profile(CPU)
+    profile.runcall(_convert, source, folder / "quadmesh.msh")
+    text = text_io.StringIO()
+    pstats.Stats(profile, stream=text).sort_stats("tottime").print_stats(top)
+    lines = text.getvalue().splitlines()
+    start = next(i for i, line in enumerate(lines) if "ncalls" in line)
+    return "\n".join(line.replace(str(ROOT) + "/", "") for line in lines[start - 2:])
+
+
+def run_gmsh(source: Path, repeat: int, folder: Path) -> dict | None:
+    """Gmsh's subdivision of the same triangles: open, refine, binary write."""
+    try:
+        import gmsh
+    except ImportError:
+        return None
+    best: dict[str, float] = {}
+    for _ in range(repeat):
+        gmsh.initialize()
+        try:
+            gmsh.option.setNumber("General.Terminal", 0)
+            gmsh.option.setNumber("General.NumThreads", 1)
+            t0 = CPU()
+            gmsh.open(str(source))
+            t1 = CPU()
+            gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 1)
+            gmsh.model.mesh.refine()
+            t2 = CPU()
+            gmsh.option.setNumber("Mesh.Binary", 1)
+            gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
+            gmsh.write(str(folder / "gmsh.msh"))
+            t3 = CPU()
+            types, elements, _ = gmsh.model.mesh.getElements(2)
+            quads = sum(len(e) for ty, e in zip(types, elements) if ty == 3)
+        finally:
+            gmsh.finalize()
+        for key, value in (("read", t1 - t0), ("refine", t2 - t1), ("write", t3 - t2),
+                           ("total", t3 - t0)):
+            best[key] = min(best.get(key, math.inf), value)
+    return {"quads": quads, "cpu": best}
+
+
+def _status_gb(field: str) -> float:
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith(field + ":"):
+            return int(line.split()[1]) * 1024 / 1e9
+    return math.nan
+
+
+def _child(what: str, source: Path, repeat: int) -> dict | str:
+    proc = subprocess.run([sys.executable, __file__, "--one", what, str(source), str(repeat)],
+                          capture_output=True, text=True,
+                          env={**os.environ, "OMP_NUM_THREADS": "1"})
+    if proc.returncode:
+        raise SystemExit(f"bench_convert {what} failed:\n{proc.stderr}")
+    return json.loads(proc.stdout)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--triangles", type=float, default=1e6)
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--no-gmsh", action="store_true")
+    parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument("--one", nargs=3, help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.one:
+        what, source, repeat = args.one
+        from quadmesh._runtime import prefer_small_pages
+
+        prefer_small_pages()                 # as the CLI does
+        with tempfile.TemporaryDirectory(dir=ROOT) as folder:
+            run = {"times": run_times, "gmsh": run_gmsh}.get(what)
+            if run is not None:
+                out = run(Path(source), int(repeat), Path(folder))
+            elif what == "memory":
+                out = run_memory(Path(source), Path(folder))
+            else:
+                out = run_profile(Path(source), Path(folder))
+        print(json.dumps(out))
+        return 0
+
+    source = ROOT / "out" / "bench-convert" / f"plate-{args.triangles:.0e}.msh"
+    if not source.exists():
+        print(f"making {source.name} with Gmsh ...", flush=True)
+        make_input(source, args.triangles)
+    times = _child("times", source, args.repeat)
+    memory = _child("memory", source, 1)
+    c = times["cpu"]
+    print(f"convert {source.name}: {times['triangles']:,} triangles -> {times['quads']:,} "
+          f"quads, {times['nodes']:,} nodes (binary MSH 4.1, {times['output_mb']:.0f} MB)")
+    print(f"  CPU seconds, min of {args.repeat} (time.process_time, one process):")
+    print(f"    quadmesh  read+check {c['read']:.3f}  topology {c['topology']:.3f}  "
+          f"refine+summary+write {c['pipeline']:.3f}  = {c['total']:.3f} s  "
+          f"({times['quads'] / c['total'] / 1e6:.2f}M quads/s)")
+    print(f"    meshio    read {c['meshio_read']:.3f}  write {c['meshio_write']:.3f}  "
+          f"= {c['meshio']:.3f} s")
+    print(f"    quadmesh / meshio = {c['ratio']:.2f}  (goal <= 2)")
+    print(f"  peak memory {memory['peak_gb']:.3f} GB = {memory['peak_over_output']:.2f}x the "
+          f"output arrays ({memory['output_gb']:.3f} GB; goal <= 3)")
+    gmsh_row = None if args.no_gmsh else _child("gmsh", source, max(1, min(3, args.repeat)))
+    if gmsh_row:
+        g = gmsh_row["cpu"]
+        print(f"    gmsh      open {g['read']:.3f}  subdivision refine {g['refine']:.3f}  "
+              f"write {g['write']:.3f}  = {g['total']:.3f} s -> {gmsh_row['quads']:,} quads; "
+              f"quadmesh is {g['total'] / c['total']:.1f}x faster end to end, "
+              f"{(g['refine'] + g['write']) / (c['topology'] + c['pipeline']):.1f}x "
+              f"after reading")
+    profile = _child("profile", source, 1)
+    print("  cProfile of one conversion (CPU timer, by own time):")
+    print("\n".join("    " + line for line in profile.splitlines()))
+    if args.json:
+        args.json.write_text(json.dumps({"times": times, "memory": memory, "gmsh": gmsh_row,
+                                         "profile": profile}, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
