@@ -139,8 +139,9 @@ def _write_41(fh: BinaryIO, mesh: QuadMesh, groups: list[PhysicalGroup],
         return np.array([lo[0], lo[1], 0.0, hi[0], hi[1], 0.0])
 
     def whole_bbox() -> np.ndarray:
-        lo, hi = xy.min(axis=0), xy.max(axis=0)
-        return np.array([lo[0], lo[1], 0.0, hi[0], hi[1], 0.0])
+        # column by column: numpy's reductions over an axis of length 2 crawl
+        x, y = xy[:, 0], xy[:, 1]
+        return np.array([x.min(), y.min(), 0.0, x.max(), y.max(), 0.0])
 
     # $Entities: points, curves, surfaces (each with its physical tags)
     out = [np.array([len(points), len(curves), n_regions, 0], dtype=size_t).tobytes()]
