@@ -416,3 +416,17 @@ def test_cli_convert_warns_clockwise(tmp_path):
     result = _cli("convert", path, "-o", tmp_path / "out.vtk")
     assert result.exit_code == 0
     assert "Warning: " in result.stderr and "turn clockwise" in result.stderr
+
+
+def test_bundled_gmsh_plate():
+    """The README's example: cases/plate-gmsh.msh, made by the gmsh package."""
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parent.parent / "cases" / "plate-gmsh.msh"
+    case, topo, mesh = _convert(path)
+    check_mesh(mesh, topo, holes=1)
+    assert mesh.n_quads == 3 * topo.n_patches == 729
+    assert list(mesh.boundary_sets) == ["outer", "hole-1", "left-edge", "hole"]
+    assert mesh.region_names == ("plate-steel",)
+    assert np.array_equal(np.sort(mesh.boundary_sets["hole"], axis=0),
+                          np.sort(mesh.boundary_sets["hole-1"], axis=0))
