@@ -179,22 +179,23 @@ def signed_areas(points: np.ndarray, polygons: np.ndarray) -> np.ndarray:
     points : (N, 2) float; polygons : (M, K) int node indices.
     Returns (M,) float64, positive for counter-clockwise polygons.
     """
-    # Column by column, a chunk of polygons at a time (an axis of length 4
-    # crawls, and (M, 4) gathers of x and y were the summary's memory peak):
-    # the terms x_k y_k+1 - x_k+1 y_k added in order k = 0, 1, ... as the
-    # row sum did, so the same bits.
-    x, y = np.ascontiguousarray(points[:, 0]), np.ascontiguousarray(points[:, 1])
+    # A chunk of polygons at a time, corners gathered as (x, y) pairs (one
+    # cache line for both), terms by column (an axis of length K crawls):
+    # x_k y_k+1 - x_k+1 y_k added in order k = 0, 1, ... as the row sum did,
+    # so the same bits.  (M, K) gathers of x and y with rolled copies were
+    # the pipeline summary's memory peak.
+    pts = np.ascontiguousarray(points, dtype=np.float64)
     m, k = polygons.shape
     out = np.empty(m)
     for lo in range(0, m, _AREA_CHUNK):
         rows = polygons[lo:lo + _AREA_CHUNK]
-        xs = [x[rows[:, c]] for c in range(k)]
-        ys = [y[rows[:, c]] for c in range(k)]
+        corner = np.take(pts, rows, axis=0)              # (R, K, 2)
+        x, y = corner[..., 0], corner[..., 1]
         total = out[lo:lo + rows.shape[0]]
         for c in range(k):
             n = (c + 1) % k
-            term = xs[c] * ys[n]
-            term -= xs[n] * ys[c]
+            term = x[:, c] * y[:, n]
+            term -= x[:, n] * y[:, c]
             if c:
                 total += term
             else:
