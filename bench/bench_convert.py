@@ -2,7 +2,9 @@
 
 ``quadmesh convert`` of a Gmsh-made triangle mesh (a 2 x 1 plate with a
 hole, physical groups on the surface and two curves, about 1M triangles,
-binary MSH 4.1) into about 3M quads written as binary MSH 4.1, against
+binary MSH 4.1) into about 3M quads written as binary MSH 4.1 -- and of a
+random one (a Delaunay triangulation of jittered grid points, nodes and
+triangles shuffled) -- against
 
 * meshio alone: ``meshio.read`` of the input plus ``meshio.write`` of the
   output quads (binary MSH 4.1) -- the goal is at most 2x this;
@@ -16,10 +18,10 @@ and meshio interleaved in one process.  Memory is the peak RSS above the
 baseline of a fresh process that converts once, against the output arrays
 (points, quads, patch).  A cProfile (CPU timer) of one conversion follows.
 
-    python bench/bench_convert.py                  # ~1M triangles
-    python bench/bench_convert.py --triangles 2e5 --repeat 3 --json c.json
+    python bench/bench_convert.py                  # ~1M triangles, both inputs
+    python bench/bench_convert.py --input random --triangles 2e5 --repeat 3 --json c.json
 
-The input is made once by Gmsh (about a minute at 1M triangles) and kept in
+The inputs are made once (Gmsh: about a minute at 1M triangles) and kept in
 ``out/bench-convert/``.
 """
 
@@ -79,6 +81,29 @@ def make_input(path: Path, triangles: float) -> None:
         os.replace(temp, path)
     finally:
         gmsh.finalize()
+
+
+def make_random_input(path: Path, triangles: float, seed: int = 1) -> None:
+    """A Delaunay triangulation of jittered grid points in a shuffled order
+    (node and triangle numbers in no order at all), binary MSH 4.1 by meshio."""
+    import meshio
+    import numpy as np
+    from scipy.spatial import Delaunay
+
+    rng = np.random.default_rng(seed)
+    cells = max(2, round(math.sqrt(triangles / 2)))
+    x, y = np.meshgrid(np.arange(cells + 1, dtype=float), np.arange(cells + 1, dtype=float))
+    inner = (x > 0) & (x < cells) & (y > 0) & (y < cells)
+    x[inner] += rng.uniform(-0.3, 0.3, inner.sum())
+    y[inner] += rng.uniform(-0.3, 0.3, inner.sum())
+    points = np.stack([x.ravel(), y.ravel()], axis=1)[rng.permutation(x.size)]
+    tri = Delaunay(points).simplices
+    tri = tri[rng.permutation(tri.shape[0])]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temp = path.with_suffix(".part.msh")
+    meshio.write(temp, meshio.Mesh(points, [("triangle", tri)]), file_format="gmsh",
+                 binary=True)
+    os.replace(temp, path)
 
 
 def _convert(source: Path, out: Path):
@@ -209,6 +234,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--triangles", type=float, default=1e6)
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--input", choices=("plate", "random", "both"), default="both",
+                        help="the Gmsh-made plate, a shuffled random Delaunay mesh, or both")
     parser.add_argument("--no-gmsh", action="store_true")
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--one", nargs=3, help=argparse.SUPPRESS)
@@ -229,10 +256,20 @@ def main(argv=None) -> int:
         print(json.dumps(out))
         return 0
 
-    source = ROOT / "out" / "bench-convert" / f"plate-{args.triangles:.0e}.msh"
-    if not source.exists():
-        print(f"making {source.name} with Gmsh ...", flush=True)
-        make_input(source, args.triangles)
+    report = {}
+    for kind in ("plate", "random") if args.input == "both" else (args.input,):
+        source = ROOT / "out" / "bench-convert" / f"{kind}-{args.triangles:.0e}.msh"
+        if not source.exists():
+            print(f"making {source.name} ...", flush=True)
+            (make_input if kind == "plate" else make_random_input)(source, args.triangles)
+        report[kind] = _report(source, args, gmsh=kind == "plate" and not args.no_gmsh)
+    if args.json:
+        args.json.write_text(json.dumps(report, indent=1))
+    return 0
+
+
+def _report(source: Path, args, gmsh: bool) -> dict:
+    """Measure and print one input's rows."""
     times = _child("times", source, args.repeat)
     memory = _child("memory", source, 1)
     c = times["cpu"]
@@ -247,7 +284,7 @@ def main(argv=None) -> int:
     print(f"    quadmesh / meshio = {c['ratio']:.2f}  (goal <= 2)")
     print(f"  peak memory {memory['peak_gb']:.3f} GB = {memory['peak_over_output']:.2f}x the "
           f"output arrays ({memory['output_gb']:.3f} GB; goal <= 3)")
-    gmsh_row = None if args.no_gmsh else _child("gmsh", source, max(1, min(3, args.repeat)))
+    gmsh_row = _child("gmsh", source, max(1, min(3, args.repeat))) if gmsh else None
     if gmsh_row:
         g = gmsh_row["cpu"]
         print(f"    gmsh      open {g['read']:.3f}  subdivision refine {g['refine']:.3f}  "
@@ -258,10 +295,7 @@ def main(argv=None) -> int:
     profile = _child("profile", source, 1)
     print("  cProfile of one conversion (CPU timer, by own time):")
     print("\n".join("    " + line for line in profile.splitlines()))
-    if args.json:
-        args.json.write_text(json.dumps({"times": times, "memory": memory, "gmsh": gmsh_row,
-                                         "profile": profile}, indent=1))
-    return 0
+    return {"times": times, "memory": memory, "gmsh": gmsh_row, "profile": profile}
 
 
 if __name__ == "__main__":
