@@ -513,6 +513,14 @@ def convert(mesh_file, outputs, divisions, element_type, msh_version, max_quads,
 
     if quality_fields and no_quality:
         raise QuadmeshError("--quality-fields needs the metrics; drop --no-quality")
+    from . import io
+
+    # refuse a bad request before reading millions of triangles (the pipeline
+    # checks again, as for every entry point)
+    nodes_per_element = 4 if order == "1" else 9 if quad9 else 8
+    for out in outputs:
+        io.check_output(out, element_type=element_type, msh_version=msh_version,
+                        nodes_per_element=nodes_per_element)
     start = time.perf_counter()
     case = load_mesh_case(mesh_file, divisions, on_warning=lambda m: _warn([m]))
     read = time.perf_counter()

@@ -430,3 +430,9 @@ def test_bundled_gmsh_plate():
     assert mesh.region_names == ("plate-steel",)
     assert np.array_equal(np.sort(mesh.boundary_sets["hole"], axis=0),
                           np.sort(mesh.boundary_sets["hole-1"], axis=0))
+
+
+def test_cli_convert_checks_outputs_first(tmp_path):
+    result = _cli("convert", tmp_path / "missing.msh", "-o", tmp_path / "out.xyz")
+    assert result.exit_code == 2
+    assert "out.xyz" in result.stderr and "missing.msh" not in result.stderr
