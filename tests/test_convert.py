@@ -436,3 +436,30 @@ def test_cli_convert_checks_outputs_first(tmp_path):
     result = _cli("convert", tmp_path / "missing.msh", "-o", tmp_path / "out.xyz")
     assert result.exit_code == 2
     assert "out.xyz" in result.stderr and "missing.msh" not in result.stderr
+
+
+@pytest.mark.parametrize("order", ["1", "2"], ids=["CPS4", "CPS8"])
+def test_calculix_runs_a_converted_mesh(tmp_path, order):
+    """CalculiX solves the converted Gmsh plate: the left edge fixed, the
+    hole under pressure, both by the names of the Gmsh groups."""
+    import os
+    import shutil
+    import subprocess
+    from pathlib import Path
+
+    ccx = shutil.which("ccx")
+    if ccx is None:
+        pytest.skip("CalculiX 'ccx' is not on PATH")
+    source = Path(__file__).resolve().parent.parent / "cases" / "plate-gmsh.msh"
+    result = _cli("convert", source, "--order", order, "-o", tmp_path / "mesh.inp")
+    assert result.exit_code == 0, result.stderr
+    (tmp_path / "job.inp").write_text(
+        "*INCLUDE, INPUT=mesh.inp\n*MATERIAL, NAME=STEEL\n*ELASTIC\n210000., 0.3\n"
+        "*SOLID SECTION, ELSET=EALL, MATERIAL=STEEL\n1.\n*BOUNDARY\nleft-edge, 1, 2\n"
+        "*STEP\n*STATIC\n*DSLOAD\nhole, P, 1.\n*NODE PRINT, NSET=NALL\nU\n*END STEP\n")
+    run = subprocess.run([ccx, "-i", "job"], cwd=tmp_path, capture_output=True, text=True,
+                         timeout=300, env={**os.environ, "OMP_NUM_THREADS": "1"})
+    assert run.returncode == 0 and "ERROR" not in run.stdout.upper(), run.stdout
+    rows = [line.split() for line in (tmp_path / "job.dat").read_text().splitlines()]
+    u = np.array([r[1:3] for r in rows if len(r) >= 3 and r[0].isdigit()], dtype=float)
+    assert np.isfinite(u).all() and np.abs(u).max() > 0
