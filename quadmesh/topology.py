@@ -646,7 +646,7 @@ class _Checker:
         kind = "stable" if descents < keys.size >> 10 else None
         side_bits = max(1, int(4 * n_p - 1).bit_length())
         if 2 * bits + side_bits <= 63:
-            # The payload fits under the key (up to ~1.5M patches): sort the
+            # The payload fits under the key (up to ~2M triangles): sort the
             # keys themselves, which numpy's SIMD sort does ~6x faster than
             # it argsorts them, and no order to gather through.
             keys <<= side_bits
