@@ -35,6 +35,7 @@ test: $(VENV)/.installed-test
 bench: $(VENV)/.installed-test
 	$(PY) bench/bench.py
 	$(PY) bench/bench_summary.py
+	$(PY) bench/bench_convert.py
 
 bench-summary: $(VENV)/.installed-test
 	$(PY) bench/bench_summary.py
