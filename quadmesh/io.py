@@ -624,13 +624,19 @@ def _write_inp(
 
 
 def _write_elset(fh: BinaryIO, name: str, ids: np.ndarray) -> None:
-    """``*ELSET`` of sorted 1-based ``ids`` (K,), by ranges when that is shorter."""
-    starts = np.flatnonzero(np.diff(ids, prepend=-1) != 1) if ids.size else ids
-    if 3 * starts.size < ids.size:        # e.g. a region: a few runs of elements
-        ends = np.append(starts[1:], ids.size) - 1
-        fh.write(f"*ELSET, ELSET={name}, GENERATE\n".encode("ascii"))
-        ones = np.ones(starts.size, dtype=np.int64)
-        fh.write(_join_rows([_int_field(ids[starts]), _int_field(ids[ends]), _int_field(ones)]))
+    """``*ELSET`` of sorted 1-based ``ids`` (K,): ``GENERATE`` when they are one
+    run ``a..b`` of more than three ids (e.g. a region of a single patch), else
+    the ids listed.
+
+    Abaqus allows several ``start, end, step`` lines under one ``GENERATE``,
+    but meshio 5.3.5's reader takes exactly one, and repeating the keyword
+    with the same name adds to the set in Abaqus but replaces it in meshio;
+    so a set of several runs is listed id by id.
+    """
+    one_run = ids.size > 3 and int(ids[-1]) - int(ids[0]) == ids.size - 1
+    if one_run:
+        fh.write(f"*ELSET, ELSET={name}, GENERATE\n{int(ids[0])},{int(ids[-1])},1\n"
+                 .encode("ascii"))
     else:
         fh.write(f"*ELSET, ELSET={name}\n".encode("ascii"))
         _write_id_lines(fh, ids)
@@ -645,7 +651,7 @@ def _write_id_lines(fh: BinaryIO, ids: np.ndarray) -> None:
         block = ids[start:min(start + _CHUNK_ROWS * per, full)].reshape(-1, per)
         fh.write(_join_rows([_int_field(block[:, j]) for j in range(per)]))
     if full < ids.size:
-        rest = ids[full:, None]
+        rest = ids[None, full:]            # the last, shorter line
         fh.write(_join_rows([_int_field(rest[:, j]) for j in range(rest.shape[1])]))
 
 

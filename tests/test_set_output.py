@@ -183,6 +183,8 @@ def test_inp_sets_and_surfaces(tmp_path, name, order):
         assert sets[("*NSET", set_name)] == (nodes + 1).tolist()
     for r, region in enumerate(mesh.region_names):
         assert sets[("*ELSET", region)] == (np.flatnonzero(mesh.regions == r) + 1).tolist()
+    if order == 1:
+        assert_meshio_reads_inp(tmp_path / "mesh.inp", mesh)
 
 
 BIAXIAL = """\
@@ -272,6 +274,75 @@ def test_calculix_runs_every_8_node_type(tmp_path, element_type):
     dat = run_ccx(tmp_path, deck)
     assert "displacements" in dat
     assert f"TYPE={element_type}" in (tmp_path / "mesh.inp").read_text()
+
+
+#: id -> (case file, scheme, outline size): bundled cases whose .inp must read
+#: in meshio 5.3.5.  The graded disc's blocks and the fine quarter plate have
+#: face sets of several runs of elements (once several data lines under one
+#: GENERATE, which meshio's reader refuses).
+MESHIO_INP_CASES = {
+    "graded-disc-blocks": ("graded-disc.yaml", "blocks", None),
+    "graded-disc": ("graded-disc.yaml", None, None),
+    "cracked-square": ("cracked-square.yaml", None, None),
+    "square-hole-ring8-blocks": ("square-hole-ring8.yaml", "blocks", None),
+    "outline-quarter-plate-0.015": ("outline-quarter-plate.yaml", None, 0.015),
+    "outline-plate-two-holes": ("outline-plate-two-holes.yaml", None, None),
+}
+
+
+def bundled(file: str, scheme: str | None, size: float | None) -> quadmesh.QuadMesh:
+    if size is None:
+        case = quadmesh.load_case(CASES / file)
+    else:
+        data = yaml.safe_load((CASES / file).read_text())
+        case = quadmesh.case_from_data({**data, "size": size})
+    return quadmesh.build(case, scheme=scheme)
+
+
+def assert_meshio_reads_inp(path: Path, mesh: quadmesh.QuadMesh) -> None:
+    """meshio reads ``path`` with the mesh's nodes, quads and every set's size."""
+    back = meshio.read(path, file_format="abaqus")
+    assert back.points.shape[0] == mesh.n_nodes
+    assert [(b.type, len(b.data)) for b in back.cells] == [("quad", mesh.n_quads)]
+    np.testing.assert_array_equal(back.cells[0].data, mesh.quads)
+    for name in mesh.boundary_sets:
+        assert back.point_sets[name].size == mesh.set_nodes(name).size, name
+    for name, nodes in mesh.node_sets.items():
+        assert back.point_sets[name].size == nodes.size, name
+    for r, name in enumerate(mesh.region_names):
+        assert back.cell_sets[name][0].size == int((mesh.regions == r).sum()), name
+    for name, sides in mesh.boundary_sets.items():
+        for k in range(4):
+            on_k = np.unique(sides[sides[:, 1] == k, 0])
+            if on_k.size:
+                np.testing.assert_array_equal(back.cell_sets[f"_{name}_S{k + 1}"][0], on_k)
+
+
+@pytest.mark.parametrize("case_id", MESHIO_INP_CASES)
+def test_meshio_reads_the_inp_of_bundled_cases(tmp_path, case_id):
+    mesh = bundled(*MESHIO_INP_CASES[case_id])
+    io.write(tmp_path / "mesh.inp", mesh)
+    assert_meshio_reads_inp(tmp_path / "mesh.inp", mesh)
+    text = (tmp_path / "mesh.inp").read_text()
+    # GENERATE only for one run: exactly one 'start,end,1' line under it
+    lines = text.splitlines()
+    for i, line in enumerate(lines):
+        if line.startswith("*") and line.endswith(", GENERATE"):
+            assert not lines[i + 2].strip()[:1].isdigit(), lines[i:i + 3]
+
+
+def test_elset_of_several_runs_is_listed(tmp_path):
+    out = tmp_path / "set.txt"
+    with open(out, "wb") as fh:
+        io._write_elset(fh, "one", np.arange(5, 25))
+        io._write_elset(fh, "two", np.r_[1:10, 20:30])
+        io._write_elset(fh, "short", np.arange(1, 4))
+    lines = out.read_text().splitlines()
+    assert lines[:2] == ["*ELSET, ELSET=one, GENERATE", "5,24,1"]
+    assert lines[2] == "*ELSET, ELSET=two"
+    listed = [int(v) for line in lines[3:5] for v in line.split(",")]
+    assert listed == [*range(1, 10), *range(20, 30)]
+    assert lines[5:] == ["*ELSET, ELSET=short", "1,2,3"]
 
 
 def test_inp_element_type_follows_the_order(tmp_path):
