@@ -31,6 +31,7 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
+from . import floattext
 from .errors import MeshReadError, OutputError
 from .mesh import QuadMesh
 from .msh import physical_groups, write_msh
@@ -688,25 +689,32 @@ def _write_csv(paths: list[Path], mesh: QuadMesh, points: np.ndarray,
 
 
 def _write_set_rows(fh: BinaryIO, mesh: QuadMesh) -> None:
-    faces = np.array(["S1", "S2", "S3", "S4"], dtype=object)
+    faces = np.frombuffer(b"S1S2S3S4", dtype=np.uint8).reshape(4, 2)
     regions = mesh.regions
-    tables = []
+    tables = []                      # (set name, kind: bytes or face (K,), 1-based ids)
     for name, sides in mesh.boundary_sets.items():
         nodes = mesh.set_nodes(name)
-        tables += [(name, np.full(nodes.size, "node", dtype=object), nodes + 1),
-                   (name, faces[sides[:, 1]], sides[:, 0] + 1)]
+        tables += [(name, b"node", nodes + 1), (name, sides[:, 1], sides[:, 0] + 1)]
     for name, nodes in mesh.node_sets.items():
-        tables.append((name, np.full(nodes.size, "node", dtype=object), nodes + 1))
+        tables.append((name, b"node", nodes + 1))
     for r, name in enumerate(mesh.region_names):
-        members = np.flatnonzero(regions == r)
-        tables.append((name, np.full(members.size, "element", dtype=object), members + 1))
+        tables.append((name, b"element", np.flatnonzero(regions == r) + 1))
     for name, kind, ids in tables:
         for start in range(0, ids.size, _CHUNK_ROWS):
             stop = start + _CHUNK_ROWS
-            k = ids[start:stop].size
-            fh.write(_join_rows([_text_field(np.full(k, name, dtype=object)),
-                                 _text_field(kind[start:stop]),
-                                 _int_field(ids[start:stop].astype(np.int64))]))
+            block = ids[start:stop].astype(np.int64)
+            k = block.size
+            kind_field = _constant_field(kind, k) if isinstance(kind, bytes) else \
+                (faces[kind[start:stop]], np.ones((k, 2), dtype=bool))
+            fh.write(_join_rows([_constant_field(name.encode("ascii"), k), kind_field,
+                                 _int_field(block)]))
+
+
+def _constant_field(text: bytes, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """The same ASCII ``text`` on each of ``k`` rows, as a field (K, W)."""
+    chars = np.frombuffer(text, dtype=np.uint8)[None, :]
+    return (np.broadcast_to(chars, (k, chars.shape[1])),
+            np.ones((k, chars.shape[1]), dtype=bool))
 
 
 def _write_node_rows(fh: BinaryIO, points: np.ndarray, max_width: int | None,
@@ -715,8 +723,9 @@ def _write_node_rows(fh: BinaryIO, points: np.ndarray, max_width: int | None,
     for start in range(0, points.shape[0], _CHUNK_ROWS):
         xy = points[start : start + _CHUNK_ROWS]
         ids = np.arange(start + 1, start + 1 + xy.shape[0], dtype=np.int64)
-        texts = _real_texts(xy.ravel(), max_width).reshape(xy.shape)
-        fields = [_int_field(ids), _text_field(texts[:, 0]), _text_field(texts[:, 1])]
+        chars, keep = _real_field(xy.ravel(), max_width)
+        chars, keep = chars.reshape(*xy.shape, -1), keep.reshape(*xy.shape, -1)
+        fields = [_int_field(ids), (chars[:, 0], keep[:, 0]), (chars[:, 1], keep[:, 1])]
         fh.write(_join_rows(fields))
         progress(xy.shape[0])
 
@@ -775,6 +784,33 @@ def _join_rows(fields: list[tuple[np.ndarray, np.ndarray]]) -> bytes:
         chars += [c, np.full((n_rows, 1), sep, dtype=np.uint8)]
         keeps += [k, np.ones((n_rows, 1), dtype=bool)]
     return np.hstack(chars)[np.hstack(keeps)].tobytes()
+
+
+def _real_field(values: np.ndarray, max_width: int | None) -> tuple[np.ndarray, np.ndarray]:
+    """The texts of :func:`_real_texts` for float64 ``values`` (K,) as a field.
+
+    The same bytes, faster: :func:`quadmesh.floattext.repr_field` computes
+    ``repr`` for the whole array by integer arithmetic (about 3x faster than
+    ``repr`` itself); the few values it leaves (|x| < 1e-4 or >= 2**49, zero
+    excepted) and, with ``max_width``, the texts longer than that (only
+    0 < |x| < 0.1 can be, in its range) go through :func:`_real_texts`.
+    """
+    chars, keep, done = floattext.repr_field(values)
+    redo = ~done
+    if max_width is not None:
+        small = np.flatnonzero(done & (np.abs(values) < 0.1))
+        redo[small[keep[small].sum(axis=1) > max_width]] = True
+    redo = np.flatnonzero(redo)
+    if redo.size:
+        texts, text_keep = _text_field(_real_texts(values[redo], max_width))
+        width = texts.shape[1]
+        if width > chars.shape[1]:
+            pad = width - chars.shape[1]
+            chars = np.pad(chars, ((0, 0), (0, pad)))
+            keep = np.pad(keep, ((0, 0), (0, pad)))
+        chars[redo, :width], keep[redo, :width] = texts, text_keep
+        keep[redo, width:] = False
+    return chars, keep
 
 
 def _real_texts(values: np.ndarray, max_width: int | None) -> np.ndarray:
