@@ -7,9 +7,15 @@ size (the least any mesher must spend).  Then Gmsh's subdivision pipeline
 (``Mesh.Algorithm = 6`` + ``Mesh.SubdivisionAlgorithm = 1``, the same split of
 triangles into three quads) meshes the same outline at about 1M quads.
 
-    python bench/bench.py                 # 1M and 10M quads, Gmsh at 1M
+Then the writers against meshio's (``writer_rows``) on the 16-sector annulus
+ring of ``bench/cases/annulus-ring.yaml`` at 1M and 5M quads: per format, our
+writer alone and meshio's writer alone on the same mesh, timed in one process,
+and the whole ``quadmesh build`` (a subprocess) against that meshio write.
+
+    python bench/bench.py                 # 1M and 10M quads, Gmsh at 1M, writers
     python bench/bench.py --sizes 1e6,1e7,1e8 --writers vtu,msh
     python bench/bench.py --no-gmsh --json bench.json
+    python bench/bench.py --only-writers --writer-sizes 1M
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ import argparse
 import json
 import math
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -190,6 +197,127 @@ def _boundary_polygons(topo) -> list[list[tuple[float, float]]]:
     return sorted(loops, key=lambda lp: -abs(area(lp)))
 
 
+# --------------------------------------------------------------------------
+# Writers against meshio (issue 15): the ring at 1M and 5M quads
+
+WRITER_CASE = ROOT / "bench" / "cases" / "annulus-ring.yaml"
+#: label -> divisions of the ring (layers 3n/4): 985,680 and 4,960,080 quads.
+WRITER_SIZES = {"1M": 296, "5M": 664}
+#: meshio's writer each of our formats is held against (``.csv``: its Abaqus).
+MESHIO_WRITERS = {
+    "vtu": ("vtu", {"binary": True, "compression": None}, "binary VTU, uncompressed"),
+    "msh": ("gmsh", {"binary": True}, "gmsh 4.1 binary"),
+    "inp": ("abaqus", {}, "Abaqus"),
+}
+WRITER_TARGETS = {"vtu": 1.0, "msh": 2.0, "inp": 0.33, "csv": 0.33}
+
+
+def _timed(action, reps: int) -> tuple[float, float]:
+    """(CPU seconds of this process, wall seconds): the least of ``reps`` runs."""
+    cpu = wall = math.inf
+    for _ in range(reps):
+        c, w = time.process_time(), time.perf_counter()
+        action()
+        cpu, wall = min(cpu, time.process_time() - c), min(wall, time.perf_counter() - w)
+    return cpu, wall
+
+
+def writers_one(label: str, formats: list[str], reps: int, abaqus_reps: int,
+                folder: Path) -> dict:
+    """Our writer and meshio's, alone, on the ring's mesh, in this process."""
+    import meshio
+
+    result = quadmesh.pipeline(WRITER_CASE, divisions=WRITER_SIZES[label], quality=False)
+    mesh = result.mesh
+    # meshio gets the bare mesh (3-D points, one quad block, no sets): less
+    # than our files carry.  Building it is not timed.
+    plain = meshio.Mesh(np.column_stack([mesh.points, np.zeros(mesh.n_nodes)]),
+                        [("quad", mesh.quads)])
+    row = {"label": label, "quads": mesh.n_quads, "nodes": mesh.n_nodes, "ours": {},
+           "meshio": {}}
+    for ext in formats:
+        path = folder / f"ours.{ext}"
+        row["ours"][ext] = _timed(lambda: quadmesh.write(path, mesh), reps)
+        row[f"bytes_{ext}"] = sum(p.stat().st_size for p in folder.glob("ours.*"))
+        for p in folder.iterdir():
+            p.unlink()
+    for ext in dict.fromkeys({"csv": "inp"}.get(e, e) for e in formats):
+        file_format, options, _ = MESHIO_WRITERS[ext]
+        path = folder / f"meshio.{ext}"
+        n = abaqus_reps if ext == "inp" else reps
+        row["meshio"][ext] = _timed(
+            lambda: meshio.write(path, plain, file_format=file_format, **options), n)
+        path.unlink()
+    return row
+
+
+def whole_build(label: str, ext: str, reps: int, folder: Path) -> dict:
+    """``quadmesh build`` of the ring to ``.ext`` in a subprocess: the least wall
+    time and CPU time (user + system) of ``reps`` runs, and its --json seconds."""
+    command = [sys.executable, "-m", "quadmesh", "build", str(WRITER_CASE),
+               "--divisions", str(WRITER_SIZES[label]), "-o", str(folder / f"build.{ext}"),
+               "--json"]
+    best = {"wall": math.inf, "cpu": math.inf}
+    for _ in range(reps):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t = time.perf_counter()
+        proc = subprocess.run(command, capture_output=True, text=True, cwd=ROOT,
+                              env={**os.environ, "OMP_NUM_THREADS": "1"})
+        wall = time.perf_counter() - t
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        if proc.returncode:
+            raise RuntimeError(f"quadmesh build failed:\n{proc.stderr}")
+        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        if wall < best["wall"]:
+            best["seconds"] = json.loads(proc.stdout)["seconds"]
+        best["wall"], best["cpu"] = min(best["wall"], wall), min(best["cpu"], cpu)
+        for p in folder.iterdir():
+            p.unlink()
+    return best
+
+
+def writer_rows(labels: list[str], formats: list[str], reps: int) -> list[dict]:
+    """One fresh process per size for the writers alone, then the builds."""
+    rows = []
+    for label in labels:
+        big = WRITER_SIZES[label] > 400
+        abaqus_reps = 1 if big else reps         # meshio's Abaqus: ~10 s a 1M quads
+        proc = subprocess.run([sys.executable, __file__, "--writers-one", label,
+                               ",".join(formats), str(reps), str(abaqus_reps)],
+                              capture_output=True, text=True,
+                              env={**os.environ, "OMP_NUM_THREADS": "1"})
+        if proc.returncode:
+            print(f"writers at {label}: failed\n{proc.stderr}", file=sys.stderr)
+            continue
+        row = json.loads(proc.stdout)
+        row["abaqus_reps"], row["reps"] = abaqus_reps, reps
+        with tempfile.TemporaryDirectory(dir=ROOT) as folder:
+            row["build"] = {ext: whole_build(label, ext, 1 if big else reps, Path(folder))
+                            for ext in formats}
+        row["build_reps"] = 1 if big else reps
+        rows.append(row)
+        print(_writer_text(row), flush=True)
+    return rows
+
+
+def _writer_text(row: dict) -> str:
+    lines = [f"writers, annulus ring, {row['quads']:,} quads, {row['nodes']:,} nodes "
+             f"(CPU s, least of {row['reps']} runs; meshio's Abaqus {row['abaqus_reps']}, "
+             f"whole build {row['build_reps']}; wall s in brackets)",
+             f"  {'format':6s} {'ours alone':>17s} {'meshio alone':>17s} {'ratio':>6s}  "
+             f"{'whole build':>17s} {'ratio':>6s} {'goal':>5s}  against  | build phases"]
+    for ext, (cpu, wall) in row["ours"].items():
+        against = {"csv": "inp"}.get(ext, ext)
+        m_cpu, m_wall = row["meshio"][against]
+        b = row["build"][ext]
+        phases = " ".join(f"{k} {v:.2f}" for k, v in b["seconds"].items())
+        lines.append(
+            f"  .{ext:5s} {cpu:8.2f} ({wall:6.2f}) {m_cpu:8.2f} ({m_wall:6.2f}) "
+            f"{cpu / m_cpu:6.2f}  {b['cpu']:8.2f} ({b['wall']:6.2f}) {b['cpu'] / m_cpu:6.2f} "
+            f"{WRITER_TARGETS[ext]:5.2f}  meshio {MESHIO_WRITERS[against][2]} | {phases}")
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cases", default=",".join(CASES))
@@ -199,7 +327,22 @@ def main(argv=None) -> int:
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--one", nargs=3, metavar=("CASE", "QUADS", "WRITERS"),
                         help=argparse.SUPPRESS)
+    parser.add_argument("--writer-sizes", default=",".join(WRITER_SIZES),
+                        help="writers against meshio at these sizes (1M, 5M; '' for none)")
+    parser.add_argument("--writer-reps", type=int, default=3)
+    parser.add_argument("--only-writers", action="store_true")
+    parser.add_argument("--writers-one", nargs=4, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.writers_one:
+        from quadmesh._runtime import prefer_small_pages
+
+        prefer_small_pages()                 # as the CLI does
+        label, formats, reps, abaqus_reps = args.writers_one
+        with tempfile.TemporaryDirectory(dir=ROOT) as folder:
+            row = writers_one(label, formats.split(","), int(reps), int(abaqus_reps),
+                              Path(folder))
+        print(json.dumps(row))
+        return 0
     if args.one:
         from quadmesh._runtime import prefer_small_pages
 
@@ -212,7 +355,7 @@ def main(argv=None) -> int:
         return 0
 
     rows, gmsh_rows = [], []
-    for name in args.cases.split(","):
+    for name in ([] if args.only_writers else args.cases.split(",")):
         for size in args.sizes.split(","):
             writers = args.writers if float(size) <= 1e7 else "vtu,msh"
             proc = subprocess.run([sys.executable, __file__, "--one", name, size, writers],
@@ -236,8 +379,12 @@ def main(argv=None) -> int:
                       f"{g['seconds']:.2f} s ({g['quads_per_second']:,.0f} quads/s)"
                       + (f"; quadmesh is {speedup:,.0f}x faster" if speedup else ""),
                       flush=True)
+    labels = [w for w in args.writer_sizes.split(",") if w]
+    writers = writer_rows(labels, [w for w in WRITERS if w in args.writers.split(",")],
+                          args.writer_reps)
     if args.json:
-        args.json.write_text(json.dumps({"quadmesh": rows, "gmsh": gmsh_rows}, indent=1))
+        args.json.write_text(json.dumps({"quadmesh": rows, "gmsh": gmsh_rows,
+                                         "writers": writers}, indent=1))
     return 0
 
 

@@ -139,8 +139,9 @@ def _write_41(fh: BinaryIO, mesh: QuadMesh, groups: list[PhysicalGroup],
         return np.array([lo[0], lo[1], 0.0, hi[0], hi[1], 0.0])
 
     def whole_bbox() -> np.ndarray:
-        lo, hi = xy.min(axis=0), xy.max(axis=0)
-        return np.array([lo[0], lo[1], 0.0, hi[0], hi[1], 0.0])
+        # column by column: xy.min(axis=0) on (N, 2) is ten times slower
+        x, y = xy[:, 0], xy[:, 1]
+        return np.array([x.min(), y.min(), 0.0, x.max(), y.max(), 0.0])
 
     # $Entities: points, curves, surfaces (each with its physical tags)
     out = [np.array([len(points), len(curves), n_regions, 0], dtype=size_t).tobytes()]
@@ -167,11 +168,15 @@ def _write_41(fh: BinaryIO, mesh: QuadMesh, groups: list[PhysicalGroup],
     n = mesh.n_nodes
     fh.write(b"$Nodes\n" + np.array([1, n, 1, n], size_t).tobytes()
              + np.array([2, 1, 0], c_int).tobytes() + np.array([n], size_t).tobytes())
+    tags = np.arange(1, min(_CHUNK, n) + 1, dtype=size_t)
     for lo in range(0, n, _CHUNK):
-        fh.write(np.arange(lo + 1, min(lo + _CHUNK, n) + 1, dtype=size_t).tobytes())
+        block = tags[:min(_CHUNK, n - lo)]
+        fh.write(memoryview(block + np.uint64(lo)).cast("B"))
+    xyz = np.zeros((min(_CHUNK, n), 3), dtype="<f8")          # z stays 0
     for lo in range(0, n, _CHUNK):
-        block = xy[lo:lo + _CHUNK]
-        fh.write(np.column_stack([block, np.zeros(block.shape[0])]).tobytes())
+        block = xyz[:min(_CHUNK, n - lo)]
+        block[:, :2] = xy[lo:lo + _CHUNK]
+        fh.write(memoryview(block).cast("B"))
         progress(block.shape[0])
     fh.write(b"\n$EndNodes\n")
 
@@ -194,12 +199,16 @@ def _write_41(fh: BinaryIO, mesh: QuadMesh, groups: list[PhysicalGroup],
     for dim, entity, etype, index, nodes in blocks:
         fh.write(np.array([dim, entity, etype], c_int).tobytes()
                  + np.array([index.size], size_t).tobytes())
+        # rows (tag, node tags...) as size_t, filled in place chunk by chunk
+        rows = np.empty((min(_CHUNK, index.size), 1 + nodes.shape[1]), dtype=size_t)
         for lo in range(0, index.size, _CHUNK):
-            rows = np.column_stack([index[lo:lo + _CHUNK] + 1,
-                                    nodes[lo:lo + _CHUNK].astype(np.int64) + 1])
-            fh.write(rows.astype(size_t).tobytes())
+            block = rows[:min(_CHUNK, index.size - lo)]
+            block[:, 0] = index[lo:lo + _CHUNK]
+            block[:, 1:] = nodes[lo:lo + _CHUNK]
+            block += np.uint64(1)
+            fh.write(memoryview(block).cast("B"))
             if dim == 2:
-                progress(rows.shape[0])
+                progress(block.shape[0])
     fh.write(b"\n$EndElements\n")
     return (np.concatenate([np.zeros(0, np.int64)] + [sides[:, 0] for sides, _ in curves]),
             np.array([node for node, _ in points], dtype=np.int64))
