@@ -329,7 +329,7 @@ def main(argv=None) -> int:
                         help=argparse.SUPPRESS)
     parser.add_argument("--writer-sizes", default=",".join(WRITER_SIZES),
                         help="writers against meshio at these sizes (1M, 5M; '' for none)")
-    parser.add_argument("--writer-reps", type=int, default=3)
+    parser.add_argument("--writer-reps", type=int, default=2)
     parser.add_argument("--only-writers", action="store_true")
     parser.add_argument("--writers-one", nargs=4, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)

@@ -48,9 +48,10 @@ def shortest_digits(values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
     done = (magnitude >= _LOW) & (magnitude < _HIGH)
     digits = np.zeros(values.shape, dtype=np.uint64)
     exponent = np.zeros(values.shape, dtype=np.int64)
-    at = np.flatnonzero(done)
+    # usually every value: a slice then, not a gather and two scatters
+    at = slice(None) if done.all() else np.flatnonzero(done)
     done |= magnitude == 0
-    if not at.size:
+    if not isinstance(at, slice) and not at.size:
         return digits, exponent, done
     x = magnitude[at]
     bits = x.view(np.uint64)
@@ -75,6 +76,7 @@ def shortest_digits(values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
     # The range guarantees these; checked anyway, as it costs little.
     fits = (shift >= 1) & (shift <= 63) & (p_hi >> shift.astype(np.uint64) == 0)
     if not fits.all():                                    # pragma: no cover
+        at = np.arange(values.size)[at]
         done[at[~fits]] = False
         at, k, even = at[fits], k[fits], even[fits]
         vr, vm, vp = vr[fits], vm[fits], vp[fits]
@@ -102,21 +104,13 @@ def repr_field(values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     digits, exponent, done = shortest_digits(values)
     k = values.shape[0]
-    # fixed notation: integer part, '.', a fraction of f >= 1 digits
+    # fixed notation: integer part, '.', a fraction of f >= 1 digits.  digits
+    # < 10**18 < 10**19, so a fraction of 19 or more digits has no integer part.
     frac_digits = np.maximum(-exponent, 1)
-    int_part = digits.copy()
-    frac = np.zeros_like(digits)
-    up = np.flatnonzero(exponent > 0)
-    int_part[up] *= _POW10[exponent[up]]
-    down = np.flatnonzero(exponent < 0)
-    small = -exponent[down] >= _POW10.size                    # 0.000ddd: no integer part
-    frac[down[small]] = digits[down[small]]
-    int_part[down[small]] = 0
-    down = down[~small]
-    p = _POW10[-exponent[down]]
-    whole = digits[down] // p
-    int_part[down] = whole
-    frac[down] = digits[down] - whole * p
+    p = _POW10[np.clip(-exponent, 0, _POW10.size - 1)]
+    whole = digits // p
+    frac = digits - whole * p
+    int_part = whole * _POW10[np.maximum(exponent, 0)]        # exponent > 0: 120.0
     int_chars = _digit_columns(int_part)
     int_keep = np.logical_or.accumulate(int_chars != ord("0"), axis=1)
     int_keep[:, -1] = True                                    # 0 is written "0"
