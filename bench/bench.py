@@ -305,7 +305,8 @@ def _writer_text(row: dict) -> str:
              f"(CPU s, least of {row['reps']} runs; meshio's Abaqus {row['abaqus_reps']}, "
              f"whole build {row['build_reps']}; wall s in brackets)",
              f"  {'format':6s} {'ours alone':>17s} {'meshio alone':>17s} {'ratio':>6s}  "
-             f"{'whole build':>17s} {'ratio':>6s} {'goal':>5s}  against  | build phases"]
+             f"{'whole build':>17s} {'ratio (wall)':>13s} {'goal':>5s}  against  "
+             f"| build phases (wall s)"]
     for ext, (cpu, wall) in row["ours"].items():
         against = {"csv": "inp"}.get(ext, ext)
         m_cpu, m_wall = row["meshio"][against]
@@ -314,6 +315,7 @@ def _writer_text(row: dict) -> str:
         lines.append(
             f"  .{ext:5s} {cpu:8.2f} ({wall:6.2f}) {m_cpu:8.2f} ({m_wall:6.2f}) "
             f"{cpu / m_cpu:6.2f}  {b['cpu']:8.2f} ({b['wall']:6.2f}) {b['cpu'] / m_cpu:6.2f} "
+            f"({b['wall'] / m_wall:5.2f}) "
             f"{WRITER_TARGETS[ext]:5.2f}  meshio {MESHIO_WRITERS[against][2]} | {phases}")
     return "\n".join(lines)
 
