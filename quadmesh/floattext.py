@@ -59,8 +59,10 @@ def shortest_digits(values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
     mantissa = (bits & np.uint64((1 << 52) - 1)) | np.uint64(1 << 52)
     q = biased - 1075                                         # x = mantissa * 2**q
     # Decimal scale: 10**(17 - E) puts 17-19 digits before the point.
+    # (log10 may be an ulp off, so E may be one off: 17-19 digits either way;
+    # the clip keeps 1e-4 itself in the table should log10 give -4 - ulp.)
     e10 = np.floor(np.log10(x)).astype(np.int64)
-    k = 17 - e10                                              # 3..21
+    k = np.clip(17 - e10, 3, _POW5.size - 1)                  # 3..21
     shift = -(q - 2 + k)                                      # 1..63 (see _HIGH)
     five = _POW5[k]
     v = mantissa << np.uint64(2)                              # 4m: the value
