@@ -42,7 +42,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .errors import CaseError
 
 #: Keys of a ``boundary_layers`` entry in outline and explicit cases.
 OUTLINE_KEYS = ("along", "first", "ratio", "count")

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 import string
-import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path

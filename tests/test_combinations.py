@@ -48,6 +48,8 @@ SAMPLES = {
     "outline-quarter-plate": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
     "outline-plate-two-holes": ((), "outer, 1, 2", "hole-1, P, 1.\nhole-2, P, 1."),
     "outline-quarter-plate-layers": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
+    # another tool's triangle mesh, through 'quadmesh convert' (Gmsh groups as sets)
+    "plate-gmsh.msh": ((), "left-edge, 1, 2", "hole, P, 1."),
     # CAD drawings given directly (examples/drawings/make_bracket.py)
     "../examples/drawings/bracket.dxf": (("--size", "4"), "bolt-holes, 1, 2", "slot, P, 1."),
     "../examples/drawings/bracket.svg": (("--size", "4"), "bolt-1, 1, 2\nbolt-2, 1, 2",
@@ -56,8 +58,13 @@ SAMPLES = {
 
 
 def _source(case: str) -> Path:
-    """The input file of a sample: a bundled case, or a drawing beside them."""
+    """The input file of a sample: a bundled case, a mesh or a drawing beside them."""
     return CASES / case if Path(case).suffix else CASES / f"{case}.yaml"
+
+
+def _command(case: str) -> str:
+    """``convert`` for a triangle mesh, ``build`` for cases and drawings."""
+    return "convert" if case.endswith(".msh") else "build"
 
 COMBINATIONS = list(itertools.product(*AXES.values()))
 
@@ -70,7 +77,7 @@ def build(tmp: Path, case: str, scheme: str, smooth: str, order: str, renumber: 
           formats=FORMATS):
     extra = SAMPLES[case][0]
     outs = [tmp / f"mesh{ext}" for ext in formats]
-    args = ["build", str(_source(case)), *extra, "--scheme", scheme, smooth,
+    args = [_command(case), str(_source(case)), *extra, "--scheme", scheme, smooth,
             *_order_args(order), "--renumber", renumber, "--json"]
     for out in outs:
         args += ["-o", str(out)]
@@ -225,7 +232,7 @@ def test_calculix_runs_a_loaded_deck(tmp_path, case, order):
     renumber = "rcm" if order == "2" else "none"
     extra, boundary, load = SAMPLES[case]
     out = tmp_path / "mesh.inp"
-    result = CliRunner().invoke(main, ["build", str(_source(case)), *extra,
+    result = CliRunner().invoke(main, [_command(case), str(_source(case)), *extra,
                                        "--order", order, "--renumber", renumber,
                                        "-o", str(out), "--json"])
     assert result.exit_code == 0, result.stderr
