@@ -10,7 +10,6 @@ from __future__ import annotations
 import functools
 import json
 import sys
-import time
 from pathlib import Path
 
 import click
@@ -507,37 +506,17 @@ def convert(mesh_file, outputs, divisions, element_type, msh_version, max_quads,
       quadmesh convert part.vtu --scheme blocks --smooth -o part.vtu --json
       quadmesh convert box.1.ele -o box.vtu
     """
-    from .convert import load_mesh_case, mesh_topology
     from .pipeline import pipeline
 
     if quality_fields and no_quality:
         raise QuadmeshError("--quality-fields needs the metrics; drop --no-quality")
-    from . import io
-
-    # refuse a bad request before reading millions of triangles (the pipeline
-    # checks again, as for every entry point)
-    nodes_per_element = 4 if order == "1" else 9 if quad9 else 8
-    for out in outputs:
-        io.check_output(out, element_type=element_type, msh_version=msh_version,
-                        nodes_per_element=nodes_per_element)
-    start = time.perf_counter()
-    case = load_mesh_case(mesh_file, divisions, on_warning=lambda m: _warn([m]))
-    read = time.perf_counter()
-    topo = mesh_topology(case)
-    _warn(topo.warnings)
-    seconds = {"load": read - start, "topology": time.perf_counter() - read}
-    result = pipeline(topo, scheme=scheme, smooth=smooth, order=int(order), quad9=quad9,
-                      renumber=renumber, quality=not no_quality,
-                      quality_fields=quality_fields, max_quads=max_quads,
-                      outputs=outputs, element_type=element_type,
+    result = pipeline(mesh_file, convert=True, divisions=divisions, scheme=scheme,
+                      smooth=smooth, order=int(order), quad9=quad9, renumber=renumber,
+                      quality=not no_quality, quality_fields=quality_fields,
+                      max_quads=max_quads, outputs=outputs, element_type=element_type,
                       msh_version=msh_version, plot=plot_path, progress=_progress_bar,
                       on_warning=lambda message: _warn([message]))
     summary = result.summary()
-    for phase, value in result.seconds.items():
-        seconds[phase] = seconds.get(phase, 0.0) + value
-    summary["seconds"] = {k: round(v, 6) for k, v in seconds.items()}
-    summary["input"] = {"file": str(mesh_file), "triangles": topo.n_patches,
-                        "nodes": int(case.point_ids.size)}
     band = result.bandwidth
     if band is not None:
         click.echo(f"renumbered the nodes by reverse Cuthill-McKee: bandwidth "

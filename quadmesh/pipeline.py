@@ -79,6 +79,9 @@ class Result:
         Messages about the input that did not stop the build.
     area : float
         The mesh's area (sum of its quads' areas).
+    source : dict or None
+        For a converted triangle mesh: ``{"file", "triangles", "nodes"}`` of
+        the input.
     sets : dict
         Every named set with its size: ``{"boundaries": {name: {"kind",
         "sides", "nodes"}}, "nodes": {name: count}, "regions": {name: quads}}``.
@@ -97,6 +100,7 @@ class Result:
     warnings: list = field(default_factory=list)
     area: float = float("nan")
     sets: dict = field(default_factory=dict)
+    source: dict | None = None
 
     def summary(self) -> dict:
         """The JSON-ready summary ``quadmesh build --json`` prints."""
@@ -119,6 +123,8 @@ class Result:
         }
         if self.bandwidth is not None:
             out["bandwidth"] = dict(self.bandwidth)
+        if self.source is not None:
+            out["input"] = dict(self.source)
         return out
 
 
@@ -151,6 +157,7 @@ def pipeline(
     quality_fields: bool = False,
     max_quads: int | None = None,
     size: float | None = None,
+    convert: bool = False,
     outputs: Sequence[str | os.PathLike] = (),
     element_type: str = "CPS4",
     msh_version: str = "4.1",
@@ -183,6 +190,10 @@ def pipeline(
         Refuse, before allocating, a mesh with more quads.
     size : float, optional
         The outline size for a drawing file given as ``case``.
+    convert : bool
+        ``case`` is a triangle mesh file (anything meshio reads, Triangle's
+        .node/.ele) whose triangles are the coarse patches
+        (:mod:`quadmesh.convert`); its groups become regions and sets.
     outputs : paths
         Files to write; the format comes from each extension.  All are checked
         before any work.
@@ -206,6 +217,7 @@ def pipeline(
 
     clock = _Clock()
     warnings: list[str] = []
+    source = None
 
     def warn(message: str) -> None:
         warnings.append(message)
@@ -234,6 +246,10 @@ def pipeline(
     elif isinstance(case, Case):
         if divisions is not None:
             case = case.with_divisions(divisions)
+    elif convert:
+        from .convert import load_mesh_case
+        source = str(case)
+        case = load_mesh_case(case, divisions, on_warning=warn)
     else:
         case = load_case(case) if size is None else load_case(case, size=size)
         if divisions is not None:
@@ -241,8 +257,12 @@ def pipeline(
     clock.lap("load")
 
     if topo is None:
-        from .topology import coarse_topology
-        topo = coarse_topology(case)
+        if convert:
+            from .convert import mesh_topology
+            topo = mesh_topology(case)      # names hanging nodes and inverted triangles
+        else:
+            from .topology import coarse_topology
+            topo = coarse_topology(case)
         for message in topo.warnings:
             warn(message)
         clock.lap("topology")
@@ -310,7 +330,10 @@ def pipeline(
 
     return Result(mesh=mesh, case=case, topology=topo, scheme=scheme, quality=summary_q,
                   fields=fields, smoothing=smoothing, bandwidth=band, outputs=written,
-                  seconds=clock.seconds, warnings=warnings, area=area, sets=sets)
+                  seconds=clock.seconds, warnings=warnings, area=area, sets=sets,
+                  source=None if source is None else
+                  {"file": source, "triangles": topo.n_patches,
+                   "nodes": int(case.point_ids.size)})
 
 
 def check(case: Case | str | os.PathLike, *, divisions: int | None = None,
