@@ -276,7 +276,7 @@ def load_case(path: str | os.PathLike, *, size: float | None = None) -> Case:
     problem: unreadable file, malformed YAML, unsafe tags, wrong types or values;
     for a drawing, the entity and what is wrong with it.
     """
-    from .drawing import DRAWING_SUFFIXES, drawing_case
+    from .drawings import DRAWING_SUFFIXES
 
     path = Path(path)
     file = str(path)
@@ -306,6 +306,38 @@ def load_case(path: str | os.PathLike, *, size: float | None = None) -> Case:
                         f"offset {exc.start})", file=file, line=line) from None
     data, marks = parse_yaml(text, file)
     return case_from_data(data, file=file, marks=marks, default_name=path.stem)
+
+
+def drawing_case(path, size):
+    """The outline case of a drawing given directly (``quadmesh build part.dxf --size S``)."""
+    from .drawing import DrawingError
+    from .drawings import _readable, read_drawing
+    from .outline import _number
+
+    path = Path(path)
+    file = str(path)
+    if size is None:
+        raise CaseError("a drawing needs the mesh size: give --size (the element edge "
+                        "length, in the drawing's units) to build, or a case file with "
+                        "domain: {file: ...} and size:", file=file)
+    v = _Validator(file, {})
+
+    def error(message, key):        # --size errors name the option, not a case key
+        return CaseError(message, file=file,
+                         key="--size" if tuple(key[:1]) == ("size",) else None)
+
+    v.error = error
+    size = _number(v, size, ("size",), "a positive number")
+    if not size > 0:
+        raise CaseError(f"must be positive, got {size:g}", file=file, key="--size")
+    problem = _readable(path)
+    if problem:
+        raise CaseError(problem, file=file)
+    try:
+        domain = read_drawing(path, size, file=file)
+    except DrawingError as exc:
+        raise CaseError(exc.message, file=file, key=exc.entity) from None
+    return _outline_case(v, {"size": size}, file, {}, path.stem, domain=domain)
 
 
 def parse_yaml(text: str, file: str | None = None) -> tuple[Any, dict]:
@@ -662,6 +694,9 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name,
 
     name = _case_name(v, top, default_name)
     scheme = _scheme(v, top, "blocks")
+    if domain is None and isinstance(top["domain"], dict) and "file" in top["domain"]:
+        from .drawings import parse_file_domain
+        domain = parse_file_domain(v, top["domain"], top["size"])
     if domain is None:
         domain = parse_domain(v, top["domain"], top["size"])
     meshed, layers = domain, ()

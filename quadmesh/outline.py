@@ -156,9 +156,6 @@ def parse_domain(v, value, size_value, key=("domain",)) -> Domain:
 
     ``v`` is the case validator (its ``error(message, key)`` locates errors).
     """
-    if isinstance(value, dict) and "file" in value:
-        from .drawing import parse_file_domain
-        return parse_file_domain(v, value, size_value, key)
     if isinstance(value, dict) and any(k in value for k in ("dxf_layers", "units",
                                                              "tolerance")):
         raise v.error("missing key 'file' (the drawing that dxf_layers, units and "

@@ -17,7 +17,7 @@ from hypothesis import given, settings, strategies as st
 
 from quadmesh.case import load_case
 from quadmesh.cli import main
-from quadmesh.drawing import read_drawing
+from quadmesh.drawings import read_drawing
 
 from invariants import check_mesh
 from quadmesh.mesher import refine
