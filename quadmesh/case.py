@@ -47,7 +47,7 @@ MAX_DIVISIONS = 100_000
 Path_ = tuple  # a key path such as ("fans", 0, "n1", 2)
 
 _TOP_KEYS = ("name", "divisions", "points", "fans", "rings", "boundaries", "nodes",
-             "domain", "size", "curves", "smooth", "scheme")
+             "domain", "size", "curves", "smooth", "scheme", "sizes")
 #: The global ``n`` of an outline case meshed by the paper's scheme that gives
 #: none (the blocks scheme chooses its own: :func:`quadmesh.decompose.auto_divisions`).
 OUTLINE_DIVISIONS = 2
@@ -193,6 +193,9 @@ class Case:
     scheme : {"paper", "blocks"}
         The case's ``scheme:``: the paper's for explicit cases unless given,
         ``blocks`` for outline input.
+    warnings : tuple of str
+        Located warnings of the validation (a ``sizes`` region outside the
+        domain), carried into the topology's ``warnings``.
     """
 
     name: str
@@ -208,6 +211,8 @@ class Case:
     domain: Any = None
     smooth: SmoothOptions | None = None
     scheme: str = "paper"
+    #: Warnings found while validating (located lines), shown with the topology's.
+    warnings: tuple = ()
 
     def error(self, message: str, key: tuple = ()) -> CaseError:
         """A :class:`CaseError` located at ``key`` (its nearest marked prefix)."""
@@ -563,6 +568,9 @@ def case_from_data(data: Any, *, file: str | None = None, marks: Mapping | None 
     if "size" in top:
         raise v.error("'size' belongs to outline input (domain:); a case with "
                       "points and patches has its sizes in its divisions", ("size",))
+    if "sizes" in top:
+        raise v.error("'sizes' belongs to outline input (domain:); a case with "
+                      "points and patches has its sizes in its divisions", ("sizes",))
     for required in ("divisions", "points"):
         if required not in top:
             raise v.error(f"missing key {required!r}", ())
@@ -627,6 +635,14 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name) -> Case:
     name = _case_name(v, top, default_name)
     scheme = _scheme(v, top, "blocks")
     domain = parse_domain(v, top["domain"], top["size"])
+    warnings: tuple = ()
+    if "sizes" in top:
+        from .sizes import parse_sizes
+
+        field, found = parse_sizes(v, top["sizes"], domain)
+        warnings = tuple(str(v.error(m, k)) for m, k in found)
+        if field.entries:
+            domain = replace(domain, sizes=field)
     if "divisions" in top:
         divisions = v.even_count(top["divisions"], ("divisions",))
     else:
@@ -639,7 +655,8 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name) -> Case:
     return Case(name=name, divisions=divisions, point_ids=parts.point_ids,
                 point_xy=parts.point_xy, entries=(parts.entry,), file=file,
                 marks=dict(marks or {}), boundaries=parts.boundaries,
-                curves=parts.curves, domain=domain, smooth=smooth, scheme=scheme)
+                curves=parts.curves, domain=domain, smooth=smooth, scheme=scheme,
+                warnings=warnings)
 
 
 def _scheme(v: _Validator, top: dict, default: str) -> str:

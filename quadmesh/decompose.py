@@ -43,11 +43,32 @@ def auto_divisions(domain: Domain) -> int:
     def extent(loop) -> float:
         return float(np.ptp(loop.polyline(), axis=0).max())
 
+    if domain.sizes is not None:
+        return _graded_divisions(domain, extent)
     feature = min([extent(domain.outer) / 8]
                   + [extent(h) / 4 for h in domain.holes]
                   + [s.length / 2 for loop in domain.loops for s in loop.segments])
     n = 2
     while 2 * n <= MAX_AUTO_DIVISIONS and 2 * n * domain.size <= feature:
+        n *= 2
+    return n
+
+
+def _graded_divisions(domain: Domain, extent) -> int:
+    """:func:`auto_divisions` with local sizes: each feature measured at the
+    largest size on it (a loop), or by its element count (a segment: at
+    least two coarse edges, ``n <= (integral of ds / h) / 2``)."""
+    field = domain.sizes
+    limit = []                                   # largest n each feature allows
+    for i, loop in enumerate(domain.loops):
+        h = float(field(loop.polyline()).max())
+        limit.append(extent(loop) / (8 if i == 0 else 4) / h)
+        for s in loop.segments:                  # a handful of segments
+            t = np.linspace(0.0, 1.0, 257)
+            inv = 1.0 / field(s.at(t))
+            limit.append(0.5 * s.length * float(np.mean(0.5 * (inv[1:] + inv[:-1]))))
+    n = 2
+    while 2 * n <= MAX_AUTO_DIVISIONS and 2 * n <= min(limit):
         n *= 2
     return n
 
@@ -74,6 +95,8 @@ def decompose(domain: Domain, divisions: int, *, error=None) -> Decomposition:
     area = abs(domain.area())
     perimeter = sum(s.length for loop in domain.loops for s in loop.segments)
     estimate = area / (0.25 * 3 ** 0.5 * spacing ** 2) + perimeter / spacing
+    if domain.sizes is not None:
+        estimate += domain.sizes.coarse(divisions).estimate(area)
     if not estimate <= MAX_COARSE_TRIANGLES:
         message = (f"size {domain.size:g} would make about {estimate:.3g} coarse "
                    f"triangles, more than {MAX_COARSE_TRIANGLES:,}; use a larger size "
@@ -81,8 +104,9 @@ def decompose(domain: Domain, divisions: int, *, error=None) -> Decomposition:
         if error is None:
             raise ValueError(message)
         raise error(message, ("size",))
+    field = None if domain.sizes is None else domain.sizes.coarse(divisions)
     try:
-        cm = triangulate(domain, spacing)
+        cm = triangulate(domain, spacing, field)
     except ValueError as exc:
         if error is None:
             raise

@@ -113,6 +113,8 @@ class Domain:
     outer: Loop
     holes: tuple[Loop, ...]
     size: float
+    #: The ``sizes:`` field (:class:`quadmesh.sizes.SizeField`), None if uniform.
+    sizes: object = None
 
     @property
     def loops(self) -> tuple[Loop, ...]:
@@ -596,12 +598,16 @@ class BoundarySample:
             loop=np.concatenate([self.loop, self.loop[which]]), segments=self.segments)
 
 
-def sample_boundary(domain: Domain, spacing: float) -> BoundarySample:
+def sample_boundary(domain: Domain, spacing: float, field=None) -> BoundarySample:
     """Cut every segment into near-equal pieces of about ``spacing``.
 
     A line gets ``max(1, round(length / spacing))`` pieces; an arc at least
     enough that none spans more than :data:`MAX_ARC_STEP` (so a full circle
     has at least 12).  Pieces are equal in length (equal in angle on arcs).
+    With a ``field`` (a callable giving the spacing (K,) at points (K, 2),
+    e.g. :meth:`quadmesh.sizes.SizeField.coarse`) the pieces follow it
+    instead: ``round(integral of ds / field)`` pieces, each spanning an equal
+    share of that integral.
     """
     pts, edges, seg, t0s, t1s, lps = [], [], [], [], [], []
     segments = []
@@ -609,10 +615,17 @@ def sample_boundary(domain: Domain, spacing: float) -> BoundarySample:
     for li, loop in enumerate(domain.loops):
         loop_pts = []
         for s in loop.segments:
-            m = max(1, round(s.length / spacing))
+            if field is not None:
+                t, m = _graded_parameters(s, field)
+            else:
+                m = max(1, round(s.length / spacing))
             if s.kind == "arc":
-                m = max(m, math.ceil(abs(s.theta1 - s.theta0) / MAX_ARC_STEP - 1e-9))
-            t = np.arange(m) / m
+                m_arc = math.ceil(abs(s.theta1 - s.theta0) / MAX_ARC_STEP - 1e-9)
+                if m_arc > m:
+                    m = m_arc
+                    t = np.arange(m) / m if field is None else _graded_parameters(s, field, m)[0]
+            if field is None:
+                t = np.arange(m) / m
             p = s.at(t)
             p[0] = s.start
             gi = len(segments)
@@ -620,7 +633,7 @@ def sample_boundary(domain: Domain, spacing: float) -> BoundarySample:
             loop_pts.append(p)
             seg.append(np.full(m, gi))
             t0s.append(t)
-            t1s.append((np.arange(m) + 1) / m)
+            t1s.append(np.append(t[1:], 1.0))
         p = np.concatenate(loop_pts)
         k = p.shape[0]
         ids = base + np.arange(k)
@@ -632,3 +645,22 @@ def sample_boundary(domain: Domain, spacing: float) -> BoundarySample:
                           segment=np.concatenate(seg), t0=np.concatenate(t0s),
                           t1=np.concatenate(t1s), loop=np.concatenate(lps),
                           segments=tuple(segments))
+
+
+def _graded_parameters(s: Segment, field, m: int | None = None):
+    """Start parameters (m,) of ``m`` pieces of segment ``s`` that each span
+    an equal share of the integral of ``ds / field`` (``m`` by default: that
+    integral, rounded, at least 1); returns them and ``m``."""
+    t = np.linspace(0.0, 1.0, 257)
+    for _ in range(2):                 # once coarse, then fine enough for the field
+        h = field(s.at(t))
+        mid = 0.5 * (1 / h[1:] + 1 / h[:-1]) * np.diff(t) * s.length
+        total = float(mid.sum())
+        fine = int(min(max(257, 16 * total), 1 << 20))
+        if fine <= t.size:
+            break
+        t = np.linspace(0.0, 1.0, fine)
+    cum = np.concatenate([[0.0], np.cumsum(mid)])
+    if m is None:
+        m = max(1, round(total))
+    return np.interp(np.arange(m) * (total / m), cum, t), m

@@ -361,6 +361,7 @@ def coarse_topology(case: Case) -> Topology:
         vertex_ids, vertex_xy = ids[used], xy[used]
         corners = (np.cumsum(used, dtype=_index_dtype(vertex_ids.size)) - 1)[point_of_corner]
     warnings = checker.warnings
+    warnings.extend(getattr(case, "warnings", ()))
     referenced = used.copy()
     referenced[apex[pt.is_ring & (pt.n3 >= 0)]] = True
     unused = ids[~referenced]

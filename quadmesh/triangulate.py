@@ -57,6 +57,8 @@ MIN_ANGLE = 30.0
 #: Rounds of boundary recovery, refinement and smoothing.
 RECOVERY_ROUNDS = 30
 REFINE_ROUNDS = 25
+#: ... with a size field (the graded part starts from its boundary points).
+GRADED_REFINE_ROUNDS = 80
 SMOOTH_ROUNDS = 6
 #: Smoothing steps between two re-triangulations (connectivity kept between).
 SMOOTH_STEPS = 3
@@ -91,6 +93,9 @@ REPAIR_KEEP_ANGLE = 15.0
 UNLOAD_ROUNDS = 2
 #: Points within this many spacings of the boundary are smoothed.
 SMOOTH_BAND = 3.0
+#: Close-point checks query each point's own radius when the radii differ
+#: by more than this factor (graded refinement).
+GRADED_SPREAD = 4.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -116,8 +121,15 @@ class CoarseMesh:
         return np.degrees(_angles(self.points, self.triangles).min(axis=1))
 
 
-def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
+def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
     """Triangulate ``domain`` with edges of about ``spacing``; see the module doc.
+
+    With a ``field`` (:class:`quadmesh.sizes.SizeField`, the coarse one:
+    ``field.size == spacing``) the edges follow it instead: the boundary is
+    sampled by it, the lattice is kept only where the field is ``spacing``
+    (farther than ``PRUNE`` spacings from where it is smaller), and the
+    graded part is made by the Delaunay refinement, whose size bound is the
+    field; that part is all band (never core).
 
     Only a band along the boundary is ever re-triangulated: lattice points
     deeper than ``SMOOTH_BAND + 2`` spacings (the *core*) never move, and their
@@ -127,15 +139,20 @@ def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
     of all points would have too.
     """
     h = spacing
-    bs = sample_boundary(domain, h)
+    bs = sample_boundary(domain, h, field)
     grid, pts = _lattice(bs, h)                 # grid: (rows, cols) lattice ids or -1
     dist, local = boundary_distance(bs, pts)
     keep = dist > PRUNE * local
+    depth = dist                    # how far inside the uniform lattice's part
+    if field is not None:
+        reach = field.reach(pts)
+        keep &= reach > PRUNE * h
+        depth = np.minimum(dist, reach)
     seeds, clear, guard, corners = _corner_seeds(bs, pts)
     keep &= ~clear
     band_w = SMOOTH_BAND * h
-    core = keep & (dist >= band_w + 2 * h)
-    context = core & (dist < band_w + 4 * h)
+    core = keep & (depth >= band_w + 2 * h)
+    context = core & (depth < band_w + 4 * h)
     noncore = keep & ~core
     # the core keeps its lattice ids; the band is a sub-problem
     core_ids = np.full(pts.shape[0], -1, dtype=np.int64)
@@ -144,8 +161,8 @@ def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
     ctx_xy = pts[context]
     ctx_core = core_ids[context]
     band = np.concatenate([pts[noncore], seeds])
-    movable = np.concatenate([dist[noncore] < band_w, np.zeros(seeds.shape[0], dtype=bool)])
-    sub = _Band(bs, band, movable, ctx_xy, guard, corners)
+    movable = np.concatenate([depth[noncore] < band_w, np.zeros(seeds.shape[0], dtype=bool)])
+    sub = _Band(bs, band, movable, ctx_xy, guard, corners, field)
     sub.conform()
     sub.refine(h)
     sub.smooth(h)
@@ -305,7 +322,18 @@ def _drop_later_of_close(x: np.ndarray, size: np.ndarray, combine) -> np.ndarray
     if x.shape[0] > 1:
         from scipy.spatial import cKDTree
 
-        pairs = cKDTree(x).query_pairs(r=float(size.max()), output_type="ndarray")
+        tree = cKDTree(x)
+        if float(size.max()) <= GRADED_SPREAD * float(size.min()):
+            pairs = tree.query_pairs(r=float(size.max()), output_type="ndarray")
+        else:
+            # graded sizes: each point's own radius (one radius for all would
+            # pair every fine point with all its neighbours out to the largest)
+            near = tree.query_ball_point(x, size, return_sorted=False)
+            count = np.fromiter((len(a) for a in near), dtype=np.int64, count=x.shape[0])
+            other = np.fromiter((j for a in near for j in a), dtype=np.int64,
+                                count=int(count.sum()))
+            pairs = np.stack([np.repeat(np.arange(x.shape[0]), count), other], axis=1)
+            pairs = pairs[pairs[:, 0] != pairs[:, 1]]
         i, j = pairs.min(axis=1), pairs.max(axis=1)
         keep[j[np.hypot(*(x[i] - x[j]).T) < combine(size[i], size[j])]] = False
     return keep
@@ -905,8 +933,9 @@ class _Band:
     the context (core lattice points that never move).
     """
 
-    def __init__(self, bs, band, movable, context, guard, corners) -> None:
+    def __init__(self, bs, band, movable, context, guard, corners, field=None) -> None:
         self.bs = bs
+        self.field = field
         self.guard = guard
         self.corners = corners
         self.band = band
@@ -941,12 +970,17 @@ class _Band:
         """Circumcentre insertion for small-angle or oversized band triangles."""
         from scipy.spatial import cKDTree
 
-        for _ in range(REFINE_ROUNDS):
+        rounds = REFINE_ROUNDS if self.field is None else GRADED_REFINE_ROUNDS
+        for _ in range(rounds):
             pts = self.points()
             tri = self.tri[self._band_triangles()]
             ang = np.degrees(_angles(pts, tri).min(axis=1))
             centre, radius = _circumcentres(pts, tri)
-            bad = (ang < MIN_ANGLE) | (radius > 0.8 * h)
+            if self.field is None:
+                bound = h
+            else:
+                bound = self.field(pts[tri].mean(axis=1))
+            bad = (ang < MIN_ANGLE) | (radius > 0.8 * bound)
             if not bad.any():
                 return
             idx = np.flatnonzero(bad)
@@ -959,6 +993,8 @@ class _Band:
             if c.shape[0]:
                 ok = inside(self.bs, c)
                 dist, _ = boundary_distance(self.bs, c)
+                if self.field is not None:
+                    dist = np.minimum(dist, self.field.reach(c))
                 ok &= dist < SMOOTH_BAND * h
                 ok &= ~_guarded(self.guard, c)
                 c, r = c[ok], r[ok]
