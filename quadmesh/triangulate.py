@@ -93,6 +93,9 @@ REPAIR_KEEP_ANGLE = 15.0
 UNLOAD_ROUNDS = 2
 #: Points within this many spacings of the boundary are smoothed.
 SMOOTH_BAND = 3.0
+#: A level of :func:`_graded_points` (spacing ``s``) is used where the field
+#: is below ``2 * GRADED_LEVEL * s``.
+GRADED_LEVEL = 0.75
 #: Close-point checks query each point's own radius when the radii differ
 #: by more than this factor (graded refinement).
 GRADED_SPREAD = 4.0
@@ -145,9 +148,7 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
     keep = dist > PRUNE * local
     depth = dist                    # how far inside the uniform lattice's part
     if field is not None:
-        reach = field.reach(pts)
-        keep &= reach > PRUNE * h
-        depth = np.minimum(dist, reach)
+        depth = np.minimum(dist, field.reach(pts))
     seeds, clear, guard, corners = _corner_seeds(bs, pts)
     keep &= ~clear
     band_w = SMOOTH_BAND * h
@@ -162,8 +163,16 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
     ctx_core = core_ids[context]
     band = np.concatenate([pts[noncore], seeds])
     movable = np.concatenate([depth[noncore] < band_w, np.zeros(seeds.shape[0], dtype=bool)])
+    if field is not None:
+        fine = _graded_points(bs, field, h)
+        d_fine, local_fine = boundary_distance(bs, fine)
+        fine = fine[(d_fine > PRUNE * local_fine) & ~_guarded(guard, fine)]
+        band = np.concatenate([band, fine])
+        movable = np.concatenate([movable, np.ones(fine.shape[0], dtype=bool)])
     sub = _Band(bs, band, movable, ctx_xy, guard, corners, field)
     sub.conform()
+    if field is not None:
+        sub.smooth(h)       # even out the graded points' level steps first
     sub.refine(h)
     sub.smooth(h)
     sub.unload()
@@ -184,8 +193,12 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
     movable = np.zeros(points.shape[0], dtype=bool)
     movable[n_b:n_b + n_band] = sub.movable
     turn = _tangent_turn(bs)
+    # a graded part is Delaunay refinement's, not the lattice: its interior
+    # vertices may carry 8 or more triangles, which the flips spread too
+    also = None if field is None else movable
     for _ in range(FLIP_ROUNDS):
-        tri = _flip_for_corners(points, tri, n_b, turn)
+        tri = _flip_for_corners(points, tri, n_b, turn, also=also,
+                                min_angle=FLIP_MIN_ANGLE if field is None else MIN_ANGLE)
         points = _relax(points, tri, movable, guard)
     theta = _interior_angles(bs)[0]
     low = None                          # the mesh's smallest angle, once asked for
@@ -217,6 +230,17 @@ def _lattice(bs: BoundarySample, h: float):
     (row, column) or -1 outside, and ``points`` (K, 2).  Odd rows are shifted
     by half a spacing.
     """
+    x, y = _lattice_xy(bs, h)
+    pts = np.stack([x.ravel(), y.ravel()], axis=1)
+    ok = inside(bs, pts)
+    grid = np.full(pts.shape[0], -1, dtype=np.int64)
+    grid[ok] = np.arange(int(ok.sum()))
+    return grid.reshape(x.shape), pts[ok]
+
+
+def _lattice_xy(bs: BoundarySample, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """The lattice of :func:`_lattice` over the domain's box, inside or not:
+    x and y (R, C) float64."""
     lo = bs.points.min(axis=0)
     hi = bs.points.max(axis=0)
     dy = h * math.sqrt(3) / 2
@@ -227,11 +251,44 @@ def _lattice(bs: BoundarySample, h: float):
     x0 = lo[0] + 0.5 * ((hi[0] - lo[0]) - (cols[-1] - 0.5) * h)
     x = x0 + cols[None, :] * h + (rows[:, None] % 2) * (0.5 * h)
     y = np.broadcast_to((y0 + rows * dy)[:, None], x.shape)
-    pts = np.stack([x.ravel(), y.ravel()], axis=1)
-    ok = inside(bs, pts)
-    grid = np.full(pts.shape[0], -1, dtype=np.int64)
-    grid[ok] = np.arange(int(ok.sum()))
-    return grid.reshape(x.shape), pts[ok]
+    return x, y
+
+
+def _graded_points(bs: BoundarySample, field, h: float) -> np.ndarray:
+    """Points (K, 2) that refine the lattice where ``field`` is below ``h``.
+
+    The equilateral lattice of spacing ``h / 2`` holds the one of spacing
+    ``h`` (the new points are its edges' midpoints), and so on down: level
+    ``L`` adds the midpoints of level ``L - 1``'s edges, spacing
+    ``s = h / 2**L``, wherever the field is below ``GRADED_LEVEL * 2 s``, so
+    the spacing is within ``(0.67, 1.33]`` of the field everywhere (a
+    factor-2 step between levels, which the refinement and smoothing even
+    out).  Each level looks only at the points whose field value can reach
+    its threshold (the field's slope bounds how fast it changes), so the
+    work follows the output.  Points outside the domain are dropped; the
+    caller prunes those near the boundary.
+    """
+    x, y = _lattice_xy(bs, h)
+    parents = np.stack([x.ravel(), y.ravel()], axis=1)
+    slope = max(list(field.slopes) + [0.0])
+    turns = np.array([[1.0, 0.0], [0.5, 0.5 * math.sqrt(3)], [-0.5, 0.5 * math.sqrt(3)]])
+    found = []
+    s = h                                       # the parents' spacing
+    for _ in range(60):                         # (levels: log2 of the size range)
+        hp = field(parents)
+        active = hp < (GRADED_LEVEL + 0.5 * slope) * s
+        if not active.any():
+            break
+        p = parents[active]
+        mids = (p[:, None, :] + 0.5 * s * turns[None]).reshape(-1, 2)
+        new = mids[field(mids) < GRADED_LEVEL * s]
+        found.append(new)
+        parents = np.concatenate([p, mids])
+        s *= 0.5
+    if not found:
+        return np.zeros((0, 2))
+    pts = np.concatenate(found)
+    return pts[inside(bs, pts)]
 
 
 def _interior_angles(bs: BoundarySample) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -589,6 +646,33 @@ def _circumcentres(points: np.ndarray, tri: np.ndarray) -> tuple[np.ndarray, np.
     return centre, np.hypot(ux, uy)
 
 
+def _off_centres(points: np.ndarray, tri: np.ndarray, centre: np.ndarray,
+                 radius: np.ndarray, ang: np.ndarray) -> np.ndarray:
+    """Üngör's off-centres (T, 2) for the triangles ``tri`` (T, 3) whose
+    smallest angle ``ang`` (T,) (degrees) is below ``MIN_ANGLE``: the point
+    on the bisector of the shortest edge that makes a triangle with it whose
+    apex angle is ``MIN_ANGLE``, where that is nearer the edge than the
+    circumcentre (``centre`` (T, 2), ``radius`` (T,)); other triangles keep
+    their circumcentre.  Refining a graded mesh this way inserts far fewer
+    points than circumcentres do: a skinny triangle beside a small one gets a
+    point at the small one's scale only as far out as the angle needs.
+    """
+    p = points[tri]
+    edge = np.roll(p, -1, axis=1) - p                       # edge k: vertex k -> k+1
+    length = np.hypot(edge[..., 0], edge[..., 1])
+    k = length.argmin(axis=1)
+    rows = np.arange(tri.shape[0])
+    a = p[rows, k]
+    shortest = length[rows, k]
+    mid = a + 0.5 * edge[rows, k]
+    to_centre = centre - mid
+    far = np.hypot(to_centre[:, 0], to_centre[:, 1])
+    off = 0.5 * shortest / math.tan(0.5 * math.radians(MIN_ANGLE))
+    use = (ang < MIN_ANGLE) & (far > off) & (far > 0)
+    step = np.where(use, off / np.where(far > 0, far, 1.0), 1.0)
+    return np.where(use[:, None], mid + step[:, None] * to_centre, centre)
+
+
 def _encroached(bs: BoundarySample, c: np.ndarray) -> np.ndarray:
     """For each point (K, 2), a boundary edge whose diametral circle holds it,
     or -1: (K,) int64."""
@@ -641,7 +725,9 @@ def _tangent_turn(bs: BoundarySample) -> np.ndarray:
 
 
 def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
-                      turn: np.ndarray | None = None, passes: int = 8) -> np.ndarray:
+                      turn: np.ndarray | None = None, passes: int = 8,
+                      also: np.ndarray | None = None,
+                      min_angle: float = FLIP_MIN_ANGLE) -> np.ndarray:
     """Edge flips near the boundary that raise the worst vertex's corner score.
 
     The lattice kernel puts one quad corner at each coarse vertex per triangle
@@ -661,6 +747,8 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
     ring = np.zeros(n, dtype=bool)
     ring[:n_b] = True
     ring[tri[ring[tri].any(axis=1)]] = True
+    if also is not None:                # (V,) bool: more vertices to flip at
+        ring |= also
     near = np.flatnonzero(ring[tri].any(axis=1))
     for _ in range(passes):
         ang = _angles(points, tri[near])
@@ -688,7 +776,7 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
         new2 = np.stack([b, vv, a], axis=1)
         ok = (_signed(points, new1) > 0) & (_signed(points, new2) > 0)
         ok &= np.degrees(np.minimum(_angles(points, new1).min(1),
-                                    _angles(points, new2).min(1))) >= FLIP_MIN_ANGLE
+                                    _angles(points, new2).min(1))) >= min_angle
         dk = np.array([-1.0, 1.0, -1.0, 1.0])
         score0 = _corner_scores(theta[quad], k[quad])
         score1 = _corner_scores(theta[quad], k[quad] + dk)
@@ -721,7 +809,8 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
             & ~(on_b[:, [1, 3]] & (score1[:, [1, 3]] <= level) & ~heirs).any(axis=1)
         # (neither may make a triangle worse than the refinement allows)
         fine = np.degrees(np.minimum(_angles(points, new1).min(1),
-                                     _angles(points, new2).min(1))) >= HANDOVER_MIN_ANGLE
+                                     _angles(points, new2).min(1))) >= max(HANDOVER_MIN_ANGLE,
+                                                                           min_angle)
         gain = np.where(ok & fine & along, 5e-7, gain)
         gain = np.where(ok & fine & inward, 1e-6, gain)
         cand = np.flatnonzero(gain > 1e-9)
@@ -804,18 +893,23 @@ class _LocalTriangles:
     def __init__(self, points, tri, local, k, angle) -> None:
         self.points = points
         self.angle = angle                  # (V,) radians, see _vertex_angles
+        self._angle = angle.tolist()
         self.k = k.copy()
         self.tri = {int(t): tuple(int(x) for x in tri[t]) for t in local.tolist()}
         self.at: dict = {}
         for t, abc in self.tri.items():
             for x in abc:
                 self.at.setdefault(x, set()).add(t)
+        self._xy = {x: (float(points[x, 0]), float(points[x, 1])) for x in self.at}
         # vertices whose whole fan is local
         kk = np.bincount(tri[local].ravel(), minlength=k.size)
         self.inner = {x for x in self.at if kk[x] == k[x]}
 
     def score(self, v: int) -> float:
-        return float(_corner_scores(self.angle[v], self.k[v]))
+        # _corner_scores for one vertex, in plain floats (called ~1e5 times
+        # when a graded mesh has tens of defects)
+        per = self._angle[v] / max(int(self.k[v]), 1)
+        return math.sin(per) if per <= math.pi else -1.0
 
     def _flip_of(self, u: int, v: int):
         """The flip of edge (u, v): its two triangles and the new ones, or None."""
@@ -836,10 +930,20 @@ class _LocalTriangles:
     def _valid(self, new1, new2) -> float:
         """The smallest angle (degrees) of the new triangles, or -1 if one is
         turned over."""
-        t = np.array([new1, new2])
-        if (_signed(self.points, t) <= 0).any():
-            return -1.0
-        return float(np.degrees(_angles(self.points, t).min()))
+        # _signed and _angles for two triangles, in plain floats
+        xy = self._xy
+        low = math.pi
+        for t in (new1, new2):
+            p = [xy[i] for i in t]
+            (ax, ay), (bx, by), (cx, cy) = p
+            if 0.5 * ((bx - ax) * (cy - ay) - (by - ay) * (cx - ax)) <= 0:
+                return -1.0
+            for j in range(3):
+                ox, oy = p[j]
+                ux, uy = p[(j + 1) % 3][0] - ox, p[(j + 1) % 3][1] - oy
+                wx, wy = p[(j + 2) % 3][0] - ox, p[(j + 2) % 3][1] - oy
+                low = min(low, math.atan2(abs(ux * wy - uy * wx), ux * wx + uy * wy))
+        return math.degrees(low)
 
     def flip(self, u: int, v: int) -> None:
         t1, t2, new1, new2 = self._flip_of(u, v)
@@ -983,6 +1087,8 @@ class _Band:
             bad = (ang < MIN_ANGLE) | (radius > 0.8 * bound)
             if not bad.any():
                 return
+            if self.field is not None:
+                centre = _off_centres(pts, tri, centre, radius, ang)
             idx = np.flatnonzero(bad)
             idx = idx[np.argsort(ang[idx], kind="stable")]    # worst first
             c, r = centre[idx], radius[idx]
