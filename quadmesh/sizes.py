@@ -37,7 +37,7 @@ DEFAULT_GROW = 1.2
 #: Steepest slope of the coarse spacing (coarse edge length per unit
 #: distance): neighbouring coarse triangles then differ by about
 #: ``1 + 0.6 * COARSE_GRADE`` in size.
-COARSE_GRADE = 0.8
+COARSE_GRADE = 0.5
 #: Points evaluated per chunk (bounds the (chunk, segments) temporaries).
 CHUNK = 1 << 16
 #: Up to this many straight segments an entry is measured by brute force.
