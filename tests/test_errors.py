@@ -98,7 +98,9 @@ def test_accepted_case(path, tmp_path):
     result = run("build", str(path), "-o", str(out))
     assert result.exit_code == 0, result.output
     warnings = [line for line in result.stderr.splitlines() if line.startswith("Warning: ")]
-    assert [w[len("Warning: "):] for w in warnings] == want["warning"]
+    # ({file}: a located warning names the case file as given)
+    assert [w[len("Warning: "):] for w in warnings] == \
+        [w.replace("{file}", str(path)) for w in want["warning"]]
     assert out.stat().st_size > 0
 
 

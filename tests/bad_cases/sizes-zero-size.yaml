@@ -1,0 +1,7 @@
+# expect: line=7 key=sizes[0].size message="size must be positive, got 0"
+# sizes: an entry's size must be positive
+domain:
+  outer: [[0, 0], [1, 0], [1, 1], [0, 1]]
+size: 0.1
+sizes:
+  - {near: [0.5, 0.5], size: 0}
