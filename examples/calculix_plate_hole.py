@@ -25,6 +25,15 @@ integration points and averaged over the elements at the node) from the
 
 prints one line per mesh (``--json``: one JSON object on stdout).  Exit 1 if
 ccx is missing or fails.
+
+``--compare`` runs the true-circle plate instead (outline input with an arc:
+cases/outline-plate-hole.yaml uniform at sizes 0.04 and 0.02, and
+cases/outline-plate-hole-graded.yaml, graded from 0.02 at the hole to 0.1)
+and prints one table: elements, DOF and the Kt error against the converged
+3.3606 of the circular hole.  (The polygonal case's Kt converges to 3.111:
+its 36-gon's flats lower the mid-flat stress; see the README.)
+
+    python examples/calculix_plate_hole.py --compare --out out/plate
 """
 
 from __future__ import annotations
@@ -42,6 +51,12 @@ from quadmesh.highorder import elevate
 
 ROOT = Path(__file__).resolve().parent.parent
 CASE = ROOT / "cases" / "plate-hole-quarter.yaml"
+#: The true-circle plate (outline input), uniform and graded.
+CIRCLE = ROOT / "cases" / "outline-plate-hole.yaml"
+GRADED = ROOT / "cases" / "outline-plate-hole-graded.yaml"
+#: Converged Kt = sigma_xx(0, a) of the circular hole (README: quadratic
+#: triangles on curved meshes, sizes 0.02 .. 0.0025 at the hole, extrapolated).
+KT_CIRCLE = 3.3606
 
 DECK = """\
 ** Quarter plate with a central hole, unit tension (the mesh has the *HEADING)
@@ -102,17 +117,74 @@ def solve(divisions: int, out: Path, ccx: str) -> dict:
             "warnings": run.stdout.count("*WARNING")}
 
 
+def run_ccx(mesh, name: str, out: Path, ccx: str) -> dict:
+    """Write ``mesh`` (8-node) as ``name.inp``, run the deck on it; Kt at
+    the node group ``hole-top``, the mesh's counts."""
+    quadmesh.write(out / f"{name}.inp", mesh, element_type="CPS8")
+    job = f"job-{name}"
+    (out / f"{job}.inp").write_text(DECK.format(mesh=f"{name}.inp"))
+    run = subprocess.run([ccx, "-i", job], cwd=out, capture_output=True, text=True,
+                         env={**os.environ, "OMP_NUM_THREADS": "1"})
+    if run.returncode != 0 or "*ERROR" in run.stdout:
+        lines = [l for l in run.stdout.splitlines() if "ERROR" in l] or [run.stdout[-500:]]
+        raise RuntimeError(f"ccx failed on {job}.inp: {lines[0].strip()}")
+    (top,) = mesh.node_sets["hole-top"]
+    stress = frd_nodal_stresses(out / f"{job}.frd")
+    return {"elements": mesh.n_quads, "nodes": mesh.n_nodes, "dof": 2 * mesh.n_nodes,
+            "point": mesh.points[top].tolist(), "kt": stress[int(top) + 1][0],
+            "warnings": run.stdout.count("*WARNING")}
+
+
+def compare(out: Path, ccx: str) -> list[dict]:
+    """The true-circle plate: uniform sizes 0.04 and 0.02 against the graded case."""
+    from quadmesh.pipeline import pipeline
+
+    results = []
+    for label, path, size in (("uniform size 0.04", CIRCLE, 0.04),
+                              ("uniform size 0.02", CIRCLE, 0.02),
+                              ("graded 0.02 at the hole .. 0.1", GRADED, None)):
+        case = quadmesh.load_case(path)
+        if size is not None and size != case.domain.size:
+            from quadmesh.case import parse_yaml
+            data, marks = parse_yaml(path.read_text(), str(path))
+            data["size"] = size
+            case = quadmesh.case_from_data(data, file=str(path), marks=marks)
+        mesh = pipeline(case, order=2, quality=False).mesh
+        r = run_ccx(mesh, path.stem + ("" if size is None else f"-{size:g}"), out, ccx)
+        r.update(mesh=label, case=path.name, divisions=case.divisions,
+                 error=r["kt"] / KT_CIRCLE - 1)
+        results.append(r)
+    return results
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--divisions", type=int, nargs="+", default=[2, 4, 8])
     parser.add_argument("--out", type=Path, default=Path("out") / "plate")
     parser.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    parser.add_argument("--compare", action="store_true",
+                        help="the true-circle plate, uniform against graded, in one table")
     args = parser.parse_args(argv)
     ccx = shutil.which("ccx")
     if ccx is None:
         print("Error: CalculiX 'ccx' is not on PATH (Debian: calculix-ccx)", file=sys.stderr)
         return 1
     args.out.mkdir(parents=True, exist_ok=True)
+    if args.compare:
+        try:
+            results = compare(args.out, ccx)
+        except RuntimeError as exc:
+            print(f"Error: {exc}", file=sys.stderr)
+            return 1
+        print("| mesh | CPS8 elements | DOF | Kt = sigma_xx(0, a) | error vs 3.3606 |",
+              file=sys.stderr)
+        print("| --- | ---: | ---: | ---: | ---: |", file=sys.stderr)
+        for r in results:
+            print(f"| {r['mesh']} | {r['elements']:,} | {r['dof']:,} | {r['kt']:.5f} | "
+                  f"{100 * r['error']:+.2f} % |", file=sys.stderr)
+        if args.json:
+            print(json.dumps({"results": results}))
+        return 0
     results = []
     try:
         for n in args.divisions:

@@ -176,3 +176,21 @@ def test_calculix_plate_hole_example(tmp_path):
     # 2^0.1 = 7 % per halving; the point (0, a) sits mid-flat and converges.
     peak = np.array([r["hole_max_sxx"] for r in results])
     assert (np.diff(peak) > 0).all() and ((peak[1:] / peak[:-1]) < 1.1).all()
+
+
+@pytest.mark.skipif(shutil.which("ccx") is None,
+                    reason="CalculiX 'ccx' is not on PATH (CI installs calculix-ccx)")
+def test_calculix_graded_true_circle_plate(tmp_path):
+    """Issue 13 part 4: the graded true-circle plate is within 0.5 % of the
+    circular hole's Kt 3.3606 with at most 600 CPS8 elements, far fewer than
+    the uniform meshes."""
+    run = subprocess.run([sys.executable, str(ROOT / "examples" / "calculix_plate_hole.py"),
+                          "--compare", "--out", str(tmp_path), "--json"],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    uniform_coarse, uniform_fine, graded = json.loads(run.stdout)["results"]
+    assert all(r["warnings"] == 0 for r in (uniform_coarse, uniform_fine, graded))
+    assert np.allclose(graded["point"], [0.0, 0.2], atol=1e-12)
+    assert graded["elements"] <= 600 < uniform_coarse["elements"]
+    assert abs(graded["error"]) <= 5e-3, graded
+    assert abs(uniform_fine["error"]) <= 5e-3
