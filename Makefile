@@ -36,6 +36,7 @@ bench: $(VENV)/.installed-test
 
 bench-outline: $(VENV)/.installed-test
 	$(PY) bench/bench_outline.py
+	$(PY) bench/bench_outline.py --graded
 # Needs the gmsh package (a test extra); prints a Markdown table and the goals.
 bench-quality: $(VENV)/.installed-test
 	$(PY) bench/bench_quality.py --json $(OUT)/bench-quality.json

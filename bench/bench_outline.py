@@ -22,6 +22,16 @@ data to the smoothed mesh (decomposition included), Gmsh its
     python bench/bench_outline.py                  # ~100k quads, every domain
     python bench/bench_outline.py --quads 1000000 --json out.json
     python bench/bench_outline.py --big            # 1M coarse triangles, n = 2
+    python bench/bench_outline.py --graded         # sizes at each hole, vs Gmsh
+    python bench/bench_outline.py --speed          # graded 1M quads vs uniform
+
+``--graded`` (issue 13): the same domains with a ``sizes`` entry at each hole
+(``near: hole-1``; on the quarter plate the arc, ``near: hole``), size/10 and
+grow 1.2 at the size of the uniform run; Gmsh's Blossom pipeline gets the
+same field (a Distance field on the hole's curves, a Threshold from size/10
+at distance 0 to size at distance 0.9 size / 0.2, linear, as background
+field).  ``--speed``: a graded mesh of about 1M quads against a uniform one
+with the same quad count, CPU seconds of the whole pipeline, min of 3.
 
 ``run_quadmesh(name, quads)`` and ``run_gmsh(name, quads, pipeline)`` are
 importable (bench_quality.py can call them).
@@ -66,8 +76,13 @@ DOMAINS = {
                                         [-0.25, 0.25]]]},
     "quarter-plate": {"outer": [[1, 0], [1, 1], [0, 1],
                                 {"arc": {"center": [0, 0], "radius": 0.3,
-                                         "start": 90, "end": 0}}]},
+                                         "start": 90, "end": 0}, "name": "hole"}]},
 }
+#: What the graded runs refine: each domain's hole (the quarter plate's arc).
+HOLE = {name: "hole" if name == "quarter-plate" else "hole-1" for name in DOMAINS}
+#: The graded runs' entry: size / GRADED_RATIO at the hole, growing by GRADED_GROW.
+GRADED_RATIO = 10.0
+GRADED_GROW = 1.2
 
 
 def _area(name: str) -> float:
@@ -82,14 +97,28 @@ def _quality(points, quads) -> dict:
             "max_angle": float(m.max_angle.max()), "inverted": int((sj <= 0).sum())}
 
 
-def run_quadmesh(name: str, quads: int, *, scheme: str = "blocks",
-                 smooth: bool = True) -> dict:
-    """Mesh domain ``name`` from its outline with about ``quads`` quads, as
-    ``quadmesh build`` does with the outline defaults."""
+def uniform_size(name: str, quads: int) -> float:
+    """The outline size that gives about ``quads`` quads uniformly."""
     # equilateral coarse triangles of edge n*size give 3 (n/2)^2 quads of
     # area size^2 / sqrt(3) each, whatever n
-    size = math.sqrt(math.sqrt(3) * _area(name) / quads)
+    return math.sqrt(math.sqrt(3) * _area(name) / quads)
+
+
+def graded_sizes(name: str, size: float) -> list:
+    """The ``sizes`` list of the graded runs."""
+    return [{"near": HOLE[name], "size": size / GRADED_RATIO, "grow": GRADED_GROW}]
+
+
+def run_quadmesh(name: str, quads: int, *, scheme: str = "blocks",
+                 smooth: bool = True, size: float | None = None,
+                 graded: bool = False) -> dict:
+    """Mesh domain ``name`` from its outline with about ``quads`` quads, as
+    ``quadmesh build`` does with the outline defaults (``size`` given: at
+    that size; ``graded``: with :func:`graded_sizes`)."""
+    size = uniform_size(name, quads) if size is None else size
     data = {"domain": DOMAINS[name], "size": size, "scheme": scheme}
+    if graded:
+        data["sizes"] = graded_sizes(name, size)
     if not smooth:                       # else the outline default smoothing
         data["smooth"] = False
     import scipy.spatial  # noqa: F401  (imported once, like gmsh: not timed)
@@ -103,7 +132,8 @@ def run_quadmesh(name: str, quads: int, *, scheme: str = "blocks",
     if case.smooth is not None:
         mesh, report = smooth_mesh(topo, mesh, case.scheme, case.smooth)
     t3, w3 = time.process_time(), time.perf_counter()
-    tool = f"quadmesh-{scheme}" + ("+smooth" if report is not None else "")
+    tool = f"quadmesh-{scheme}" + ("+smooth" if report is not None else "") \
+        + ("+sizes" if graded else "")
     out = {"tool": tool, "domain": name, "size": size, "divisions": case.divisions,
            "coarse_triangles": topo.n_patches,
            "seconds_decompose": t1 - t0, "seconds_mesh": t2 - t1,
@@ -117,15 +147,19 @@ def run_quadmesh(name: str, quads: int, *, scheme: str = "blocks",
 # Gmsh
 
 
-def _gmsh_geometry(gmsh, name: str) -> None:
-    """The outline as Gmsh geo-kernel curves (arcs cut below 180 degrees)."""
+def _gmsh_geometry(gmsh, name: str) -> list:
+    """The outline as Gmsh geo-kernel curves (arcs cut below 180 degrees);
+    returns the curve tags of the hole (:data:`HOLE`)."""
     geo = gmsh.model.geo
     loops = []
+    hole = []
     for loop in domain_from_data(DOMAINS[name], 1.0).loops:
         curves = []
         first = None
         prev = None
+        loop_index = len(loops)
         for s in loop.segments:
+            before = len(curves)
             def point(xy):
                 return geo.addPoint(float(xy[0]), float(xy[1]), 0.0)
             if prev is None:
@@ -142,12 +176,31 @@ def _gmsh_geometry(gmsh, name: str) -> None:
                     end = first if last else point(s.at(np.array([k / pieces]))[0])
                     curves.append(geo.addCircleArc(prev, c, end))
                     prev = end
+            if (s.name == HOLE[name]) or (HOLE[name] == f"hole-{loop_index}"):
+                hole += curves[before:]
         loops.append(geo.addCurveLoop(curves))
     geo.addPlaneSurface(loops)
     geo.synchronize()
+    return hole
 
 
-def _gmsh_mesh(name: str, size: float, pipeline: str):
+def _gmsh_size_field(gmsh, hole: list, size: float) -> None:
+    """quadmesh's graded field as Gmsh fields: h = min(size, size / 10 + 0.2 d)."""
+    small = size / GRADED_RATIO
+    f = gmsh.model.mesh.field
+    dist = f.add("Distance")
+    f.setNumbers(dist, "CurvesList", hole)
+    f.setNumber(dist, "Sampling", 400)
+    thr = f.add("Threshold")
+    f.setNumber(thr, "InField", dist)
+    f.setNumber(thr, "SizeMin", small)
+    f.setNumber(thr, "SizeMax", size)
+    f.setNumber(thr, "DistMin", 0.0)
+    f.setNumber(thr, "DistMax", (size - small) / (GRADED_GROW - 1))
+    f.setAsBackgroundMesh(thr)
+
+
+def _gmsh_mesh(name: str, size: float, pipeline: str, graded: bool = False):
     import gmsh
 
     gmsh.initialize(interruptible=False)
@@ -155,9 +208,13 @@ def _gmsh_mesh(name: str, size: float, pipeline: str):
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.option.setNumber("General.NumThreads", 1)
         gmsh.model.add(name)
-        _gmsh_geometry(gmsh, name)
-        gmsh.option.setNumber("Mesh.MeshSizeMin", size)
-        gmsh.option.setNumber("Mesh.MeshSizeMax", size)
+        hole = _gmsh_geometry(gmsh, name)
+        if graded:
+            _gmsh_size_field(gmsh, hole, size)
+            gmsh.option.setNumber("Mesh.MeshSizeMax", size)
+        else:
+            gmsh.option.setNumber("Mesh.MeshSizeMin", size)
+            gmsh.option.setNumber("Mesh.MeshSizeMax", size)
         gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
         gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
         gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
@@ -178,6 +235,31 @@ def _gmsh_mesh(name: str, size: float, pipeline: str):
     finally:
         gmsh.finalize()
     return points, quads, (seconds, wall), others
+
+
+def run_gmsh_graded(name: str, size: float, pipeline: str = "blossom") -> dict:
+    """Gmsh's ``pipeline`` with the graded runs' field at ``size``."""
+    points, q, (seconds, wall), others = _gmsh_mesh(name, size, pipeline, graded=True)
+    out = {"tool": f"gmsh-{pipeline}+field", "domain": name, "size": size,
+           "seconds": seconds, "wall": wall, "non_quads": int(others)}
+    out.update(_quality(points, q))
+    return out
+
+
+def speed(name: str, quads: int = 1_000_000, repeats: int = 3) -> dict:
+    """CPU seconds (min of ``repeats``) of a graded build of about ``quads``
+    quads against a uniform one with the same quad count."""
+    trial = uniform_size(name, quads) * 3
+    probe = run_quadmesh(name, quads, size=trial, graded=True)
+    # quads scale as 1 / size^2 (the graded zone with them)
+    size = trial * math.sqrt(probe["quads"] / quads)
+    graded = [run_quadmesh(name, quads, size=size, graded=True) for _ in range(repeats)]
+    same = uniform_size(name, graded[0]["quads"])
+    uniform = [run_quadmesh(name, quads, size=same) for _ in range(repeats)]
+    g = min(graded, key=lambda r: r["seconds"])
+    u = min(uniform, key=lambda r: r["seconds"])
+    return {"domain": name, "graded": g, "uniform": u,
+            "ratio": g["seconds"] / u["seconds"]}
 
 
 def run_gmsh(name: str, quads: int, pipeline: str) -> dict:
@@ -241,11 +323,52 @@ def main(argv=None) -> int:
     parser.add_argument("--no-blossom", action="store_true")
     parser.add_argument("--big", action="store_true",
                         help="only time 1M coarse triangles at n = 2")
+    parser.add_argument("--graded", action="store_true",
+                        help="a sizes entry at each hole (size/10, grow 1.2), against "
+                             "Gmsh Blossom with the same size field")
+    parser.add_argument("--speed", action="store_true",
+                        help="only time graded ~QUADS (default 1M) against uniform")
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
     if args.big:
         result = big()
         print(json.dumps(result, indent=1))
+        return 0
+    if args.speed:
+        quads = args.quads if "--quads" in (argv or sys.argv) else 1_000_000
+        results = []
+        for name in args.domains:
+            r = speed(name, quads)
+            results.append(r)
+            print(f"{name:22s} graded {r['graded']['quads']:9,d} quads "
+                  f"{r['graded']['seconds']:6.2f} s (decompose "
+                  f"{r['graded']['seconds_decompose']:.2f})  uniform "
+                  f"{r['uniform']['quads']:9,d} quads {r['uniform']['seconds']:6.2f} s "
+                  f"(decompose {r['uniform']['seconds_decompose']:.2f})  "
+                  f"ratio {r['ratio']:.2f}", flush=True)
+        if args.json:
+            args.json.write_text(json.dumps(results, indent=1))
+        return 0
+    if args.graded:
+        rows = []
+        print(f"{'domain':22s} {'tool':26s} {'quads':>9s} {'minSJ':>7s} {'meanSJ':>7s} "
+              f"{'angles':>12s} {'seconds':>8s}  inverted")
+        for name in args.domains:
+            size = uniform_size(name, args.quads)
+            runs = [lambda: run_quadmesh(name, args.quads, size=size, graded=True)]
+            if not args.no_gmsh:
+                runs.append(lambda: run_gmsh_graded(name, size))
+            for run in runs:
+                r = run()
+                rows.append(r)
+                print(_row(r).replace(f"{r['tool']:18s}", f"{r['tool']:26s}")
+                      + f"  {r['inverted']}", flush=True)
+            q = rows[-len(runs)]
+            ok = q["min_sj"] >= 0.70 and q["mean_sj"] >= 0.95 and q["inverted"] == 0
+            print(f"  goal (min SJ >= 0.70, mean >= 0.95, none inverted): "
+                  f"{'ok' if ok else 'MISSED'}", flush=True)
+        if args.json:
+            args.json.write_text(json.dumps(rows, indent=1))
         return 0
     rows = []
     print(f"{'domain':22s} {'tool':18s} {'quads':>9s} {'minSJ':>7s} {'meanSJ':>7s} "

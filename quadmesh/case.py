@@ -641,7 +641,7 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name) -> Case:
 
         field, found = parse_sizes(v, top["sizes"], domain)
         warnings = tuple(str(v.error(m, k)) for m, k in found)
-        if field.entries:
+        if not field.uniform:           # (entries no smaller than size change nothing)
             domain = replace(domain, sizes=field)
     if "divisions" in top:
         divisions = v.even_count(top["divisions"], ("divisions",))

@@ -166,7 +166,8 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
     if field is not None:
         fine = _graded_points(bs, field, h)
         d_fine, local_fine = boundary_distance(bs, fine)
-        fine = fine[(d_fine > PRUNE * local_fine) & ~_guarded(guard, fine)]
+        fine = fine[(d_fine > PRUNE * local_fine) & ~_guarded(guard, fine)
+                    & ~_near_corner_seeds(seeds, guard, fine)]
         band = np.concatenate([band, fine])
         movable = np.concatenate([movable, np.ones(fine.shape[0], dtype=bool)])
     sub = _Band(bs, band, movable, ctx_xy, guard, corners, field)
@@ -176,6 +177,8 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
     sub.refine(h)
     sub.smooth(h)
     sub.unload()
+    if field is not None:
+        sub.refine(h)       # what the smoothing's re-triangulation left below 30 degrees
     bs, band = sub.bs, sub.band
     n_b, n_band = bs.points.shape[0], band.shape[0]
     # band triangles: those touching a boundary or band point
@@ -369,6 +372,24 @@ def _corner_seeds(bs: BoundarySample, pts: np.ndarray):
             for near in tree.query_ball_point(centre, radius):     # one per corner
                 clear[near] = True
     return seed, clear, guard, c
+
+
+def _near_corner_seeds(seeds: np.ndarray, guard, x: np.ndarray) -> np.ndarray:
+    """Which points of ``x`` (K, 2) :func:`_corner_seeds` would have cleared
+    had they been lattice points, (K,) bool (the first ``S`` guard circles
+    are the corner triangles': their chords' midpoints and half-chords)."""
+    out = np.zeros(x.shape[0], dtype=bool)
+    s = seeds.shape[0]
+    if s == 0 or x.shape[0] == 0:
+        return out
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(x)
+    chord = 2 * guard[1][:s]
+    for centre, radius in ((seeds, CORNER_CLEAR * chord), (guard[0][:s], 0.6 * chord)):
+        for near in tree.query_ball_point(centre, radius):     # one per corner
+            out[near] = True
+    return out
 
 
 def _drop_later_of_close(x: np.ndarray, size: np.ndarray, combine) -> np.ndarray:
@@ -647,7 +668,7 @@ def _circumcentres(points: np.ndarray, tri: np.ndarray) -> tuple[np.ndarray, np.
 
 
 def _off_centres(points: np.ndarray, tri: np.ndarray, centre: np.ndarray,
-                 radius: np.ndarray, ang: np.ndarray) -> np.ndarray:
+                 radius: np.ndarray, ang: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Üngör's off-centres (T, 2) for the triangles ``tri`` (T, 3) whose
     smallest angle ``ang`` (T,) (degrees) is below ``MIN_ANGLE``: the point
     on the bisector of the shortest edge that makes a triangle with it whose
@@ -656,6 +677,8 @@ def _off_centres(points: np.ndarray, tri: np.ndarray, centre: np.ndarray,
     their circumcentre.  Refining a graded mesh this way inserts far fewer
     points than circumcentres do: a skinny triangle beside a small one gets a
     point at the small one's scale only as far out as the angle needs.
+    Returns the points and their radii (T,): the circumradius, or an
+    off-centre's distance to the shortest edge's ends.
     """
     p = points[tri]
     edge = np.roll(p, -1, axis=1) - p                       # edge k: vertex k -> k+1
@@ -670,7 +693,8 @@ def _off_centres(points: np.ndarray, tri: np.ndarray, centre: np.ndarray,
     off = 0.5 * shortest / math.tan(0.5 * math.radians(MIN_ANGLE))
     use = (ang < MIN_ANGLE) & (far > off) & (far > 0)
     step = np.where(use, off / np.where(far > 0, far, 1.0), 1.0)
-    return np.where(use[:, None], mid + step[:, None] * to_centre, centre)
+    return (np.where(use[:, None], mid + step[:, None] * to_centre, centre),
+            np.where(use, np.hypot(off, 0.5 * shortest), radius))
 
 
 def _encroached(bs: BoundarySample, c: np.ndarray) -> np.ndarray:
@@ -1088,7 +1112,9 @@ class _Band:
             if not bad.any():
                 return
             if self.field is not None:
-                centre = _off_centres(pts, tri, centre, radius, ang)
+                # (an off-centre's own scale is its distance to the short
+                # edge's ends, not the skinny triangle's circumradius)
+                centre, radius = _off_centres(pts, tri, centre, radius, ang)
             idx = np.flatnonzero(bad)
             idx = idx[np.argsort(ang[idx], kind="stable")]    # worst first
             c, r = centre[idx], radius[idx]

@@ -1,0 +1,298 @@
+"""Local sizes of outline cases (``sizes:``, issue 13): the field, the graded
+coarse triangulation, the meshes built on it, and the round trip."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from quadmesh import case_from_data, coarse_topology, load_case, refine
+from quadmesh.cli import main
+from quadmesh.decompose import dump_case
+from quadmesh.multilevel import smooth_mesh
+from quadmesh.outline import domain_from_data
+from quadmesh.quality import metrics
+from quadmesh.sizes import SizeEntry, SizeField
+
+from invariants import check_mesh
+
+SQUARE_HOLE = {"outer": [[0, 0], [1, 0], [1, 1], [0, 1]],
+               "holes": [[[0.25, 0.25], [0.75, 0.25], [0.75, 0.75], [0.25, 0.75]]]}
+PLATE = {"outer": [{"line": [[0.2, 0], [1, 0]], "name": "bottom"},
+                   {"line": [[1, 0], [1, 1]], "name": "right"},
+                   {"line": [[1, 1], [0, 1]], "name": "top"},
+                   {"line": [[0, 1], [0, 0.2]], "name": "left"},
+                   {"arc": {"center": [0, 0], "radius": 0.2, "start": 90, "end": 0},
+                    "name": "hole"}]}
+
+
+# --------------------------------------------------------------------------
+# the field against a brute-force reference
+
+
+def _reference_distance(x, y, entry_geometry) -> float:
+    """Plain-Python distance from (x, y) to points, segments, arcs, a circle
+    region and a box region (test code: loops are clearest)."""
+    best = math.inf
+    for px, py in entry_geometry.get("points", []):
+        best = min(best, math.hypot(x - px, y - py))
+    for (ax, ay), (bx, by) in entry_geometry.get("lines", []):
+        dx, dy = bx - ax, by - ay
+        t = ((x - ax) * dx + (y - ay) * dy) / (dx * dx + dy * dy)
+        t = min(1.0, max(0.0, t))
+        best = min(best, math.hypot(x - ax - t * dx, y - ay - t * dy))
+    for cx, cy, r, start, sweep in entry_geometry.get("arcs", []):
+        # sample the arc finely and refine around the nearest sample
+        ts = [start + sweep * k / 20000 for k in range(20001)]
+        best = min(best, min(math.hypot(x - cx - r * math.cos(t), y - cy - r * math.sin(t))
+                             for t in ts))
+    if "circle" in entry_geometry:
+        cx, cy, r = entry_geometry["circle"]
+        best = min(best, max(0.0, math.hypot(x - cx, y - cy) - r))
+    if "box" in entry_geometry:
+        (x0, y0), (x1, y1) = entry_geometry["box"]
+        dx = max(x0 - x, 0.0, x - x1)
+        dy = max(y0 - y, 0.0, y - y1)
+        best = min(best, math.hypot(dx, dy))
+    return best
+
+
+def _random_polyline(rng, count):
+    angles = np.sort(rng.uniform(0, 2 * np.pi, count))
+    radii = rng.uniform(0.2, 1.0, count)
+    pts = np.stack([radii * np.cos(angles), radii * np.sin(angles)], 1)
+    return [(tuple(pts[i]), tuple(pts[(i + 1) % count])) for i in range(count)]
+
+
+@pytest.mark.parametrize("segments", [5, 200])      # brute force and k-d tree paths
+def test_field_matches_brute_force_reference(segments):
+    rng = np.random.default_rng(13 + segments)
+    geometries = [
+        {"lines": _random_polyline(rng, segments)},
+        {"points": [tuple(rng.uniform(-1, 1, 2))]},
+        {"arcs": [(0.1, -0.2, 0.5, 0.3, 2.0)]},
+        {"circle": (0.4, 0.4, 0.3)},
+        {"box": ((-0.5, -0.2), (0.1, 0.3))},
+    ]
+    entries = []
+    for g, (size, grow) in zip(geometries, [(0.01, 1.2), (0.02, 1.1), (0.005, 1.5),
+                                            (0.03, 1.0), (0.015, 1.3)]):
+        kw = {}
+        if "lines" in g:
+            kw["lines"] = np.array(g["lines"], dtype=float)
+        if "points" in g:
+            kw["points"] = np.array(g["points"], dtype=float)
+        if "arcs" in g:
+            kw["arcs"] = np.array(g["arcs"], dtype=float)
+        if "circle" in g:
+            kw["circle"] = np.array(g["circle"], dtype=float)
+        if "box" in g:
+            kw["box"] = np.array(g["box"], dtype=float)
+        entries.append(SizeEntry(size=size, grow=grow, **kw))
+    field = SizeField.of(0.2, entries)
+    xy = rng.uniform(-1.5, 1.5, (300, 2))
+    got = field(xy)
+    for i, (x, y) in enumerate(xy.tolist()):
+        want = min([0.2] + [e.size + (e.grow - 1) * _reference_distance(x, y, g)
+                            for e, g in zip(entries, geometries)])
+        # the arc reference is sampled (1e-4 of its length): a loose tolerance
+        assert got[i] == pytest.approx(want, abs=1e-5), (x, y)
+    # each entry's own distance too
+    for e, g in zip(entries, geometries):
+        d = e.distance(xy)
+        want = [_reference_distance(x, y, g) for x, y in xy.tolist()]
+        assert np.allclose(d, want, atol=1e-4 if "arcs" in g else 1e-12)
+
+
+def test_field_is_clamped_and_reach_is_where_it_drops():
+    e = SizeEntry(size=0.01, grow=1.2, points=np.array([[0.0, 0.0]]))
+    field = SizeField.of(0.1, [e])
+    x = np.array([[0.0, 0.0], [0.2, 0.0], [0.45, 0.0], [1.0, 0.0]])
+    assert np.allclose(field(x), [0.01, 0.05, 0.1, 0.1])
+    # the size reaches 0.1 at distance (0.1 - 0.01) / 0.2 = 0.45
+    assert np.allclose(field.reach(x), [0.0, 0.0, 0.0, 0.55])
+    coarse = field.coarse(8)
+    assert coarse.size == pytest.approx(0.8)
+    assert coarse.slopes[0] == pytest.approx(0.5)    # 8 * 0.2 = 1.6, capped
+
+
+def test_near_names_a_segment_a_loop_or_a_point():
+    base = {"domain": {**PLATE}, "size": 0.1}
+    xy = np.array([[0.0, 0.25], [0.9, 0.9]])
+    for near, at_hole in (("hole", 0.01), ("left", 0.01), ("outer", 0.01)):
+        case = case_from_data({**base, "sizes": [{"near": near, "size": 0.01}]})
+        h = case.domain.sizes(xy)
+        assert h[0] == pytest.approx(at_hole + 0.2 * 0.05 if near == "hole" else at_hole)
+    holed = {"domain": SQUARE_HOLE, "size": 0.1,
+             "sizes": [{"near": "hole-1", "size": 0.01}]}
+    field = case_from_data(holed).domain.sizes
+    assert field(np.array([[0.25, 0.5], [0.1, 0.5]])) == pytest.approx([0.01, 0.04])
+
+
+# --------------------------------------------------------------------------
+# graded coarse triangulations
+
+
+def _coarse(case):
+    topo = coarse_topology(case)
+    return topo, topo.vertex_xy[topo.corners[:, :3]]
+
+
+def _angles_deg(xy):
+    e = np.roll(xy, -1, axis=1) - xy
+    f = np.roll(xy, 1, axis=1) - xy
+    return np.degrees(np.arctan2(np.abs(e[..., 0] * f[..., 1] - e[..., 1] * f[..., 0]),
+                                 (e * f).sum(-1)))
+
+
+GRADED = [
+    ("square-hole", {"domain": SQUARE_HOLE, "size": 0.02,
+                     "sizes": [{"near": "hole-1", "size": 0.002}]}),
+    ("plate-arc", {"domain": PLATE, "size": 0.05,
+                   "sizes": [{"near": "hole", "size": 0.005}]}),
+    ("point-and-box", {"domain": SQUARE_HOLE, "size": 0.03,
+                       "sizes": [{"near": [0.1, 0.1], "size": 0.003, "grow": 1.3},
+                                 {"inside": {"box": [[0.8, 0.3], [0.95, 0.7]]},
+                                  "size": 0.006}]}),
+]
+
+
+@pytest.mark.parametrize("name,data", GRADED, ids=[g[0] for g in GRADED])
+def test_graded_coarse_triangles_follow_the_field_with_good_angles(name, data):
+    case = case_from_data(data)
+    topo, xy = _coarse(case)
+    uniform = case_from_data({k: v for k, v in data.items() if k != "sizes"})
+    assert topo.n_patches > 1.5 * coarse_topology(uniform).n_patches   # it refined
+    ang = _angles_deg(xy)
+    # the refinement's bound is 30 degrees; it may not insert in the corner
+    # guard circles (large here: these domains are a few coarse spacings
+    # across) and the corner flips and valence repair beside the boundary
+    # trade a little angle for quad corners, as in uniform triangulations:
+    # measured 21.6-29.8 degrees inside, so the bound asserted is 20
+    edges = np.sort(np.concatenate([topo.corners[:, [0, 1]], topo.corners[:, [1, 2]],
+                                    topo.corners[:, [2, 0]]]), axis=1)
+    key, count = np.unique(edges[:, 0] * topo.vertex_xy.shape[0] + edges[:, 1],
+                           return_counts=True)
+    on_boundary = np.zeros(topo.vertex_xy.shape[0], dtype=bool)
+    on_boundary[np.concatenate([key[count == 1] // topo.vertex_xy.shape[0],
+                                key[count == 1] % topo.vertex_xy.shape[0]])] = True
+    inner = ~on_boundary[topo.corners[:, :3]].any(axis=1)
+    assert ang[inner].min() >= 20.0
+    assert ang.min() >= 15.0
+    assert np.median(ang.min(axis=1)) >= 40.0
+    # coarse edges follow n * h: hardly any triangle coarser than the field
+    # at its centre (refinement stops at circumradius 0.8 n h); the corner
+    # guard circles are not refined, so an entry beside a corner (the point
+    # entry here, 0.14 from the corner) keeps the corner's triangles: up to
+    # 2.7x (the 99th percentile, 1.9x)
+    field = case.domain.sizes.coarse(case.divisions)
+    length = np.hypot(*(np.roll(xy, -1, axis=1) - xy).transpose(2, 0, 1)).mean(axis=1)
+    ratio = length / field(xy.mean(axis=1))
+    assert np.percentile(ratio, 95) < 1.5 and ratio.max() < 3.0
+    assert np.median(ratio) > 0.5
+    # grading: coarse triangles sharing an edge differ in size by a bounded factor
+    tri_edges = np.stack([topo.corners[:, [0, 1]], topo.corners[:, [1, 2]],
+                          topo.corners[:, [2, 0]]], 1).reshape(-1, 2)
+    k = np.sort(tri_edges, axis=1)
+    k = k[:, 0] * topo.vertex_xy.shape[0] + k[:, 1]
+    order = np.argsort(k, kind="stable")
+    pair = np.flatnonzero(k[order][1:] == k[order][:-1])
+    a, b = order[pair] // 3, order[pair + 1] // 3
+    u, w = xy[:, 1] - xy[:, 0], xy[:, 2] - xy[:, 0]
+    area = 0.5 * np.abs(u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0])
+    grade = np.sqrt(np.maximum(area[a], area[b]) / np.minimum(area[a], area[b]))
+    assert grade.max() < 2.5
+
+
+@pytest.mark.parametrize("name,data", GRADED, ids=[g[0] for g in GRADED])
+def test_graded_meshes_keep_every_invariant_and_quality(name, data):
+    case = case_from_data(data)
+    topo = coarse_topology(case)
+    mesh = refine(topo)
+    check_mesh(mesh, topo, holes=len(data["domain"].get("holes", [])))
+    smoothed, _ = smooth_mesh(topo, mesh, case.scheme, case.smooth)
+    check_mesh(smoothed, topo, holes=len(data["domain"].get("holes", [])),
+               patch_areas=False)
+    sj = metrics(smoothed.points, smoothed.quads).scaled_jacobian
+    # (min >= 0.70 and mean >= 0.95 need n >= 16: bench/bench_outline.py
+    # --graded at 100k quads; these small cases have n = 2 or 4, where
+    # uniform meshes reach 0.72 / 0.86)
+    assert sj.min() >= 0.60 and sj.mean() >= 0.80
+    # elements are finer near the entries: the smallest quads sit where h is small
+    area = np.abs(metrics(smoothed.points, smoothed.quads).area) \
+        if hasattr(metrics(smoothed.points, smoothed.quads), "area") else None
+    centre = smoothed.points[smoothed.quads].mean(axis=1)
+    h = case.domain.sizes(centre)
+    edge = np.hypot(*(smoothed.points[smoothed.quads[:, 1]]
+                      - smoothed.points[smoothed.quads[:, 0]]).T)
+    # hardly coarser than the field asks (to the kernels' spread of edge
+    # lengths; beside a corner's guard, see above, up to 1.6x)
+    assert np.percentile(edge / h, 95) < 1.3
+    del area
+
+
+def test_graded_curved_nodes_stay_on_the_circle():
+    case = case_from_data({"domain": PLATE, "size": 0.05,
+                           "sizes": [{"near": "hole", "size": 0.005}]})
+    topo = coarse_topology(case)
+    mesh = refine(topo)
+    hole = mesh.set_nodes("hole")
+    r = np.hypot(*mesh.points[hole].T)
+    assert np.allclose(r, 0.2, atol=1e-12)
+
+
+def test_decompose_round_trip_of_a_graded_case(tmp_path):
+    case_file = tmp_path / "graded.yaml"
+    case_file.write_text(
+        "domain:\n"
+        "  outer: [[0, 0], [1, 0], [1, 1], [0, 1]]\n"
+        "  holes: [{circle: {center: [0.5, 0.5], radius: 0.15}, name: pin}]\n"
+        "size: 0.05\n"
+        "sizes:\n"
+        "  - {near: pin, size: 0.005}\n"
+        "  - {inside: {box: [[0, 0], [0.2, 0.2]]}, size: 0.01, grow: 1.1}\n")
+    out = tmp_path / "coarse.yaml"
+    result = CliRunner().invoke(main, ["decompose", str(case_file), "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    case, explicit = load_case(case_file), load_case(out)
+    assert explicit.domain is None
+    a, b = refine(coarse_topology(case)), refine(coarse_topology(explicit))
+    assert np.array_equal(a.points, b.points) and np.array_equal(a.quads, b.quads)
+    assert dump_case(explicit) == dump_case(case)
+
+
+def test_an_entry_larger_than_the_size_changes_nothing():
+    plain = case_from_data({"domain": SQUARE_HOLE, "size": 0.05})
+    big = case_from_data({"domain": SQUARE_HOLE, "size": 0.05,
+                          "sizes": [{"near": "hole-1", "size": 0.5}]})
+    assert big.domain.sizes is None
+    assert np.array_equal(plain.point_xy, big.point_xy)
+
+
+@settings(max_examples=8, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(x=st.floats(0.05, 0.95), y=st.floats(0.05, 0.95),
+       ratio=st.sampled_from([3.0, 10.0]), grow=st.sampled_from([1.1, 1.2, 1.5]),
+       kind=st.sampled_from(["point", "circle", "hole"]))
+def test_random_graded_cases_give_valid_meshes(x, y, ratio, grow, kind):
+    size = 0.04
+    if kind == "point":
+        entry = {"near": [x, y]}
+    elif kind == "circle":
+        entry = {"inside": {"circle": {"center": [x, y], "radius": 0.05}}}
+    else:
+        entry = {"near": "hole-1"}
+    entry.update(size=size / ratio, grow=grow)
+    case = case_from_data({"domain": SQUARE_HOLE, "size": size, "sizes": [entry]})
+    topo = coarse_topology(case)
+    mesh = refine(topo)
+    check_mesh(mesh, topo, holes=1)
+    smoothed, _ = smooth_mesh(topo, mesh, case.scheme, case.smooth)
+    sj = metrics(smoothed.points, smoothed.quads).scaled_jacobian
+    assert sj.min() > 0.5
+    assert abs(np.abs(domain_from_data(SQUARE_HOLE, size).area()) - 0.75) < 1e-12
