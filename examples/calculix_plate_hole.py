@@ -27,8 +27,8 @@ prints one line per mesh (``--json``: one JSON object on stdout).  Exit 1 if
 ccx is missing or fails.
 
 ``--compare`` runs the true-circle plate instead (outline input with an arc:
-cases/outline-plate-hole.yaml uniform at sizes 0.04 and 0.02, and
-cases/outline-plate-hole-graded.yaml, graded from 0.02 at the hole to 0.1)
+cases/plate-hole-circle.yaml uniform at sizes 0.04 and 0.02, and
+cases/plate-hole-circle-graded.yaml, graded from 0.02 at the hole to 0.1)
 and prints one table: elements, DOF and the Kt error against the converged
 3.3606 of the circular hole.  (The polygonal case's Kt converges to 3.111:
 its 36-gon's flats lower the mid-flat stress; see the README.)
@@ -52,8 +52,8 @@ from quadmesh.highorder import elevate
 ROOT = Path(__file__).resolve().parent.parent
 CASE = ROOT / "cases" / "plate-hole-quarter.yaml"
 #: The true-circle plate (outline input), uniform and graded.
-CIRCLE = ROOT / "cases" / "outline-plate-hole.yaml"
-GRADED = ROOT / "cases" / "outline-plate-hole-graded.yaml"
+CIRCLE = ROOT / "cases" / "plate-hole-circle.yaml"
+GRADED = ROOT / "cases" / "plate-hole-circle-graded.yaml"
 #: Converged Kt = sigma_xx(0, a) of the circular hole (README: quadratic
 #: triangles on curved meshes, sizes 0.02 .. 0.0025 at the hole, extrapolated).
 KT_CIRCLE = 3.3606

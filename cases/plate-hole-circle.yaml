@@ -3,9 +3,10 @@
 # radius a = 0.2 about the origin, uniform size 0.04.  Converged reference
 # for this geometry (circular hole, L/W = 1): Kt = sigma_xx(0, a) = 3.3606
 # (README, "The plate with a hole"); the polygonal cases/plate-hole-quarter.yaml
-# converges to 3.111 instead.  outline-plate-hole-graded.yaml grades it.
+# converges to 3.111 instead.  plate-hole-circle-graded.yaml grades it.
+# Outline input (docs/case-format.md, "Outline input").
 # expect: holes=0 area=1-pi*0.2**2/4 area_rtol=1e-3
-name: outline-plate-hole
+name: plate-hole-circle
 domain:
   outer:
     - {line: [[0.2, 0], [1, 0]], name: bottom}
