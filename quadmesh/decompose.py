@@ -24,6 +24,11 @@ from .triangulate import triangulate
 MAX_COARSE_TRIANGLES = 20_000_000
 #: The largest global ``n`` :func:`auto_divisions` chooses.
 MAX_AUTO_DIVISIONS = 64
+#: ... with local sizes: the elements grade by at most
+#: ``quadmesh.sizes.COARSE_GRADE / n`` per unit distance, so a larger ``n``
+#: multiplies the graded part's elements (as ``n**2``) for a mean scaled
+#: Jacobian already above 0.95 at 16 (bench/bench_outline.py --graded).
+MAX_GRADED_DIVISIONS = 16
 
 
 def auto_divisions(domain: Domain) -> int:
@@ -57,7 +62,8 @@ def auto_divisions(domain: Domain) -> int:
 def _graded_divisions(domain: Domain, extent) -> int:
     """:func:`auto_divisions` with local sizes: each feature measured at the
     largest size on it (a loop), or by its element count (a segment: at
-    least two coarse edges, ``n <= (integral of ds / h) / 2``)."""
+    least two coarse edges, ``n <= (integral of ds / h) / 2``); at most
+    :data:`MAX_GRADED_DIVISIONS`."""
     field = domain.sizes
     limit = []                                   # largest n each feature allows
     for i, loop in enumerate(domain.loops):
@@ -68,7 +74,7 @@ def _graded_divisions(domain: Domain, extent) -> int:
             inv = 1.0 / field(s.at(t))
             limit.append(0.5 * s.length * float(np.mean(0.5 * (inv[1:] + inv[:-1]))))
     n = 2
-    while 2 * n <= MAX_AUTO_DIVISIONS and 2 * n <= min(limit):
+    while 2 * n <= MAX_GRADED_DIVISIONS and 2 * n <= min(limit):
         n *= 2
     return n
 
