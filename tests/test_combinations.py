@@ -47,6 +47,7 @@ SAMPLES = {
     "cracked-square": ((), "outer, 1, 2", "crack-1-a, P, 1.\ncrack-1-b, P, 1."),
     "outline-quarter-plate": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
     "outline-plate-two-holes": ((), "outer, 1, 2", "hole-1, P, 1.\nhole-2, P, 1."),
+    "plate-hole-circle-graded": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
 }
 
 COMBINATIONS = list(itertools.product(*AXES.values()))
