@@ -361,7 +361,6 @@ def coarse_topology(case: Case) -> Topology:
         vertex_ids, vertex_xy = ids[used], xy[used]
         corners = (np.cumsum(used, dtype=_index_dtype(vertex_ids.size)) - 1)[point_of_corner]
     warnings = checker.warnings
-    warnings.extend(getattr(case, "warnings", ()))
     referenced = used.copy()
     referenced[apex[pt.is_ring & (pt.n3 >= 0)]] = True
     unused = ids[~referenced]
@@ -395,7 +394,7 @@ def coarse_topology(case: Case) -> Topology:
         boundary_edges=boundary, boundary_loop=loop, boundary_sides=boundary_sides,
         n_loops=n_loops,
         n_components=int(n_components), n_holes=int(n_holes), derived_ids=derived,
-        warnings=warnings, curved=curved,
+        warnings=list(case.warnings) + warnings, curved=curved,
     )
     from .sets import coarse_sets  # sets walks a finished topology
 
