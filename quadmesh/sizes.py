@@ -21,7 +21,8 @@ The coarse triangulation is made with ``n`` elements per coarse edge, so it
 follows :meth:`SizeField.coarse`: every size times ``n``, each entry's slope
 ``n (grow - 1)`` capped at :data:`COARSE_GRADE` (a coarse mesh graded faster
 would need angles below 30 degrees or neighbours more than ``grow`` apart).
-The mesh is therefore never coarser than ``h``, and grades more gently than
+The mesh is therefore not coarser than ``h`` (to the kernels' spread of edge
+lengths), and grades more gently than
 ``grow`` where ``n (grow - 1)`` exceeds that cap.
 """
 
