@@ -19,8 +19,8 @@ segments and through a k-d tree of the segments' end points for many.
 
 The coarse triangulation is made with ``n`` elements per coarse edge, so it
 follows :meth:`SizeField.coarse`: every size times ``n``, each entry's slope
-``n (grow - 1)`` capped at :data:`COARSE_GRADE` (a coarse mesh graded faster
-would need angles below 30 degrees or neighbours more than ``grow`` apart).
+``n (grow - 1)`` capped at :data:`COARSE_GRADE` (at 2.0 the refinement
+cascaded into about four times the coarse triangles on the square hole).
 The mesh is therefore not coarser than ``h`` (to the kernels' spread of edge
 lengths), and grades more gently than
 ``grow`` where ``n (grow - 1)`` exceeds that cap.
@@ -36,8 +36,7 @@ import numpy as np
 #: ``grow`` of an entry that gives none.
 DEFAULT_GROW = 1.2
 #: Steepest slope of the coarse spacing (coarse edge length per unit
-#: distance): neighbouring coarse triangles then differ by about
-#: ``1 + 0.6 * COARSE_GRADE`` in size.
+#: distance); 0.5 and 1.0 gave about the same meshes, 2.0 a refinement cascade.
 COARSE_GRADE = 0.5
 #: Points evaluated per chunk (bounds the (chunk, segments) temporaries).
 CHUNK = 1 << 16
