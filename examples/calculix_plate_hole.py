@@ -95,31 +95,9 @@ def frd_nodal_stresses(path: Path) -> dict[int, list[float]]:
     return out
 
 
-def solve(divisions: int, out: Path, ccx: str) -> dict:
-    """Mesh, write, run ccx; return the mesh size and Kt at the top of the hole."""
-    name = f"plate-n{divisions}"
-    mesh = quadmesh.pipeline(CASE, divisions=divisions, order=2, quality=False,
-                             outputs=[out / f"{name}.inp"], element_type="CPS8").mesh
-    job = f"job-n{divisions}"
-    (out / f"{job}.inp").write_text(DECK.format(mesh=f"{name}.inp"))
-    run = subprocess.run([ccx, "-i", job], cwd=out, capture_output=True, text=True,
-                         env={**os.environ, "OMP_NUM_THREADS": "1"})
-    if run.returncode != 0 or "*ERROR" in run.stdout:
-        lines = [l for l in run.stdout.splitlines() if "ERROR" in l] or [run.stdout[-500:]]
-        raise RuntimeError(f"ccx failed on {job}.inp: {lines[0].strip()}")
-    (top,) = mesh.node_sets["hole-top"]
-    stress = frd_nodal_stresses(out / f"{job}.frd")
-    hole = mesh.set_nodes("hole")
-    return {"divisions": divisions, "elements": mesh.n_quads, "nodes": mesh.n_nodes,
-            "point": mesh.points[top].tolist(), "kt": stress[int(top) + 1][0],
-            "hole_max_sxx": max(stress[int(i) + 1][0] for i in hole),
-            "warnings": run.stdout.count("*WARNING")}
-
-
-def run_ccx(mesh, name: str, out: Path, ccx: str) -> dict:
-    """Write ``mesh`` (8-node) as ``name.inp``, run the deck on it; Kt at
-    the node group ``hole-top``, the mesh's counts."""
-    quadmesh.write(out / f"{name}.inp", mesh, element_type="CPS8")
+def run_ccx(mesh, name: str, out: Path, ccx: str) -> tuple[dict, int, int]:
+    """Run the deck on ``name.inp`` (``mesh``, written there); the nodal
+    stresses, the node id of ``hole-top`` and ccx's warning count."""
     job = f"job-{name}"
     (out / f"{job}.inp").write_text(DECK.format(mesh=f"{name}.inp"))
     run = subprocess.run([ccx, "-i", job], cwd=out, capture_output=True, text=True,
@@ -128,16 +106,24 @@ def run_ccx(mesh, name: str, out: Path, ccx: str) -> dict:
         lines = [l for l in run.stdout.splitlines() if "ERROR" in l] or [run.stdout[-500:]]
         raise RuntimeError(f"ccx failed on {job}.inp: {lines[0].strip()}")
     (top,) = mesh.node_sets["hole-top"]
-    stress = frd_nodal_stresses(out / f"{job}.frd")
-    return {"elements": mesh.n_quads, "nodes": mesh.n_nodes, "dof": 2 * mesh.n_nodes,
-            "point": mesh.points[top].tolist(), "kt": stress[int(top) + 1][0],
-            "warnings": run.stdout.count("*WARNING")}
+    return frd_nodal_stresses(out / f"{job}.frd"), int(top), run.stdout.count("*WARNING")
+
+
+def solve(divisions: int, out: Path, ccx: str) -> dict:
+    """Mesh, write, run ccx; return the mesh size and Kt at the top of the hole."""
+    name = f"plate-n{divisions}"
+    mesh = quadmesh.pipeline(CASE, divisions=divisions, order=2, quality=False,
+                             outputs=[out / f"{name}.inp"], element_type="CPS8").mesh
+    stress, top, warnings = run_ccx(mesh, name, out, ccx)
+    hole = mesh.set_nodes("hole")
+    return {"divisions": divisions, "elements": mesh.n_quads, "nodes": mesh.n_nodes,
+            "point": mesh.points[top].tolist(), "kt": stress[top + 1][0],
+            "hole_max_sxx": max(stress[int(i) + 1][0] for i in hole),
+            "warnings": warnings}
 
 
 def compare(out: Path, ccx: str) -> list[dict]:
     """The true-circle plate: uniform sizes 0.04 and 0.02 against the graded case."""
-    from quadmesh.pipeline import pipeline
-
     results = []
     for label, path, size in (("uniform size 0.04", CIRCLE, 0.04),
                               ("uniform size 0.02", CIRCLE, 0.02),
@@ -148,10 +134,15 @@ def compare(out: Path, ccx: str) -> list[dict]:
             data, marks = parse_yaml(path.read_text(), str(path))
             data["size"] = size
             case = quadmesh.case_from_data(data, file=str(path), marks=marks)
-        mesh = pipeline(case, order=2, quality=False).mesh
-        r = run_ccx(mesh, path.stem + ("" if size is None else f"-{size:g}"), out, ccx)
-        r.update(mesh=label, case=path.name, divisions=case.divisions,
-                 error=r["kt"] / KT_CIRCLE - 1)
+        name = path.stem + ("" if size is None else f"-{size:g}")
+        mesh = quadmesh.pipeline(case, order=2, quality=False, outputs=[out / f"{name}.inp"],
+                        element_type="CPS8").mesh
+        stress, top, warnings = run_ccx(mesh, name, out, ccx)
+        kt = stress[top + 1][0]
+        r = {"mesh": label, "case": path.name, "divisions": case.divisions,
+             "elements": mesh.n_quads, "nodes": mesh.n_nodes, "dof": 2 * mesh.n_nodes,
+             "point": mesh.points[top].tolist(), "kt": kt, "error": kt / KT_CIRCLE - 1,
+             "warnings": warnings}
         results.append(r)
     return results
 
