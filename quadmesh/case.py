@@ -47,7 +47,8 @@ MAX_DIVISIONS = 100_000
 Path_ = tuple  # a key path such as ("fans", 0, "n1", 2)
 
 _TOP_KEYS = ("name", "divisions", "points", "fans", "rings", "boundaries", "nodes",
-             "domain", "size", "curves", "smooth", "scheme", "boundary_layers")
+             "domain", "size", "curves", "smooth", "scheme", "boundary_layers",
+             "sizes")
 #: The global ``n`` of an outline case meshed by the paper's scheme that gives
 #: none (the blocks scheme chooses its own: :func:`quadmesh.decompose.auto_divisions`).
 OUTLINE_DIVISIONS = 2
@@ -206,8 +207,9 @@ class Case:
         The case's ``scheme:``: the paper's for explicit cases unless given,
         ``blocks`` for outline input.
     warnings : tuple of str
-        Notes for stderr made while reading (a drawing's units); the coarse
-        topology's warnings start with them.
+        Notes for stderr made while reading (a drawing's units, a ``sizes``
+        region outside the domain); the coarse topology's warnings start
+        with them.
     boundary_layers : tuple of quadmesh.layers.BoundaryLayer
         Graded rows of quads grown out of coarse boundary edges after
         refinement and smoothing (``boundary_layers:``; an outline case's are
@@ -624,6 +626,9 @@ def case_from_data(data: Any, *, file: str | None = None, marks: Mapping | None 
     if "size" in top:
         raise v.error("'size' belongs to outline input (domain:); a case with "
                       "points and patches has its sizes in its divisions", ("size",))
+    if "sizes" in top:
+        raise v.error("'sizes' belongs to outline input (domain:); a case with "
+                      "points and patches has its sizes in its divisions", ("sizes",))
     for required in ("divisions", "points"):
         if required not in top:
             raise v.error(f"missing key {required!r}", ())
@@ -699,6 +704,17 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name,
         domain = parse_file_domain(v, top["domain"], top["size"])
     if domain is None:
         domain = parse_domain(v, top["domain"], top["size"])
+    warnings = tuple(domain.notes)
+    field = None
+    if "sizes" in top:
+        from .sizes import parse_sizes
+
+        field, found = parse_sizes(v, top["sizes"], domain)
+        warnings += tuple(str(v.error(m, k)) for m, k in found)
+        if field.uniform:               # (entries no smaller than size change nothing)
+            field = None
+        else:
+            domain = replace(domain, sizes=field)
     meshed, layers = domain, ()
     if "boundary_layers" in top:
         # the layers' walls move in by their thickness; the rest is meshed
@@ -706,6 +722,8 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name,
         from .layers import offset_domain, parse_layers
         layers = parse_layers(v, top["boundary_layers"], outline=True)
         meshed, layer_segments = offset_domain(v, domain, layers)
+        if field is not None:           # the moved-in domain is meshed to the same field
+            meshed = replace(meshed, sizes=field)
     if "divisions" in top:
         divisions = v.even_count(top["divisions"], ("divisions",))
     else:
@@ -723,7 +741,7 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name,
                 point_xy=parts.point_xy, entries=(parts.entry,), file=file,
                 marks=dict(marks or {}), boundaries=parts.boundaries,
                 node_groups=node_groups, curves=parts.curves, domain=domain,
-                smooth=smooth, scheme=scheme, warnings=domain.notes,
+                smooth=smooth, scheme=scheme, warnings=warnings,
                 boundary_layers=layers)
 
 

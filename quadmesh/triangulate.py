@@ -57,6 +57,8 @@ MIN_ANGLE = 30.0
 #: Rounds of boundary recovery, refinement and smoothing.
 RECOVERY_ROUNDS = 30
 REFINE_ROUNDS = 25
+#: ... with a size field (the graded part starts from its boundary points).
+GRADED_REFINE_ROUNDS = 80
 SMOOTH_ROUNDS = 6
 #: Smoothing steps between two re-triangulations (connectivity kept between).
 SMOOTH_STEPS = 3
@@ -91,6 +93,12 @@ REPAIR_KEEP_ANGLE = 15.0
 UNLOAD_ROUNDS = 2
 #: Points within this many spacings of the boundary are smoothed.
 SMOOTH_BAND = 3.0
+#: A level of :func:`_graded_points` (spacing ``s``) is used where the field
+#: is below ``2 * GRADED_LEVEL * s``.
+GRADED_LEVEL = 0.75
+#: Close-point checks query each point's own radius when the radii differ
+#: by more than this factor (graded refinement).
+GRADED_SPREAD = 4.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -116,8 +124,15 @@ class CoarseMesh:
         return np.degrees(_angles(self.points, self.triangles).min(axis=1))
 
 
-def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
+def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
     """Triangulate ``domain`` with edges of about ``spacing``; see the module doc.
+
+    With a ``field`` (:class:`quadmesh.sizes.SizeField`, the coarse one:
+    ``field.size == spacing``) the edges follow it instead: the boundary is
+    sampled by it, the lattice is kept only where the field is ``spacing``
+    (farther than ``PRUNE`` spacings from where it is smaller), and the
+    graded part is made by the Delaunay refinement, whose size bound is the
+    field; that part is all band (never core).
 
     Only a band along the boundary is ever re-triangulated: lattice points
     deeper than ``SMOOTH_BAND + 2`` spacings (the *core*) never move, and their
@@ -127,15 +142,18 @@ def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
     of all points would have too.
     """
     h = spacing
-    bs = sample_boundary(domain, h)
+    bs = sample_boundary(domain, h, field)
     grid, pts = _lattice(bs, h)                 # grid: (rows, cols) lattice ids or -1
     dist, local = boundary_distance(bs, pts)
     keep = dist > PRUNE * local
+    depth = dist                    # how far inside the uniform lattice's part
+    if field is not None:
+        depth = np.minimum(dist, field.reach(pts))
     seeds, clear, guard, corners = _corner_seeds(bs, pts)
     keep &= ~clear
     band_w = SMOOTH_BAND * h
-    core = keep & (dist >= band_w + 2 * h)
-    context = core & (dist < band_w + 4 * h)
+    core = keep & (depth >= band_w + 2 * h)
+    context = core & (depth < band_w + 4 * h)
     noncore = keep & ~core
     # the core keeps its lattice ids; the band is a sub-problem
     core_ids = np.full(pts.shape[0], -1, dtype=np.int64)
@@ -144,12 +162,23 @@ def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
     ctx_xy = pts[context]
     ctx_core = core_ids[context]
     band = np.concatenate([pts[noncore], seeds])
-    movable = np.concatenate([dist[noncore] < band_w, np.zeros(seeds.shape[0], dtype=bool)])
-    sub = _Band(bs, band, movable, ctx_xy, guard, corners)
+    movable = np.concatenate([depth[noncore] < band_w, np.zeros(seeds.shape[0], dtype=bool)])
+    if field is not None:
+        fine = _graded_points(bs, field, h)
+        d_fine, local_fine = boundary_distance(bs, fine)
+        fine = fine[(d_fine > PRUNE * local_fine) & ~_guarded(guard, fine)
+                    & ~_near_corner_seeds(seeds, guard, fine)]
+        band = np.concatenate([band, fine])
+        movable = np.concatenate([movable, np.ones(fine.shape[0], dtype=bool)])
+    sub = _Band(bs, band, movable, ctx_xy, guard, corners, field)
     sub.conform()
+    if field is not None:
+        sub.smooth(h)       # even out the graded points' level steps first
     sub.refine(h)
     sub.smooth(h)
     sub.unload()
+    if field is not None:
+        sub.refine(h)       # what the smoothing's re-triangulation left below 30 degrees
     bs, band = sub.bs, sub.band
     n_b, n_band = bs.points.shape[0], band.shape[0]
     # band triangles: those touching a boundary or band point
@@ -167,8 +196,12 @@ def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
     movable = np.zeros(points.shape[0], dtype=bool)
     movable[n_b:n_b + n_band] = sub.movable
     turn = _tangent_turn(bs)
+    # a graded part is Delaunay refinement's, not the lattice: its interior
+    # vertices may carry 8 or more triangles, which the flips spread too
+    also = None if field is None else movable
     for _ in range(FLIP_ROUNDS):
-        tri = _flip_for_corners(points, tri, n_b, turn)
+        tri = _flip_for_corners(points, tri, n_b, turn, also=also,
+                                min_angle=FLIP_MIN_ANGLE if field is None else MIN_ANGLE)
         points = _relax(points, tri, movable, guard)
     theta = _interior_angles(bs)[0]
     low = None                          # the mesh's smallest angle, once asked for
@@ -200,6 +233,17 @@ def _lattice(bs: BoundarySample, h: float):
     (row, column) or -1 outside, and ``points`` (K, 2).  Odd rows are shifted
     by half a spacing.
     """
+    x, y = _lattice_xy(bs, h)
+    pts = np.stack([x.ravel(), y.ravel()], axis=1)
+    ok = inside(bs, pts)
+    grid = np.full(pts.shape[0], -1, dtype=np.int64)
+    grid[ok] = np.arange(int(ok.sum()))
+    return grid.reshape(x.shape), pts[ok]
+
+
+def _lattice_xy(bs: BoundarySample, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """The lattice of :func:`_lattice` over the domain's box, inside or not:
+    x and y (R, C) float64."""
     lo = bs.points.min(axis=0)
     hi = bs.points.max(axis=0)
     dy = h * math.sqrt(3) / 2
@@ -210,11 +254,44 @@ def _lattice(bs: BoundarySample, h: float):
     x0 = lo[0] + 0.5 * ((hi[0] - lo[0]) - (cols[-1] - 0.5) * h)
     x = x0 + cols[None, :] * h + (rows[:, None] % 2) * (0.5 * h)
     y = np.broadcast_to((y0 + rows * dy)[:, None], x.shape)
-    pts = np.stack([x.ravel(), y.ravel()], axis=1)
-    ok = inside(bs, pts)
-    grid = np.full(pts.shape[0], -1, dtype=np.int64)
-    grid[ok] = np.arange(int(ok.sum()))
-    return grid.reshape(x.shape), pts[ok]
+    return x, y
+
+
+def _graded_points(bs: BoundarySample, field, h: float) -> np.ndarray:
+    """Points (K, 2) that refine the lattice where ``field`` is below ``h``.
+
+    The equilateral lattice of spacing ``h / 2`` holds the one of spacing
+    ``h`` (the new points are its edges' midpoints), and so on down: level
+    ``L`` adds the midpoints of level ``L - 1``'s edges, spacing
+    ``s = h / 2**L``, wherever the field is below ``GRADED_LEVEL * 2 s``, so
+    the spacing is within ``(0.67, 1.33]`` of the field everywhere (a
+    factor-2 step between levels, which the refinement and smoothing even
+    out).  Each level looks only at the points whose field value can reach
+    its threshold (the field's slope bounds how fast it changes), so the
+    work follows the output.  Points outside the domain are dropped; the
+    caller prunes those near the boundary.
+    """
+    x, y = _lattice_xy(bs, h)
+    parents = np.stack([x.ravel(), y.ravel()], axis=1)
+    slope = max(list(field.slopes) + [0.0])
+    turns = np.array([[1.0, 0.0], [0.5, 0.5 * math.sqrt(3)], [-0.5, 0.5 * math.sqrt(3)]])
+    found = []
+    s = h                                       # the parents' spacing
+    for _ in range(60):                         # (levels: log2 of the size range)
+        hp = field(parents)
+        active = hp < (GRADED_LEVEL + 0.5 * slope) * s
+        if not active.any():
+            break
+        p = parents[active]
+        mids = (p[:, None, :] + 0.5 * s * turns[None]).reshape(-1, 2)
+        new = mids[field(mids) < GRADED_LEVEL * s]
+        found.append(new)
+        parents = np.concatenate([p, mids])
+        s *= 0.5
+    if not found:
+        return np.zeros((0, 2))
+    pts = np.concatenate(found)
+    return pts[inside(bs, pts)]
 
 
 def _interior_angles(bs: BoundarySample) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -297,6 +374,24 @@ def _corner_seeds(bs: BoundarySample, pts: np.ndarray):
     return seed, clear, guard, c
 
 
+def _near_corner_seeds(seeds: np.ndarray, guard, x: np.ndarray) -> np.ndarray:
+    """Which points of ``x`` (K, 2) :func:`_corner_seeds` would have cleared
+    had they been lattice points, (K,) bool (the first ``S`` guard circles
+    are the corner triangles': their chords' midpoints and half-chords)."""
+    out = np.zeros(x.shape[0], dtype=bool)
+    s = seeds.shape[0]
+    if s == 0 or x.shape[0] == 0:
+        return out
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(x)
+    chord = 2 * guard[1][:s]
+    for centre, radius in ((seeds, CORNER_CLEAR * chord), (guard[0][:s], 0.6 * chord)):
+        for near in tree.query_ball_point(centre, radius):     # one per corner
+            out[near] = True
+    return out
+
+
 def _drop_later_of_close(x: np.ndarray, size: np.ndarray, combine) -> np.ndarray:
     """Which points of ``x`` (K, 2) to keep, (K,) bool: of each pair ``i < j``
     nearer than ``combine(size[i], size[j])`` (``size`` (K,); ``combine``
@@ -305,7 +400,18 @@ def _drop_later_of_close(x: np.ndarray, size: np.ndarray, combine) -> np.ndarray
     if x.shape[0] > 1:
         from scipy.spatial import cKDTree
 
-        pairs = cKDTree(x).query_pairs(r=float(size.max()), output_type="ndarray")
+        tree = cKDTree(x)
+        if float(size.max()) <= GRADED_SPREAD * float(size.min()):
+            pairs = tree.query_pairs(r=float(size.max()), output_type="ndarray")
+        else:
+            # graded sizes: each point's own radius (one radius for all would
+            # pair every fine point with all its neighbours out to the largest)
+            near = tree.query_ball_point(x, size, return_sorted=False)
+            count = np.fromiter((len(a) for a in near), dtype=np.int64, count=x.shape[0])
+            other = np.fromiter((j for a in near for j in a), dtype=np.int64,
+                                count=int(count.sum()))
+            pairs = np.stack([np.repeat(np.arange(x.shape[0]), count), other], axis=1)
+            pairs = pairs[pairs[:, 0] != pairs[:, 1]]
         i, j = pairs.min(axis=1), pairs.max(axis=1)
         keep[j[np.hypot(*(x[i] - x[j]).T) < combine(size[i], size[j])]] = False
     return keep
@@ -561,6 +667,36 @@ def _circumcentres(points: np.ndarray, tri: np.ndarray) -> tuple[np.ndarray, np.
     return centre, np.hypot(ux, uy)
 
 
+def _off_centres(points: np.ndarray, tri: np.ndarray, centre: np.ndarray,
+                 radius: np.ndarray, ang: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Üngör's off-centres (T, 2) for the triangles ``tri`` (T, 3) whose
+    smallest angle ``ang`` (T,) (degrees) is below ``MIN_ANGLE``: the point
+    on the bisector of the shortest edge that makes a triangle with it whose
+    apex angle is ``MIN_ANGLE``, where that is nearer the edge than the
+    circumcentre (``centre`` (T, 2), ``radius`` (T,)); other triangles keep
+    their circumcentre.  Refining a graded mesh this way inserts far fewer
+    points than circumcentres do: a skinny triangle beside a small one gets a
+    point at the small one's scale only as far out as the angle needs.
+    Returns the points and their radii (T,): the circumradius, or an
+    off-centre's distance to the shortest edge's ends.
+    """
+    p = points[tri]
+    edge = np.roll(p, -1, axis=1) - p                       # edge k: vertex k -> k+1
+    length = np.hypot(edge[..., 0], edge[..., 1])
+    k = length.argmin(axis=1)
+    rows = np.arange(tri.shape[0])
+    a = p[rows, k]
+    shortest = length[rows, k]
+    mid = a + 0.5 * edge[rows, k]
+    to_centre = centre - mid
+    far = np.hypot(to_centre[:, 0], to_centre[:, 1])
+    off = 0.5 * shortest / math.tan(0.5 * math.radians(MIN_ANGLE))
+    use = (ang < MIN_ANGLE) & (far > off) & (far > 0)
+    step = np.where(use, off / np.where(far > 0, far, 1.0), 1.0)
+    return (np.where(use[:, None], mid + step[:, None] * to_centre, centre),
+            np.where(use, np.hypot(off, 0.5 * shortest), radius))
+
+
 def _encroached(bs: BoundarySample, c: np.ndarray) -> np.ndarray:
     """For each point (K, 2), a boundary edge whose diametral circle holds it,
     or -1: (K,) int64."""
@@ -613,7 +749,9 @@ def _tangent_turn(bs: BoundarySample) -> np.ndarray:
 
 
 def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
-                      turn: np.ndarray | None = None, passes: int = 8) -> np.ndarray:
+                      turn: np.ndarray | None = None, passes: int = 8,
+                      also: np.ndarray | None = None,
+                      min_angle: float = FLIP_MIN_ANGLE) -> np.ndarray:
     """Edge flips near the boundary that raise the worst vertex's corner score.
 
     The lattice kernel puts one quad corner at each coarse vertex per triangle
@@ -633,6 +771,8 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
     ring = np.zeros(n, dtype=bool)
     ring[:n_b] = True
     ring[tri[ring[tri].any(axis=1)]] = True
+    if also is not None:                # (V,) bool: more vertices to flip at
+        ring |= also
     near = np.flatnonzero(ring[tri].any(axis=1))
     for _ in range(passes):
         ang = _angles(points, tri[near])
@@ -660,7 +800,7 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
         new2 = np.stack([b, vv, a], axis=1)
         ok = (_signed(points, new1) > 0) & (_signed(points, new2) > 0)
         ok &= np.degrees(np.minimum(_angles(points, new1).min(1),
-                                    _angles(points, new2).min(1))) >= FLIP_MIN_ANGLE
+                                    _angles(points, new2).min(1))) >= min_angle
         dk = np.array([-1.0, 1.0, -1.0, 1.0])
         score0 = _corner_scores(theta[quad], k[quad])
         score1 = _corner_scores(theta[quad], k[quad] + dk)
@@ -693,7 +833,8 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
             & ~(on_b[:, [1, 3]] & (score1[:, [1, 3]] <= level) & ~heirs).any(axis=1)
         # (neither may make a triangle worse than the refinement allows)
         fine = np.degrees(np.minimum(_angles(points, new1).min(1),
-                                     _angles(points, new2).min(1))) >= HANDOVER_MIN_ANGLE
+                                     _angles(points, new2).min(1))) >= max(HANDOVER_MIN_ANGLE,
+                                                                           min_angle)
         gain = np.where(ok & fine & along, 5e-7, gain)
         gain = np.where(ok & fine & inward, 1e-6, gain)
         cand = np.flatnonzero(gain > 1e-9)
@@ -776,18 +917,23 @@ class _LocalTriangles:
     def __init__(self, points, tri, local, k, angle) -> None:
         self.points = points
         self.angle = angle                  # (V,) radians, see _vertex_angles
+        self._angle = angle.tolist()
         self.k = k.copy()
         self.tri = {int(t): tuple(int(x) for x in tri[t]) for t in local.tolist()}
         self.at: dict = {}
         for t, abc in self.tri.items():
             for x in abc:
                 self.at.setdefault(x, set()).add(t)
+        self._xy = {x: (float(points[x, 0]), float(points[x, 1])) for x in self.at}
         # vertices whose whole fan is local
         kk = np.bincount(tri[local].ravel(), minlength=k.size)
         self.inner = {x for x in self.at if kk[x] == k[x]}
 
     def score(self, v: int) -> float:
-        return float(_corner_scores(self.angle[v], self.k[v]))
+        # _corner_scores for one vertex, in plain floats (called ~1e5 times
+        # when a graded mesh has tens of defects)
+        per = self._angle[v] / max(int(self.k[v]), 1)
+        return math.sin(per) if per <= math.pi else -1.0
 
     def _flip_of(self, u: int, v: int):
         """The flip of edge (u, v): its two triangles and the new ones, or None."""
@@ -808,10 +954,20 @@ class _LocalTriangles:
     def _valid(self, new1, new2) -> float:
         """The smallest angle (degrees) of the new triangles, or -1 if one is
         turned over."""
-        t = np.array([new1, new2])
-        if (_signed(self.points, t) <= 0).any():
-            return -1.0
-        return float(np.degrees(_angles(self.points, t).min()))
+        # _signed and _angles for two triangles, in plain floats
+        xy = self._xy
+        low = math.pi
+        for t in (new1, new2):
+            p = [xy[i] for i in t]
+            (ax, ay), (bx, by), (cx, cy) = p
+            if 0.5 * ((bx - ax) * (cy - ay) - (by - ay) * (cx - ax)) <= 0:
+                return -1.0
+            for j in range(3):
+                ox, oy = p[j]
+                ux, uy = p[(j + 1) % 3][0] - ox, p[(j + 1) % 3][1] - oy
+                wx, wy = p[(j + 2) % 3][0] - ox, p[(j + 2) % 3][1] - oy
+                low = min(low, math.atan2(abs(ux * wy - uy * wx), ux * wx + uy * wy))
+        return math.degrees(low)
 
     def flip(self, u: int, v: int) -> None:
         t1, t2, new1, new2 = self._flip_of(u, v)
@@ -905,8 +1061,9 @@ class _Band:
     the context (core lattice points that never move).
     """
 
-    def __init__(self, bs, band, movable, context, guard, corners) -> None:
+    def __init__(self, bs, band, movable, context, guard, corners, field=None) -> None:
         self.bs = bs
+        self.field = field
         self.guard = guard
         self.corners = corners
         self.band = band
@@ -941,14 +1098,23 @@ class _Band:
         """Circumcentre insertion for small-angle or oversized band triangles."""
         from scipy.spatial import cKDTree
 
-        for _ in range(REFINE_ROUNDS):
+        rounds = REFINE_ROUNDS if self.field is None else GRADED_REFINE_ROUNDS
+        for _ in range(rounds):
             pts = self.points()
             tri = self.tri[self._band_triangles()]
             ang = np.degrees(_angles(pts, tri).min(axis=1))
             centre, radius = _circumcentres(pts, tri)
-            bad = (ang < MIN_ANGLE) | (radius > 0.8 * h)
+            if self.field is None:
+                bound = h
+            else:
+                bound = self.field(pts[tri].mean(axis=1))
+            bad = (ang < MIN_ANGLE) | (radius > 0.8 * bound)
             if not bad.any():
                 return
+            if self.field is not None:
+                # (an off-centre's own scale is its distance to the short
+                # edge's ends, not the skinny triangle's circumradius)
+                centre, radius = _off_centres(pts, tri, centre, radius, ang)
             idx = np.flatnonzero(bad)
             idx = idx[np.argsort(ang[idx], kind="stable")]    # worst first
             c, r = centre[idx], radius[idx]
@@ -959,6 +1125,8 @@ class _Band:
             if c.shape[0]:
                 ok = inside(self.bs, c)
                 dist, _ = boundary_distance(self.bs, c)
+                if self.field is not None:
+                    dist = np.minimum(dist, self.field.reach(c))
                 ok &= dist < SMOOTH_BAND * h
                 ok &= ~_guarded(self.guard, c)
                 c, r = c[ok], r[ok]

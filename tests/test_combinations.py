@@ -50,6 +50,7 @@ SAMPLES = {
     "outline-quarter-plate-layers": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
     # another tool's triangle mesh, through 'quadmesh convert' (Gmsh groups as sets)
     "plate-gmsh.msh": ((), "left-edge, 1, 2", "hole, P, 1."),
+    "plate-hole-circle-graded": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
     # CAD drawings given directly (examples/drawings/make_bracket.py)
     "../examples/drawings/bracket.dxf": (("--size", "4"), "bolt-holes, 1, 2", "slot, P, 1."),
     "../examples/drawings/bracket.svg": (("--size", "4"), "bolt-1, 1, 2\nbolt-2, 1, 2",
