@@ -1,0 +1,149 @@
+"""Random outlines through the outline defaults: the distribution of min SJ,
+and that every outline ends (not part of the tests).
+
+Each outline of :func:`quadmesh.random_outlines.star_outline` (seeds
+``0 .. count-1``) is meshed in a child process of its own, as ``quadmesh
+build`` does with the outline defaults (coarse triangulation, blocks scheme,
+nodes on the circles, multilevel smoothing), under a wall-clock limit and an
+address-space limit; the child reports CPU seconds (``time.process_time``),
+its peak RSS and the mesh quality, or the error it was refused with.
+
+    python bench/bench_random_outlines.py                      # 100 quality outlines
+    python bench/bench_random_outlines.py --kind hard --count 100
+    python bench/bench_random_outlines.py --json out.json --seeds 3 17
+
+The quality target (issue 13 part 3): every outline whose corners are all
+at least 60 degrees reaches min SJ >= 0.70; every outline reaches
+min(0.70, sin(sharpest corner)).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from quadmesh.random_outlines import sharpest_corner, star_outline  # noqa: E402
+
+#: Per-outline limits of the child process.
+TIMEOUT = 120.0
+MEMORY = 2 << 30
+
+
+def draw(kind: str, seed: int) -> dict:
+    return star_outline(np.random.default_rng(seed), kind=kind)
+
+
+def mesh_one(data: dict) -> dict:
+    """Mesh one outline case (plain data) with the outline defaults."""
+    from quadmesh import CaseError, case_from_data, coarse_topology, refine
+    from quadmesh.multilevel import smooth_mesh
+    from quadmesh.quality import scaled_jacobian
+
+    t0 = time.process_time()
+    try:
+        case = case_from_data(data)
+        topo = coarse_topology(case)
+        mesh = refine(topo)
+        t1 = time.process_time()
+        mesh, _ = smooth_mesh(topo, mesh, case.scheme, case.smooth)
+    except CaseError as exc:
+        return {"status": "refused", "error": str(exc), "seconds": time.process_time() - t0}
+    t2 = time.process_time()
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    return {"status": "meshed", "quads": int(mesh.n_quads), "coarse": int(topo.n_patches),
+            "divisions": int(case.divisions), "min_sj": float(sj.min()),
+            "mean_sj": float(sj.mean()), "inverted": int((sj <= 0).sum()),
+            "seconds_mesh": t1 - t0, "seconds": t2 - t0}
+
+
+def _child(kind: str, seed: int) -> None:
+    resource.setrlimit(resource.RLIMIT_AS, (MEMORY, MEMORY))
+    out = mesh_one(draw(kind, seed))
+    out["peak_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(json.dumps(out))
+
+
+def run(kind: str, seed: int, timeout: float = TIMEOUT) -> dict:
+    data = draw(kind, seed)
+    row = {"seed": seed, "sharpest": sharpest_corner(data), "size": data["size"],
+           "holes": len(data["domain"].get("holes", []))}
+    w0 = time.perf_counter()
+    try:
+        p = subprocess.run([sys.executable, __file__, "--child", kind, str(seed)],
+                           capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        row.update(status="timeout")
+        return row
+    row["wall"] = time.perf_counter() - w0
+    if p.returncode != 0:
+        last = (p.stderr.strip().splitlines() or ["?"])[-1]
+        row.update(status="crashed", error=last[:300])
+        return row
+    row.update(json.loads(p.stdout.strip().splitlines()[-1]))
+    return row
+
+
+def target(row: dict) -> float:
+    return min(0.70, math.sin(math.radians(min(row["sharpest"], 90.0))))
+
+
+def summary(rows: list[dict]) -> str:
+    meshed = [r for r in rows if r["status"] == "meshed"]
+    lines = [f"{len(rows)} outlines: {len(meshed)} meshed, "
+             + ", ".join(f"{sum(r['status'] == s for r in rows)} {s}"
+                         for s in ("refused", "timeout", "crashed"))]
+    if meshed:
+        sj = np.array([r["min_sj"] for r in meshed])
+        hit = sum(r["min_sj"] >= target(r) - 1e-9 for r in meshed)
+        q = np.percentile(sj, [0, 5, 25, 50, 75, 100])
+        lines.append("min SJ: " + " ".join(f"p{p}={v:.3f}" for p, v in
+                                           zip((0, 5, 25, 50, 75, 100), q)))
+        lines.append(f">= 0.70: {(sj >= 0.70).sum()} / {len(meshed)}; "
+                     f"target min(0.70, sin(sharpest)): {hit} / {len(meshed)}")
+        secs = np.array([r["seconds"] for r in meshed])
+        lines.append(f"CPU s: median {np.median(secs):.2f} max {secs.max():.2f}; "
+                     f"peak RSS max {max(r['peak_mb'] for r in meshed):.0f} MB")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--kind", choices=("quality", "hard"), default="quality")
+    parser.add_argument("--count", type=int, default=100)
+    parser.add_argument("--seeds", type=int, nargs="*", default=None)
+    parser.add_argument("--timeout", type=float, default=TIMEOUT)
+    parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument("--child", nargs=2, default=None, help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.child:
+        _child(args.child[0], int(args.child[1]))
+        return 0
+    seeds = args.seeds if args.seeds is not None else range(args.count)
+    rows = []
+    for seed in seeds:
+        row = run(args.kind, seed, args.timeout)
+        rows.append(row)
+        extra = (f"min_sj {row['min_sj']:.3f} mean {row['mean_sj']:.3f} quads "
+                 f"{row['quads']} cpu {row['seconds']:.2f}s peak {row['peak_mb']:.0f}MB"
+                 if row["status"] == "meshed" else row.get("error", ""))
+        print(f"seed {seed:3d} sharpest {row['sharpest']:6.1f} holes {row['holes']} "
+              f"{row['status']:8s} {extra}", flush=True)
+    print(summary(rows))
+    if args.json:
+        args.json.write_text(json.dumps(rows, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
