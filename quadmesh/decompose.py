@@ -86,7 +86,7 @@ def decompose(domain: Domain, divisions: int, *, error=None) -> Decomposition:
     except ValueError as exc:
         if error is None:
             raise
-        raise error(str(exc), ("domain",)) from None
+        raise error(str(exc), getattr(exc, "key", ("domain",))) from None
     v = cm.points.shape[0]
     ids = np.arange(1, v + 1, dtype=np.int64)
     tri = cm.triangles + 1

@@ -572,11 +572,13 @@ class BoundarySample:
     loop: np.ndarray
     segments: tuple
 
-    def split(self, which: np.ndarray) -> "BoundarySample":
-        """Split the boundary edges ``which`` at their middle (on the curve)."""
+    def split(self, which: np.ndarray, at: np.ndarray | None = None) -> "BoundarySample":
+        """Split the boundary edges ``which`` at their middle (on the curve),
+        or at the segment parameters ``at`` (one per edge of ``np.unique(which)``,
+        strictly inside each edge)."""
         which = np.unique(which)
         n_b = self.points.shape[0]
-        tm = 0.5 * (self.t0[which] + self.t1[which])
+        tm = 0.5 * (self.t0[which] + self.t1[which]) if at is None else np.asarray(at)
         new_xy = np.empty((which.size, 2))
         for s in np.unique(self.segment[which]).tolist():   # one call per segment
             sel = self.segment[which] == s

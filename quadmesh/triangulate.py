@@ -91,6 +91,35 @@ REPAIR_KEEP_ANGLE = 15.0
 UNLOAD_ROUNDS = 2
 #: Points within this many spacings of the boundary are smoothed.
 SMOOTH_BAND = 3.0
+#: Two outline segments meeting at less than this angle (degrees, on either
+#: side: a sharp corner, or the tip of a sliver hole) form an *apex*.  Edges
+#: at an apex are split at power-of-two distances from it (concentric shells,
+#: so both segments get vertices at the same radii and the splitting of one
+#: stops encroaching the other), and the thin triangles between its two
+#: segments are not refined for their angles: Ruppert's refinement does not
+#: end at small input angles without this protection (Shewchuk, "Mesh
+#: generation for domains with small angles", 2000).
+APEX_ANGLE = 60.0
+#: Bounds that make every triangulation end: no boundary edge shorter than
+#: this fraction of the domain's extent (double-precision Delaunay tests fail
+#: well before 1e-8) ...
+MIN_EDGE = 1e-6
+#: ... at most this many times the first band's points (plus MIN_POINTS) in
+#: one Delaunay triangulation, and at most WORK times them (plus MIN_WORK) in
+#: all of them together.  Normal outlines use a few percent of each.
+MAX_POINTS = 20
+MIN_POINTS = 50_000
+WORK = 400
+MIN_WORK = 2_000_000
+
+
+class TriangulationError(ValueError):
+    """The coarse triangulation cannot be made within its bounds; ``key`` is
+    the case key of the outline segment where it failed."""
+
+    def __init__(self, message: str, key: tuple = ("domain",)) -> None:
+        super().__init__(message)
+        self.key = key
 
 
 @dataclass(frozen=True, eq=False)
@@ -145,7 +174,7 @@ def triangulate(domain: Domain, spacing: float) -> CoarseMesh:
     ctx_core = core_ids[context]
     band = np.concatenate([pts[noncore], seeds])
     movable = np.concatenate([dist[noncore] < band_w, np.zeros(seeds.shape[0], dtype=bool)])
-    sub = _Band(bs, band, movable, ctx_xy, guard, corners)
+    sub = _Band(bs, band, movable, ctx_xy, guard, corners, h)
     sub.conform()
     sub.refine(h)
     sub.smooth(h)
@@ -898,6 +927,86 @@ def _relax(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
     return points
 
 
+class _Apexes:
+    """The outline's small input angles (see :data:`APEX_ANGLE`).
+
+    Built from the first boundary sample: its points at segment starts are
+    the input vertices, and their indices never change as edges are split
+    (new points are appended).  ``at_start`` / ``at_end`` (S,) give the apex
+    point at each segment's start / end, or -1.
+    """
+
+    def __init__(self, bs: BoundarySample) -> None:
+        theta = _interior_angles(bs)[0]
+        n_s = len(bs.segments)
+        self.at_start = np.full(n_s, -1, dtype=np.int64)
+        self.at_end = np.full(n_s, -1, dtype=np.int64)
+        first = np.flatnonzero(bs.t0 == 0)                  # an edge leaving a vertex
+        vertex = bs.edges[first, 0]
+        entering = np.empty(bs.points.shape[0], dtype=np.int64)
+        entering[bs.edges[:, 1]] = np.arange(bs.edges.shape[0])
+        angle = np.minimum(theta[vertex], 2 * np.pi - theta[vertex])
+        small = angle < np.radians(APEX_ANGLE)
+        self.at_start[bs.segment[first[small]]] = vertex[small]
+        self.at_end[bs.segment[entering[vertex[small]]]] = vertex[small]
+        self.points = bs.points[vertex[small]]
+        self.angles = np.degrees(angle[small])
+        self.lengths = np.array([s.length for s in bs.segments])
+
+    def split_parameters(self, bs: BoundarySample, which: np.ndarray) -> np.ndarray | None:
+        """Where to split the edges ``which`` (unique, sorted): the middle, or
+        for an edge at an apex the power of two (in the case's length unit)
+        nearest half its length, measured from the apex along the segment,
+        so both segments at an apex share their vertices' radii."""
+        if self.points.shape[0] == 0:
+            return None
+        t0, t1 = bs.t0[which], bs.t1[which]
+        seg = bs.segment[which]
+        at = 0.5 * (t0 + t1)
+        length = self.lengths[seg]
+        shell = 2.0 ** np.round(np.log2(np.maximum(0.5 * (t1 - t0) * length, 1e-300)))
+        from_start = (t0 == 0) & (self.at_start[seg] >= 0)
+        from_end = (t1 == 1) & (self.at_end[seg] >= 0) & ~from_start
+        at = np.where(from_start, shell / length, at)
+        return np.where(from_end, 1 - shell / length, at)
+
+    def protected(self, bs: BoundarySample, pts: np.ndarray, tri: np.ndarray) -> np.ndarray:
+        """Which triangles (T,) have their shortest edge between the two
+        segments of an apex: thin because the apex is, whatever refinement
+        does."""
+        out = np.zeros(tri.shape[0], dtype=bool)
+        if self.points.shape[0] == 0 or tri.shape[0] == 0:
+            return out
+        n_b = bs.points.shape[0]
+        seg_out = np.empty(n_b, dtype=np.int64)
+        seg_in = np.empty(n_b, dtype=np.int64)
+        seg_out[bs.edges[:, 0]] = bs.segment
+        seg_in[bs.edges[:, 1]] = bs.segment
+        p = pts[tri]
+        side = np.hypot(*(np.roll(p, -1, axis=1) - p).transpose(2, 0, 1))   # (T, 3)
+        k = side.argmin(axis=1)
+        rows = np.arange(tri.shape[0])
+        a, b = tri[rows, k], tri[rows, (k + 1) % 3]
+        both = (a < n_b) & (b < n_b)
+        a, b = np.where(both, a, 0), np.where(both, b, 0)
+        for sa in (seg_in[a], seg_out[a]):
+            for sb in (seg_in[b], seg_out[b]):
+                e, s = self.at_end[sa], self.at_start[sb]
+                out |= (sa != sb) & (e >= 0) & (e == s)
+                e, s = self.at_end[sb], self.at_start[sa]
+                out |= (sa != sb) & (e >= 0) & (e == s)
+        return out & both
+
+    def describe(self, at: np.ndarray, near: float) -> str:
+        """What is at point ``at`` (2,): the angle of an apex within ``near``."""
+        if self.points.shape[0]:
+            d = np.hypot(*(self.points - at).T)
+            i = int(d.argmin())
+            if d[i] <= near:
+                return f"two of its segments meet there at {self.angles[i]:.3g} degrees"
+        return "a feature far below the size"
+
+
 class _Band:
     """The boundary band: boundary points, band points and fixed context points.
 
@@ -905,7 +1014,7 @@ class _Band:
     the context (core lattice points that never move).
     """
 
-    def __init__(self, bs, band, movable, context, guard, corners) -> None:
+    def __init__(self, bs, band, movable, context, guard, corners, spacing=None) -> None:
         self.bs = bs
         self.guard = guard
         self.corners = corners
@@ -913,6 +1022,44 @@ class _Band:
         self.movable = movable
         self.context = context
         self.tri = np.zeros((0, 3), dtype=np.int64)
+        # the bounds that make every triangulation end (see MIN_EDGE)
+        self.apexes = _Apexes(bs)
+        start = bs.points.shape[0] + band.shape[0] + context.shape[0]
+        self.max_points = MAX_POINTS * start + MIN_POINTS
+        self.work, self.max_work = 0, WORK * start + MIN_WORK
+        self.min_edge = MIN_EDGE * float(np.ptp(bs.points, axis=0).max())
+        self.spacing = spacing
+
+    def _delaunay(self, pts: np.ndarray) -> np.ndarray:
+        """:func:`_delaunay`, counted against the bounds."""
+        self.work += pts.shape[0]
+        if pts.shape[0] > self.max_points or self.work > self.max_work:
+            raise self._runaway(self.bs, "needs ever more points")
+        return _delaunay(pts)
+
+    def _split(self, which: np.ndarray) -> None:
+        """Split boundary edges: at the middle, or on the shells of an apex."""
+        which = np.unique(which)
+        bs = self.bs.split(which, self.apexes.split_parameters(self.bs, which))
+        new = np.concatenate([which, np.arange(self.bs.edges.shape[0], bs.edges.shape[0])])
+        length = np.hypot(*(bs.points[bs.edges[new, 1]] - bs.points[bs.edges[new, 0]]).T)
+        if length.min() < self.min_edge:
+            raise self._runaway(bs, "splits the boundary without end")
+        self.bs = bs
+
+    def _runaway(self, bs, what: str) -> TriangulationError:
+        """The located error for a triangulation that would not end: at the
+        shortest boundary edge, where the splitting concentrates."""
+        length = np.hypot(*(bs.points[bs.edges[:, 1]] - bs.points[bs.edges[:, 0]]).T)
+        e = int(length.argmin())
+        segment = bs.segments[int(bs.segment[e])]
+        at = 0.5 * (bs.points[bs.edges[e, 0]] + bs.points[bs.edges[e, 1]])
+        cause = self.apexes.describe(at, 3 * float(length[e]) + 0.1 * (self.spacing or 0.0))
+        h = "" if self.spacing is None else f", the coarse spacing is {self.spacing:.3g}"
+        return TriangulationError(
+            f"the coarse triangulation {what} near ({at[0]:.6g}, {at[1]:.6g}): "
+            f"{cause}; its boundary edges there are down to {length[e]:.3g}{h}. "
+            f"Widen or round off that feature, or leave it out", segment.key)
 
     def points(self) -> np.ndarray:
         return np.concatenate([self.bs.points, self.band, self.context])
@@ -921,18 +1068,17 @@ class _Band:
         """Split boundary edges until the Delaunay triangulation has them all."""
         for _ in range(RECOVERY_ROUNDS):
             pts = self.points()
-            tri = _delaunay(pts)
+            tri = self._delaunay(pts)
             missing = _missing_edges(tri, self.bs.edges, pts.shape[0])
             if missing.size == 0:
                 self.tri = _inside_triangles(self.bs, pts, tri)
                 return
-            self.bs = self.bs.split(missing)
+            self._split(missing)
             # band points now too close to the refined boundary would block it
             dist, local = boundary_distance(self.bs, self.band)
             ok = dist > 0.5 * local
             self.band, self.movable = self.band[ok], self.movable[ok]
-        raise ValueError("could not recover the boundary in the coarse triangulation "
-                         "(a very sharp corner, or features far below the size?)")
+        raise self._runaway(self.bs, "cannot recover the boundary")
 
     def _band_triangles(self) -> np.ndarray:
         return (self.tri < self.bs.points.shape[0] + self.band.shape[0]).any(axis=1)
@@ -946,7 +1092,9 @@ class _Band:
             tri = self.tri[self._band_triangles()]
             ang = np.degrees(_angles(pts, tri).min(axis=1))
             centre, radius = _circumcentres(pts, tri)
-            bad = (ang < MIN_ANGLE) | (radius > 0.8 * h)
+            # (the thin triangles inside an apex are as good as it allows)
+            sharp = (ang < MIN_ANGLE) & ~self.apexes.protected(self.bs, pts, tri)
+            bad = sharp | (radius > 0.8 * h)
             if not bad.any():
                 return
             idx = np.flatnonzero(bad)
@@ -971,7 +1119,7 @@ class _Band:
                 d, _ = cKDTree(pts).query(c)
                 c = c[d > 0.2 * r]
             if split.size:
-                self.bs = self.bs.split(split)
+                self._split(split)
             if c.shape[0] == 0 and split.size == 0:
                 return
             self.band = np.concatenate([self.band, c])
