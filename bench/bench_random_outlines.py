@@ -4,8 +4,8 @@ and that every outline ends (not part of the tests).
 Each outline of :func:`quadmesh.random_outlines.star_outline` (seeds
 ``0 .. count-1``) is meshed in a child process of its own, as ``quadmesh
 build`` does with the outline defaults (coarse triangulation, blocks scheme,
-nodes on the circles, multilevel smoothing), under a wall-clock limit and an
-address-space limit; the child reports CPU seconds (``time.process_time``),
+nodes on the circles, multilevel smoothing), under a CPU-time limit (60 s) and an
+address-space limit (2 GB); the child reports CPU seconds (``time.process_time``),
 its peak RSS and the mesh quality, or the error it was refused with.
 
     python bench/bench_random_outlines.py                      # 100 quality outlines
@@ -35,8 +35,10 @@ sys.path.insert(0, str(ROOT))
 
 from quadmesh.random_outlines import sharpest_corner, star_outline  # noqa: E402
 
-#: Per-outline limits of the child process.
-TIMEOUT = 120.0
+#: Per-outline limits of the child process: CPU seconds (the machine may be
+#: shared, so wall time says little), wall seconds, address space.
+CPU_LIMIT = 60
+TIMEOUT = 900.0
 MEMORY = 2 << 30
 
 
@@ -69,6 +71,7 @@ def mesh_one(data: dict) -> dict:
 
 def _child(kind: str, seed: int) -> None:
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY, MEMORY))
+    resource.setrlimit(resource.RLIMIT_CPU, (CPU_LIMIT, CPU_LIMIT + 5))
     out = mesh_one(draw(kind, seed))
     out["peak_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(json.dumps(out))
@@ -86,6 +89,9 @@ def run(kind: str, seed: int, timeout: float = TIMEOUT) -> dict:
         row.update(status="timeout")
         return row
     row["wall"] = time.perf_counter() - w0
+    if p.returncode in (-9, -24):                   # SIGKILL, SIGXCPU: the CPU limit
+        row.update(status="timeout")
+        return row
     if p.returncode != 0:
         last = (p.stderr.strip().splitlines() or ["?"])[-1]
         row.update(status="crashed", error=last[:300])

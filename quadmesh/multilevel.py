@@ -39,6 +39,17 @@ __all__ = ["levels", "smooth_blocks", "smooth_mesh"]
 
 #: Levels with at most this many quads get all ``sweeps``, larger ones ``polish``.
 FULL_SWEEPS_BELOW = 100_000
+#: A mesh of at most this many quads (a coarse outline case at n = 2 or 4,
+#: where every quad touches a coarse vertex or centroid) is smoothed harder:
+#: every level over ``SMALL_FRACTION`` of its quads with at least
+#: ``SMALL_SWEEPS`` sweeps (when smoothing at all).  The worst 5 % and one
+#: sweep leave its minimum near where its coarse triangles put it (0.53-0.78
+#: on 100 random outlines, 41 reaching 0.70; 0.70-0.78 smoothed harder:
+#: bench/bench_random_outlines.py), and harder costs about 0.5 s a 2,000
+#: quads, which a mesh this small can afford.  Larger meshes are unchanged.
+SMALL_MESH = 20_000
+SMALL_FRACTION = 1.0
+SMALL_SWEEPS = 12
 
 
 def levels(topo: Topology) -> list[int]:
@@ -121,6 +132,10 @@ def smooth_blocks(topo: Topology, mesh: QuadMesh | None = None,
                 start, start_sj = carried, carried_sj
                 if level_mesh.n_quads > FULL_SWEEPS_BELOW:
                     level_options = replace(options, sweeps=min(options.sweeps, options.polish))
+        if mesh.n_quads <= SMALL_MESH and level_options.sweeps > 0:
+            level_options = replace(level_options,
+                                    fraction=max(level_options.fraction, SMALL_FRACTION),
+                                    sweeps=max(level_options.sweeps, SMALL_SWEEPS))
         smoothed, report = smooth(start, level_options, classified=classified, sj=start_sj)
         previous = (smoothed, n)
     moved = np.any(smoothed.points != mesh.points, axis=1)

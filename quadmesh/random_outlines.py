@@ -12,9 +12,10 @@ Two families, one function:
 - ``kind="quality"``: every corner of the domain is at least ``min_corner``
   degrees (outer corners, and the domain's angle at hole corners), holes are
   kept apart from each other and from the outer loop by at least the hole's
-  own radius, and the size is 1-8 % of the outline's extent.  No corner
-  forces a bad quad, so the mesher should reach a high minimum scaled
-  Jacobian on every one (``tests/test_outline_random.py``,
+  own radius, and the size is 1-8 % of the outline's extent but resolves
+  the features: at most half the smallest hole's radius and a third of the
+  shortest outer edge.  No corner forces a bad quad, so the mesher should
+  reach a high minimum scaled Jacobian on every one (``tests/test_outline_random.py``,
   ``bench/bench_random_outlines.py``).
 - ``kind="hard"``: the outlines that once made the coarse triangulator run
   away: sharp corners (down to 2 degrees), sliver triangle holes, boundary
@@ -133,6 +134,23 @@ def star_outline(rng: np.random.Generator, *, kind: str = "quality",
         d = outer[j] - outer[i]
         step = d / np.hypot(*d) * min(short, 0.3 * np.hypot(*d))
         outer = np.insert(outer, j, outer[i] + step, axis=0)
+    if kind == "hard" and rng.random() < 0.4:
+        # a spike out of an edge or a notch into the domain: a corner of 1-30
+        # degrees (the domain's angle at a spike's tip, 360 less at a notch's)
+        i = int(rng.integers(outer.shape[0]))
+        j = (i + 1) % outer.shape[0]
+        d = outer[j] - outer[i]
+        length = float(np.hypot(*d))
+        tip = math.radians(rng.uniform(1.0, 30.0))
+        height = rng.uniform(0.05, 0.3) * extent
+        width = min(2 * height * math.tan(tip / 2), 0.5 * length)
+        height = 0.5 * width / math.tan(tip / 2)
+        mid = outer[i] + d * rng.uniform(0.3, 0.7)
+        normal = np.array([d[1], -d[0]]) / length              # outwards
+        sign = 1.0 if rng.random() < 0.5 else -0.3
+        u = d / length
+        spike = [mid - 0.5 * width * u, mid + sign * height * normal, mid + 0.5 * width * u]
+        outer = np.insert(outer, j, spike, axis=0)
     holes, placed = [], []              # placed: (centre, radius, polygon or None)
     k = int(rng.integers(0, max_holes + 1))
     for _ in range(k):
@@ -159,6 +177,11 @@ def star_outline(rng: np.random.Generator, *, kind: str = "quality",
             p = centre + r * _hole_polygon(rng, corner, kind)
             holes.append([[_round(x), _round(y)] for x, y in p])
             placed.append((centre, r, p))
+    if kind == "quality":
+        # a size that resolves the features: a dozen elements round the
+        # smallest hole, three along the shortest outer edge
+        edges = np.hypot(*(np.roll(outer, -1, axis=0) - outer).T)
+        size = min([size, float(edges.min()) / 3] + [0.5 * r for _, r, _ in placed])
     domain = {"outer": [[_round(x), _round(y)] for x, y in outer]}
     if holes:
         domain["holes"] = holes

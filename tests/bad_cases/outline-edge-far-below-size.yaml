@@ -1,4 +1,4 @@
-# expect: line=8 key=domain.outer[4] message='coarse triangulation' message='a feature far below the size' message='(7.5e-08, 1)'
+# expect: line=9 key=domain.outer[4] message='coarse triangulation' message='a feature far below the size' message='(7.5e-08, 1)'
 # outline input: an edge of 1e-7 on a unit square (below 1e-6 of the extent)
 domain:
   outer:

@@ -1,0 +1,216 @@
+"""Random outlines (quadmesh.random_outlines): every one ends, and quality holds.
+
+Two properties over seeds of :func:`quadmesh.random_outlines.star_outline`
+(derandomized under ``CI=true``, like every hypothesis test here):
+
+- *hard* outlines (sliver holes, sharp spikes and notches, edges far below
+  the size, holes far below the size) built by the real command in a child
+  process with a time limit: exit 0 with a mesh that passes every invariant,
+  or exit 2 with one located ``Error:`` line, never a hang or a crash;
+- *quality* outlines (every corner at least 60 degrees, a size that
+  resolves the holes) meshed with the outline defaults keep min SJ >=
+  min(FLOOR, sin(sharpest corner)), and nearly all of seeds 0-29 reach the
+  target min(0.70, sin(sharpest corner)).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import resource
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import yaml
+from click.testing import CliRunner
+from hypothesis import HealthCheck, example, given, settings
+from hypothesis import strategies as st
+
+from quadmesh import case_from_data, coarse_topology, refine, triangulate
+from quadmesh.cli import main
+from quadmesh.multilevel import smooth_mesh
+from quadmesh.outline import domain_from_data
+from quadmesh.quality import scaled_jacobian
+from quadmesh.random_outlines import corner_angles, sharpest_corner, star_outline
+
+from invariants import check_mesh
+
+#: CPU seconds a hard outline may take in its child process (they take 1-7
+#: s); wall time is only a last resort against a stopped child, as the
+#: machine may be shared.
+CPU_LIMIT = 60
+WALL_LIMIT = 900
+
+#: Once 60 s and growing past 1 GB (the coarse triangulation splitting two
+#: sides of a 3-degree sliver hole against each other without end).
+SLIVER_HOLES = {"domain": {
+    "outer": [[-0.0183261475602, -0.318765018771], [0.392004954805, -0.728711742375],
+              [0.671584523824, 0.0830514866677], [0.36624759609, 0.384219067294],
+              [-0.0126383868916, 0.851806338675], [-0.460507858859, 0.224318125529],
+              [-0.587713632225, -0.189302310083]],
+    "holes": [[[0.428920103161, -0.417585089254], [0.419554361366, -0.429772923834],
+               [0.419631764587, -0.431604440624]],
+              [[-0.0536539249887, 0.204762550029], [-0.0594597624763, 0.201836480184],
+               [-0.0540657866587, 0.200648573418]]]},
+    "size": 0.0208858032799}
+
+
+def _build(data: dict):
+    case = case_from_data(data)
+    topo = coarse_topology(case)
+    mesh = refine(topo)
+    smoothed, _ = smooth_mesh(topo, mesh, case.scheme, case.smooth)
+    return case, topo, smoothed
+
+
+# --------------------------------------------------------------------------
+# the generator
+
+
+@pytest.mark.parametrize("kind", ["quality", "hard"])
+def test_generator_is_deterministic_and_valid(kind):
+    for seed in range(20):
+        a = star_outline(np.random.default_rng(seed), kind=kind)
+        assert a == star_outline(np.random.default_rng(seed), kind=kind)
+        if kind == "quality":
+            domain = domain_from_data(a["domain"], a["size"])      # valid
+            assert sharpest_corner(a) >= 60.0
+            assert abs(domain.area()) > 0
+
+
+def test_corner_angles_of_a_square_with_a_triangle_hole():
+    data = {"domain": {"outer": [[0, 0], [1, 0], [1, 1], [0, 1]],
+                       "holes": [[[0.4, 0.4], [0.6, 0.4], [0.5, 0.6]]]}}
+    ang = corner_angles(data)
+    assert np.allclose(ang[:4], 90)
+    assert ang[4:].min() > 180                  # the domain wraps round a hole's corners
+
+
+# --------------------------------------------------------------------------
+# part 6: every outline ends
+
+
+def _cli_build(data: dict, tmp_path):
+    case = tmp_path / "case.yaml"
+    case.write_text(yaml.safe_dump(data))
+    out = tmp_path / "mesh.vtu"
+    def limit():
+        resource.setrlimit(resource.RLIMIT_CPU, (CPU_LIMIT, CPU_LIMIT + 5))
+        resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))
+
+    proc = subprocess.run([sys.executable, "-m", "quadmesh", "build", str(case), "-o",
+                           str(out), "--json"], capture_output=True, text=True,
+                          timeout=WALL_LIMIT, preexec_fn=limit)
+    return case, out, proc
+
+
+def _ends(data: dict, tmp_path) -> None:
+    case, out, proc = _cli_build(data, tmp_path)
+    assert proc.returncode in (0, 2), proc.stderr[-2000:]
+    assert "Traceback" not in proc.stderr
+    if proc.returncode == 2:
+        lines = proc.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith(f"Error: {case}:"), proc.stderr
+        assert not out.exists()
+        return
+    summary = json.loads(proc.stdout)
+    c, topo, mesh = _build(data)
+    check_mesh(mesh, topo, holes=len(data["domain"].get("holes", [])), patch_areas=False)
+    assert summary["quads"] == mesh.n_quads
+    assert out.exists()
+
+
+@settings(max_examples=8, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(st.integers(0, 2**32 - 1))
+def test_hard_outlines_end_meshed_or_refused(tmp_path, seed):
+    _ends(star_outline(np.random.default_rng(seed), kind="hard"), tmp_path)
+
+
+def test_sliver_holes_once_ran_away(tmp_path):
+    _ends(SLIVER_HOLES, tmp_path)
+    case, topo, mesh = _build(SLIVER_HOLES)      # and they are meshed, not refused
+    assert (scaled_jacobian(mesh.points, mesh.quads) > 0).all()
+
+
+@pytest.mark.parametrize("degrees", [1, 5, 20])
+def test_sharp_wedges_mesh_at_their_bound(degrees):
+    a = math.radians(degrees)
+    data = {"domain": {"outer": [[0, 0], [1, 0], [math.cos(a), math.sin(a)]]}, "size": 0.05}
+    case, topo, mesh = _build(data)
+    check_mesh(mesh, topo, holes=0, patch_areas=False)
+
+
+def test_shells_give_both_sides_of_an_apex_the_same_radii():
+    # a 5-degree wedge whose two sides have different lengths
+    a = math.radians(5)
+    dom = domain_from_data({"outer": [[0, 0], [1, 0], [0.7 * math.cos(a), 0.7 * math.sin(a)]]},
+                           0.1)
+    bs = triangulate.sample_boundary(dom, 0.3)
+    apexes = triangulate._Apexes(bs)
+    assert apexes.angles.min() == pytest.approx(5)       # (and 11.4 at the far corner)
+    for _ in range(6):                          # split every edge at the apex, repeatedly
+        at_apex = np.flatnonzero(((bs.t0 == 0) & (apexes.at_start[bs.segment] >= 0))
+                                 | ((bs.t1 == 1) & (apexes.at_end[bs.segment] >= 0)))
+        bs = bs.split(at_apex, apexes.split_parameters(bs, at_apex))
+    r = np.hypot(*bs.points.T)
+    near = np.sort(r[(r > 0) & (r < 0.05)])
+    # the radii near the apex come in pairs, one on each side, all powers of two
+    assert near.size >= 4 and near.size % 2 == 0
+    assert np.allclose(near[::2], near[1::2], rtol=1e-12)
+    assert np.allclose(np.log2(near), np.round(np.log2(near)), atol=1e-9)
+
+
+def test_a_runaway_is_refused_with_a_located_error(tmp_path, monkeypatch):
+    # bounds cut down so that the first refinement exceeds them: the error
+    # path of every runaway (too many points, too much work, too short an edge)
+    monkeypatch.setattr(triangulate, "WORK", 1)
+    monkeypatch.setattr(triangulate, "MIN_WORK", 0)
+    case = tmp_path / "case.yaml"
+    case.write_text(yaml.safe_dump(SLIVER_HOLES))
+    out = tmp_path / "mesh.inp"
+    result = CliRunner().invoke(main, ["build", str(case), "-o", str(out)])
+    assert result.exit_code == 2
+    assert result.stderr.startswith(f"Error: {case}:")
+    assert "domain." in result.stderr and "coarse triangulation" in result.stderr
+    assert result.stderr.count("\n") == 1 and not out.exists()
+
+
+# --------------------------------------------------------------------------
+# part 3: quality that generalises
+
+
+#: What every quality outline reaches after the outline defaults, whatever
+#: the seed: sin 36 degrees.  The target, min(0.70, sin(sharpest corner)),
+#: holds on seeds 0-99 but for three (0.69-0.70) and not yet everywhere: 0.60 on
+#: seed 141, at a coarse triangle of 17 degrees beside a small circular hole.
+FLOOR = 0.58
+
+
+def _min_sj_and_target(seed: int):
+    data = star_outline(np.random.default_rng(seed), kind="quality")
+    case, topo, mesh = _build(data)
+    check_mesh(mesh, topo, holes=len(data["domain"].get("holes", [])), patch_areas=False)
+    target = min(0.70, math.sin(math.radians(min(sharpest_corner(data), 90.0))))
+    return float(scaled_jacobian(mesh.points, mesh.quads).min()), target
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 2**32 - 1))
+@example(58)      # the worst of seeds 0-99 before (0.53, no corner below 87 degrees)
+def test_random_outlines_keep_the_floor(seed):
+    low, target = _min_sj_and_target(seed)
+    assert low >= min(FLOOR, target)
+
+
+def test_random_outlines_nearly_all_reach_the_target():
+    # seeds 0-29: all 30 reach it (14 before the small-mesh smoothing); a
+    # margin of three for another machine's rounding near 0.70
+    missed = []
+    for seed in range(30):
+        low, target = _min_sj_and_target(seed)
+        if low < target:
+            missed.append((seed, round(low, 3)))
+    assert len(missed) <= 3, missed
