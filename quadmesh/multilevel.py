@@ -44,9 +44,10 @@ FULL_SWEEPS_BELOW = 100_000
 #: every level over ``SMALL_FRACTION`` of its quads with at least
 #: ``SMALL_SWEEPS`` sweeps (when smoothing at all).  The worst 5 % and one
 #: sweep leave its minimum near where its coarse triangles put it (0.53-0.78
-#: on 100 random outlines, 41 reaching 0.70; 0.70-0.78 smoothed harder:
-#: bench/bench_random_outlines.py), and harder costs about 0.5 s a 2,000
-#: quads, which a mesh this small can afford.  Larger meshes are unchanged.
+#: on 100 random outlines, 41 reaching 0.70; smoothed harder 0.69-0.78, 99
+#: reaching 0.70: bench/bench_random_outlines.py), and harder costs about
+#: 0.6 s of CPU at 2,000 quads (median over those outlines, 0.86 s at
+#: 19,500), which a mesh this small can afford.  Larger meshes are unchanged.
 SMALL_MESH = 20_000
 SMALL_FRACTION = 1.0
 SMALL_SWEEPS = 12

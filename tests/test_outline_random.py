@@ -183,9 +183,10 @@ def test_a_runaway_is_refused_with_a_located_error(tmp_path, monkeypatch):
 
 
 #: What every quality outline reaches after the outline defaults, whatever
-#: the seed: sin 36 degrees.  The target, min(0.70, sin(sharpest corner)),
-#: holds on seeds 0-99 but for three (0.69-0.70) and not yet everywhere: 0.60 on
-#: seed 141, at a coarse triangle of 17 degrees beside a small circular hole.
+#: the seed (about sin 36 degrees).  The target, min(0.70, sin(sharpest
+#: corner)), holds on 99 of seeds 0-99 (seed 55: 0.693) but not yet
+#: everywhere: 0.595 on seed 141, at a coarse triangle of 17 degrees beside
+#: a small circular hole (bench/bench_random_outlines.py).
 FLOOR = 0.58
 
 
