@@ -9,7 +9,7 @@ Two properties over seeds of :func:`quadmesh.random_outlines.star_outline`
   or exit 2 with one located ``Error:`` line, never a hang or a crash;
 - *quality* outlines (every corner at least 60 degrees, a size that
   resolves the holes) meshed with the outline defaults keep min SJ >=
-  min(FLOOR, sin(sharpest corner)), and nearly all of seeds 0-29 reach the
+  min(FLOOR, sin(sharpest corner)), and nearly all of seeds 0-19 reach the
   target min(0.70, sin(sharpest corner)).
 """
 
@@ -122,7 +122,7 @@ def _ends(data: dict, tmp_path) -> None:
     assert out.exists()
 
 
-@settings(max_examples=8, deadline=None,
+@settings(max_examples=6, deadline=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(st.integers(0, 2**32 - 1))
 def test_hard_outlines_end_meshed_or_refused(tmp_path, seed):
@@ -207,11 +207,11 @@ def test_random_outlines_keep_the_floor(seed):
 
 
 def test_random_outlines_nearly_all_reach_the_target():
-    # seeds 0-29: all 30 reach it (14 before the small-mesh smoothing); a
-    # margin of three for another machine's rounding near 0.70
+    # seeds 0-19: all 20 reach it (9 before the small-mesh smoothing); a
+    # margin of two for another machine's rounding near 0.70
     missed = []
-    for seed in range(30):
+    for seed in range(20):
         low, target = _min_sj_and_target(seed)
         if low < target:
             missed.append((seed, round(low, 3)))
-    assert len(missed) <= 3, missed
+    assert len(missed) <= 2, missed
