@@ -47,7 +47,7 @@ MAX_DIVISIONS = 100_000
 Path_ = tuple  # a key path such as ("fans", 0, "n1", 2)
 
 _TOP_KEYS = ("name", "divisions", "points", "fans", "rings", "boundaries", "nodes",
-             "domain", "size", "curves", "smooth", "scheme")
+             "domain", "size", "curves", "smooth", "scheme", "boundary_layers")
 #: The global ``n`` of an outline case meshed by the paper's scheme that gives
 #: none (the blocks scheme chooses its own: :func:`quadmesh.decompose.auto_divisions`).
 OUTLINE_DIVISIONS = 2
@@ -94,9 +94,17 @@ class Entry:
     key : tuple
         Key path of the entry in the case file, e.g. ``("rings", 0)``.
     form : str
-        ``"lists"`` for the paper's n1/n2/n3 form, ``"loop"`` for the shorthand.
+        ``"lists"`` for the paper's n1/n2/n3 form, ``"loop"`` for the shorthand,
+        ``"cells"`` for the triangles of a mesh file (patch ``i`` is located
+        as ``key[i]``, e.g. ``triangles[17]``).
     region : str
         The region (material) of the entry's patches; ``"domain"`` by default.
+    regions : tuple of str
+        When not empty, the patches' regions one by one: patch ``i`` is in
+        ``regions[patch_region[i]]`` (a mesh file's physical groups), and
+        ``region`` is not used.
+    patch_region : (K,) int32 or None
+        Index into ``regions`` of every patch (with ``regions``).
     """
 
     kind: str
@@ -110,6 +118,8 @@ class Entry:
     key: tuple = ()
     form: str = "lists"
     region: str = DEFAULT_REGION
+    regions: tuple = ()
+    patch_region: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.n1.shape[0])
@@ -120,6 +130,8 @@ class Entry:
 
     def patch_key(self, i: int) -> tuple:
         """Key path that best locates patch ``i`` of this entry."""
+        if self.form == "cells":
+            return self.key + (i,)
         return self.key + (("loop", i) if self.form == "loop" else ("n1", i))
 
 
@@ -193,6 +205,13 @@ class Case:
     scheme : {"paper", "blocks"}
         The case's ``scheme:``: the paper's for explicit cases unless given,
         ``blocks`` for outline input.
+    warnings : tuple of str
+        Notes for stderr made while reading (a drawing's units); the coarse
+        topology's warnings start with them.
+    boundary_layers : tuple of quadmesh.layers.BoundaryLayer
+        Graded rows of quads grown out of coarse boundary edges after
+        refinement and smoothing (``boundary_layers:``; an outline case's are
+        resolved to the coarse edges of its layers' outer edges).
     """
 
     name: str
@@ -208,6 +227,8 @@ class Case:
     domain: Any = None
     smooth: SmoothOptions | None = None
     scheme: str = "paper"
+    warnings: tuple[str, ...] = ()
+    boundary_layers: tuple = ()
 
     def error(self, message: str, key: tuple = ()) -> CaseError:
         """A :class:`CaseError` located at ``key`` (its nearest marked prefix)."""
@@ -248,14 +269,22 @@ class Case:
 # reading
 
 
-def load_case(path: str | os.PathLike) -> Case:
-    """Read, parse and validate a case file.
+def load_case(path: str | os.PathLike, *, size: float | None = None) -> Case:
+    """Read, parse and validate a case file, or a drawing (.dxf, .svg) meshed at ``size``.
 
     Raises :class:`CaseError` (one message, with file, line and key) on any
-    problem: unreadable file, malformed YAML, unsafe tags, wrong types or values.
+    problem: unreadable file, malformed YAML, unsafe tags, wrong types or values;
+    for a drawing, the entity and what is wrong with it.
     """
+    from .drawings import DRAWING_SUFFIXES
+
     path = Path(path)
     file = str(path)
+    if path.suffix.lower() in DRAWING_SUFFIXES:
+        return drawing_case(path, size)
+    if size is not None:
+        raise CaseError(f"--size is for drawings ({', '.join(DRAWING_SUFFIXES)}); a "
+                        f"case file gives its own size", file=file)
     try:
         with open(path, "rb") as f:
             raw = f.read(MAX_FILE_BYTES + 1)
@@ -277,6 +306,38 @@ def load_case(path: str | os.PathLike) -> Case:
                         f"offset {exc.start})", file=file, line=line) from None
     data, marks = parse_yaml(text, file)
     return case_from_data(data, file=file, marks=marks, default_name=path.stem)
+
+
+def drawing_case(path, size):
+    """The outline case of a drawing given directly (``quadmesh build part.dxf --size S``)."""
+    from .drawing import DrawingError
+    from .drawings import _readable, read_drawing
+    from .outline import _number
+
+    path = Path(path)
+    file = str(path)
+    if size is None:
+        raise CaseError("a drawing needs the mesh size: give --size (the element edge "
+                        "length, in the drawing's units) to build, or a case file with "
+                        "domain: {file: ...} and size:", file=file)
+    v = _Validator(file, {})
+
+    def error(message, key):        # --size errors name the option, not a case key
+        return CaseError(message, file=file,
+                         key="--size" if tuple(key[:1]) == ("size",) else None)
+
+    v.error = error
+    size = _number(v, size, ("size",), "a positive number")
+    if not size > 0:
+        raise CaseError(f"must be positive, got {size:g}", file=file, key="--size")
+    problem = _readable(path)
+    if problem:
+        raise CaseError(problem, file=file)
+    try:
+        domain = read_drawing(path, size, file=file)
+    except DrawingError as exc:
+        raise CaseError(exc.message, file=file, key=exc.entity) from None
+    return _outline_case(v, {"size": size}, file, {}, path.stem, domain=domain)
 
 
 def parse_yaml(text: str, file: str | None = None) -> tuple[Any, dict]:
@@ -592,11 +653,16 @@ def case_from_data(data: Any, *, file: str | None = None, marks: Mapping | None 
     node_groups = _named_sets(v, top, "nodes", known)
     _check_set_names(v, entries, boundaries, node_groups)
     curves = _curves(v, top["curves"]) if "curves" in top else ()
+    layers = ()
+    if "boundary_layers" in top:
+        from .layers import parse_layers
+        layers = parse_layers(v, top["boundary_layers"], outline=False)
     return Case(name=name, divisions=divisions, point_ids=point_ids,
                 point_xy=point_xy, entries=tuple(entries), file=file,
                 marks=dict(marks or {}), boundaries=boundaries,
                 node_groups=node_groups, curves=curves,
-                smooth=_smooth(v, top.get("smooth")), scheme=_scheme(v, top, "paper"))
+                smooth=_smooth(v, top.get("smooth")), scheme=_scheme(v, top, "paper"),
+                boundary_layers=layers)
 
 
 def _case_name(v: _Validator, top: dict, default_name: str) -> str:
@@ -609,12 +675,14 @@ def _case_name(v: _Validator, top: dict, default_name: str) -> str:
     return str(name)
 
 
-def _outline_case(v: _Validator, top: dict, file, marks, default_name) -> Case:
-    """A ``domain`` case: validate the outline and decompose it into fans."""
+def _outline_case(v: _Validator, top: dict, file, marks, default_name,
+                  domain=None) -> Case:
+    """A ``domain`` case: validate the outline and decompose it into fans
+    (``domain``: the outline already read, from a drawing)."""
     from .decompose import decompose
     from .outline import parse_domain
 
-    for other in ("points", "fans", "rings", "curves", "boundaries", "nodes"):
+    for other in ("points", "fans", "rings", "curves", "boundaries"):
         if other in top:
             raise v.error(f"{other!r} cannot be mixed with 'domain': an outline case "
                           f"is decomposed automatically (run 'quadmesh decompose' "
@@ -626,20 +694,73 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name) -> Case:
 
     name = _case_name(v, top, default_name)
     scheme = _scheme(v, top, "blocks")
-    domain = parse_domain(v, top["domain"], top["size"])
+    if domain is None and isinstance(top["domain"], dict) and "file" in top["domain"]:
+        from .drawings import parse_file_domain
+        domain = parse_file_domain(v, top["domain"], top["size"])
+    if domain is None:
+        domain = parse_domain(v, top["domain"], top["size"])
+    meshed, layers = domain, ()
+    if "boundary_layers" in top:
+        # the layers' walls move in by their thickness; the rest is meshed
+        # from the layers' outer edges (quadmesh.layers)
+        from .layers import offset_domain, parse_layers
+        layers = parse_layers(v, top["boundary_layers"], outline=True)
+        meshed, layer_segments = offset_domain(v, domain, layers)
     if "divisions" in top:
         divisions = v.even_count(top["divisions"], ("divisions",))
     else:
-        divisions = OUTLINE_DIVISIONS if scheme == "paper" else auto_divisions(domain)
-    parts = decompose(domain, divisions, error=v.error)
-    _check_set_names(v, (parts.entry,), parts.boundaries, ())
+        divisions = OUTLINE_DIVISIONS if scheme == "paper" else auto_divisions(meshed)
+    parts = decompose(meshed, divisions, error=v.error)
+    if layers:
+        from .layers import with_edges
+        layers = with_edges(layers, layer_segments, parts.segment_edges)
+    node_groups = _outline_nodes(v, top.get("nodes"), domain, parts, meshed)
+    _check_set_names(v, (parts.entry,), parts.boundaries, node_groups)
     # outline input smooths unless told not to: the user gave no coarse
     # decomposition to be kept exactly, only the outline and the size
     smooth = _smooth(v, top["smooth"]) if "smooth" in top else OUTLINE_SMOOTH
     return Case(name=name, divisions=divisions, point_ids=parts.point_ids,
                 point_xy=parts.point_xy, entries=(parts.entry,), file=file,
                 marks=dict(marks or {}), boundaries=parts.boundaries,
-                curves=parts.curves, domain=domain, smooth=smooth, scheme=scheme)
+                node_groups=node_groups, curves=parts.curves, domain=domain,
+                smooth=smooth, scheme=scheme, warnings=domain.notes,
+                boundary_layers=layers)
+
+
+def _outline_nodes(v: _Validator, value, domain, parts,
+                   meshed=None) -> tuple[NamedSet, ...]:
+    """An outline case's ``nodes: {name: [x, y]}``: each names the mesh node at
+    a point where segments or arcs of the outline meet (a loop's vertex), so
+    that a solver script can find it (e.g. the stress concentration point)."""
+    if value is None:
+        return ()
+    from .outline import _xy
+
+    if not isinstance(value, dict):
+        raise v.error(f"must be a mapping of name -> [x, y] (a point where outline "
+                      f"segments meet), got {_kind(value)}", ("nodes",))
+    ends = np.array([s.start for loop in domain.loops for s in loop.segments])
+    tol = 1e-9 * max(domain.extent(), np.finfo(float).tiny)
+    out = []
+    for name, point in value.items():
+        key = ("nodes", name)
+        v.set_name(name, key, "a node group")
+        xy = np.asarray(_xy(v, point, key), dtype=np.float64)
+        if not (np.abs(ends - xy).max(axis=1) <= tol).any():
+            nearest = ends[np.argmin(np.hypot(*(ends - xy).T))]
+            raise v.error(f"[{xy[0]:.12g}, {xy[1]:.12g}] is not where two outline "
+                          f"segments meet (the nearest such point is "
+                          f"[{nearest[0]:.12g}, {nearest[1]:.12g}]); split a segment "
+                          f"there to name the node", key)
+        if meshed is not None and meshed is not domain:
+            # a corner a boundary layer moved: the coarse point is the moved
+            # one (quadmesh.layers.attach names the wall node below it)
+            moved = np.array([s.start for loop in meshed.loops for s in loop.segments])
+            xy = moved[int(np.argmin(np.abs(ends - xy).max(axis=1)))]
+        distance = np.abs(parts.point_xy - xy).max(axis=1)
+        pid = parts.point_ids[int(np.argmin(distance))]
+        out.append(NamedSet(name=str(name), ids=np.array([pid], dtype=np.int64), key=key))
+    return tuple(out)
 
 
 def _scheme(v: _Validator, top: dict, default: str) -> str:

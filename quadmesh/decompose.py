@@ -62,6 +62,9 @@ class Decomposition:
     curves: tuple
     boundaries: tuple
     triangles: int
+    #: (K, 2) int64 coarse boundary edges (point id pairs, boundary direction,
+    #: in order along it) of every segment of ``domain.loops``, by segment index.
+    segment_edges: tuple = ()
 
 
 def decompose(domain: Domain, divisions: int, *, error=None) -> Decomposition:
@@ -115,9 +118,10 @@ def decompose(domain: Domain, divisions: int, *, error=None) -> Decomposition:
             named.setdefault(segment.name, (segment.key, []))[1].append(pairs[seg == s])
     boundaries = tuple(NamedSet(name=k, ids=np.concatenate(parts), key=key)
                        for k, (key, parts) in named.items())
+    segment_edges = tuple(pairs[seg == s] for s in range(len(bs.segments)))
     return Decomposition(point_ids=ids, point_xy=cm.points, entry=entry,
                          curves=tuple(curves), boundaries=boundaries,
-                         triangles=int(tri.shape[0]))
+                         triangles=int(tri.shape[0]), segment_edges=segment_edges)
 
 
 # --------------------------------------------------------------------------
@@ -191,12 +195,25 @@ def dump_case(case: Case, header: str = "") -> str:
         for named in case.boundaries:
             items = [f"[{a}, {b}]" for a, b in named.ids.tolist()]
             out.append(f"  {named.name}: " + _flow(items, 4 + len(named.name)))
+    if case.node_groups:
+        out.append("nodes:")
+        for named in case.node_groups:
+            out.append(f"  {named.name}: " + _flow([str(i) for i in named.ids.tolist()],
+                                                   4 + len(named.name)))
     if case.curves:
         out.append("curves:")
         for c in case.curves:
             out.append(f"  - circle: {{center: [{_num(c.center[0])}, {_num(c.center[1])}], "
                        f"radius: {_num(c.radius)}}}")
             items = [f"[{a}, {b}]" for a, b in c.edges.tolist()]
+            out.append("    edges: " + _flow(items, 11))
+    if case.boundary_layers:
+        out.append("boundary_layers:")
+        for layer in case.boundary_layers:
+            out.append(f"  - first: {_num(layer.first)}")
+            out.append(f"    ratio: {_num(layer.ratio)}")
+            out.append(f"    count: {layer.count}")
+            items = [f"[{a}, {b}]" for a, b in layer.edges.tolist()]
             out.append("    edges: " + _flow(items, 11))
     return "\n".join(out) + "\n"
 
@@ -236,7 +253,10 @@ def describe(case: Case) -> str:
             f"{_num(case.divisions * d.size)}).\n"
             f"Boundary edges on circles are listed under curves: their mesh nodes "
             f"go on the circle.\n"
-            f"Edit freely; `quadmesh build` meshes this file as it is.")
+            + (f"The fans stop at the boundary layers' outer edges: boundary_layers "
+               f"grows their rows out of the listed edges, to the walls.\n"
+               if case.boundary_layers else "")
+            + "Edit freely; `quadmesh build` meshes this file as it is.")
 
 
 __all__ = ["Decomposition", "auto_divisions", "decompose", "dump_case", "describe"]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, Mapping
@@ -49,6 +50,11 @@ class QuadMesh:
     higher : (M, 4) or (M, 5) int or None
         Second-order nodes of every quad: the mid-side nodes of sides 0..3
         (quad8), then the centre (quad9); None for 4-node quads.
+    curved : CurvedSides or None
+        The mesh sides that lie on circular boundaries, with their circles
+        (None: every side is straight).  Later stages read it instead of the
+        coarse topology: smoothing keeps these nodes fixed, elevation puts
+        their mid-side nodes on the circle, renumbering renames their nodes.
     """
 
     points: np.ndarray
@@ -62,6 +68,7 @@ class QuadMesh:
     region: np.ndarray | None = None
     region_names: tuple[str, ...] = ("domain",)
     higher: np.ndarray | None = None
+    curved: "CurvedSides | None" = None
 
     @property
     def patch_corners(self) -> np.ndarray:
@@ -90,7 +97,9 @@ class QuadMesh:
 
     @property
     def area(self) -> float:
-        return float(self.quad_areas().sum())
+        """Total signed area, ``quad_areas().sum()`` to rounding, without an
+        (M,) array: see :func:`total_area`."""
+        return total_area(self)
 
     @property
     def nodes_per_element(self) -> int:
@@ -128,12 +137,146 @@ class QuadMesh:
         return np.unique(self.side_nodes(self.boundary_sets[name]))
 
 
+@dataclass(frozen=True, eq=False)
+class CurvedSides:
+    """Mesh sides on circular boundaries.
+
+    Attributes
+    ----------
+    nodes : (S, 2) int64
+        The two corner nodes of each side (mesh node indices, either order).
+    center : (S, 2) float64
+        The centre of the circle each side lies on.
+    radius : (S,) float64
+        Its radius.
+    """
+
+    nodes: np.ndarray
+    center: np.ndarray
+    radius: np.ndarray
+
+    @property
+    def size(self) -> int:
+        return int(self.nodes.shape[0])
+
+    def renamed(self, new: np.ndarray) -> "CurvedSides":
+        """The same sides with node ``i`` renamed ``new[i]``."""
+        return CurvedSides(nodes=new[self.nodes], center=self.center, radius=self.radius)
+
+    def midpoints(self, points: np.ndarray) -> np.ndarray:
+        """(S, 2) float64: the point of each side's circle halfway (in angle)
+        between its two nodes at ``points`` (N, 2), on the shorter arc."""
+        a = points[self.nodes[:, 0]] - self.center
+        b = points[self.nodes[:, 1]] - self.center
+        half = a + b
+        length = np.hypot(half[:, 0], half[:, 1])
+        # a side spans far less than half its circle, so the chord's midpoint
+        # is never at the centre; guard anyway against a zero division
+        length[length == 0] = 1.0
+        return self.center + half * (self.radius / length)[:, None]
+
+
 def signed_areas(points: np.ndarray, polygons: np.ndarray) -> np.ndarray:
     """Signed shoelace area of each polygon.
 
     points : (N, 2) float; polygons : (M, K) int node indices.
     Returns (M,) float64, positive for counter-clockwise polygons.
     """
-    x = points[:, 0][polygons]
-    y = points[:, 1][polygons]
-    return 0.5 * (x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y).sum(axis=1)
+    # A chunk of polygons at a time, corners gathered as (x, y) pairs (one
+    # cache line for both), terms by column (an axis of length K crawls):
+    # x_k y_k+1 - x_k+1 y_k added in order k = 0, 1, ... as the row sum did,
+    # so the same bits.  (M, K) gathers of x and y with rolled copies were
+    # the pipeline summary's memory peak.
+    pts = np.ascontiguousarray(points, dtype=np.float64)
+    m, k = polygons.shape
+    out = np.empty(m)
+    for lo in range(0, m, _AREA_CHUNK):
+        rows = polygons[lo:lo + _AREA_CHUNK]
+        corner = np.take(pts, rows, axis=0)              # (R, K, 2)
+        x, y = corner[..., 0], corner[..., 1]
+        total = out[lo:lo + rows.shape[0]]
+        for c in range(k):
+            n = (c + 1) % k
+            term = x[:, c] * y[:, n]
+            term -= x[:, n] * y[:, c]
+            if c:
+                total += term
+            else:
+                total[:] = term
+        total *= 0.5
+    return out
+
+
+#: Polygons per pass in :func:`signed_areas` (temporaries stay in cache).
+_AREA_CHUNK = 1 << 15
+
+
+def total_area(mesh: QuadMesh) -> float:
+    """The sum of the signed quad areas, from the boundary when the mesh has it.
+
+    The quads' shoelace terms over their interior edges cancel in pairs (each
+    interior edge is run once each way), so the sum of the signed quad areas
+    *is* the shoelace of the boundary chain, for any node positions: after
+    smoothing, curved edges, inverted quads.  The ``"loop"`` boundary sets
+    (``outer`` and ``hole-K``, see :mod:`quadmesh.sets`) are that chain:
+    every boundary side once, the domain on its left.  So a mesh from the
+    mesher costs O(boundary sides); one without loop sets (read from a file)
+    takes :func:`quad_area_sum`, one pass over the quads.  So does a mesh
+    whose loop sets do not close (every start node an end node) or lack a
+    loop its ``boundary_kinds`` names: they are not the whole boundary.
+    """
+    names = [name for name, kind in mesh.boundary_kinds.items() if kind == "loop"]
+    if not names or mesh.n_quads == 0 or any(n not in mesh.boundary_sets for n in names):
+        return quad_area_sum(mesh.points, mesh.quads)
+    sides = np.concatenate([np.asarray(mesh.boundary_sets[n]).reshape(-1, 2) for n in names])
+    q, k = sides[:, 0], sides[:, 1]
+    a, b = mesh.quads[q, k], mesh.quads[q, (k + 1) % 4]
+    if not np.array_equal(np.sort(a), np.sort(b)):
+        return quad_area_sum(mesh.points, mesh.quads)
+    origin = mesh.points[mesh.quads[0, 0]]       # a nearby origin: less cancellation
+    start, end = mesh.points[a] - origin, mesh.points[b] - origin
+    return 0.5 * float(np.sum(start[:, 0] * end[:, 1] - end[:, 0] * start[:, 1]))
+
+
+#: Quads per chunk of :func:`quad_area_sum` (buffers of about 200 kB).
+AREA_CHUNK_SIZE = 1 << 13
+
+
+def quad_area_sum(points: np.ndarray, quads: np.ndarray, *,
+                  chunk_size: int = AREA_CHUNK_SIZE) -> float:
+    """Sum of the signed areas of (M, 4) quads, ``signed_areas(...).sum()`` to
+    rounding, in one chunked pass with no (M,) or (M, 4, 2) temporaries.
+
+    A quad's area is half the cross product of its diagonals,
+    ``(P2 - P0) x (P3 - P1) / 2``: one complex gather per corner, two
+    differences and a cross product per quad.
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    m = int(quads.shape[0])
+    if m == 0:
+        return 0.0
+    if pts.strides != (16, 8) or pts.ctypes.data % 16:
+        pts = np.array(pts, dtype=np.float64, order="C")
+    z = pts.view(np.complex128).reshape(-1)
+    c = min(int(chunk_size), m)
+    idx = np.empty((4, c), dtype=np.intp)
+    corner = np.empty((4, c), dtype=np.complex128)
+    d1, d2 = np.empty(c, dtype=np.complex128), np.empty(c, dtype=np.complex128)
+    cross, tmp = np.empty(c), np.empty(c)
+    total = []
+    for s in range(0, m, c):
+        k = min(c, m - s)
+        if k < c:
+            idx, corner, d1, d2, cross, tmp = (idx[:, :k], corner[:, :k], d1[:k], d2[:k],
+                                               cross[:k], tmp[:k])
+        np.copyto(idx, quads[s:s + k].T)
+        np.take(z, idx, out=corner)
+        np.subtract(corner[2], corner[0], out=d1)
+        np.subtract(corner[3], corner[1], out=d2)
+        # d1 x d2 in real products: numpy's complex product may fuse a
+        # multiply-add, which leaves rounding noise where the cross is 0
+        np.multiply(d1.real, d2.imag, out=cross)
+        np.multiply(d1.imag, d2.real, out=tmp)
+        np.subtract(cross, tmp, out=cross)
+        total.append(float(cross.sum()))
+    return 0.5 * math.fsum(total)

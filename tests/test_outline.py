@@ -21,7 +21,10 @@ from quadmesh.quality import metrics
 from invariants import check_mesh
 
 CASES = Path(__file__).resolve().parent.parent / "cases"
-OUTLINE_CASES = sorted(p for p in CASES.glob("outline-*.yaml"))
+#: (cases with boundary layers mesh an offset domain and add the layers after
+#: refinement: tests/test_layers.py, test_cases.py and test_combinations.py)
+OUTLINE_CASES = sorted(p for p in CASES.glob("outline-*.yaml")
+                       if not load_case(p).boundary_layers)
 CURVED = [p for p in OUTLINE_CASES if load_case(p).curves]
 
 
@@ -340,12 +343,12 @@ def test_second_order_nodes_on_the_curve(quad9):
         corners = high.points[high.quads[bent]]
         assert np.allclose(c[bent], 0.5 * high.points[mids[bent]].sum(1)
                            - 0.25 * corners.sum(1))
+    # the curved sides travel on the mesh: renumbering first changes nothing
     from quadmesh.renumber import rcm
     renumbered, _, _ = rcm(mesh)
-    if renumbered.points.shape == mesh.points.shape and \
-            not np.array_equal(renumbered.points[:topo.vertex_ids.size], topo.vertex_xy):
-        with pytest.raises(ValueError, match="before renumbering"):
-            elevate(renumbered)
+    assert not np.array_equal(renumbered.points[:topo.vertex_ids.size], topo.vertex_xy)
+    late = elevate(renumbered, quad9=quad9)
+    assert np.array_equal(np.sort(late.points, axis=0), np.sort(high.points, axis=0))
 
 
 # --------------------------------------------------------------------------
