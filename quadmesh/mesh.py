@@ -266,9 +266,9 @@ def quad_area_sum(points: np.ndarray, quads: np.ndarray, *,
     total = []
     for s in range(0, m, c):
         k = min(c, m - s)
-        if k < c:
-            idx, corner, d1, d2, cross, tmp = (idx[:, :k], corner[:, :k], d1[:k], d2[:k],
-                                               cross[:k], tmp[:k])
+        if k < c:       # the last chunk: contiguous buffers of its own (see quality)
+            idx, corner = np.empty((4, k), dtype=np.intp), np.empty((4, k), dtype=np.complex128)
+            d1, d2, cross, tmp = d1[:k], d2[:k], cross[:k], tmp[:k]
         np.copyto(idx, quads[s:s + k].T)
         np.take(z, idx, out=corner)
         np.subtract(corner[2], corner[0], out=d1)

@@ -390,7 +390,11 @@ class _ChunkTerms:
 
     def __init__(self, c: int) -> None:
         self.c = c
-        self._buffers = {
+        self._buffers = self._made(c)
+
+    @staticmethod
+    def _made(c: int) -> dict[str, np.ndarray]:
+        return {
             "idx": np.empty((4, c), dtype=np.intp),
             "Z": np.empty((5, c), dtype=np.complex128),
             "E": np.empty((5, c), dtype=np.complex128),
@@ -402,7 +406,10 @@ class _ChunkTerms:
     def load(self, z: np.ndarray, quads: np.ndarray) -> None:
         """Fill the terms of ``quads`` ((k, 4) int, k <= c) on nodes ``z``."""
         k = quads.shape[0]
-        b = self._buffers if k == self.c else {n: a[..., :k] for n, a in self._buffers.items()}
+        # a shorter last chunk gets buffers of its own, not (rows, :k) views of
+        # the full ones: numpy 2.4's in-place unary ufuncs (np.negative(a,
+        # out=a)) mis-stride a (4, 1) view of a (4, c) buffer
+        b = self._buffers if k == self.c else self._made(k)
         Z, E, EX, EY, L2, L = b["Z"], b["E"], b["EX"], b["EY"], b["L2"], b["L"]
         np.copyto(b["idx"], quads.T)
         np.take(z, b["idx"], out=Z[:4])

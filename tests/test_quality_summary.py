@@ -225,3 +225,19 @@ def test_streamed_percentile_is_numpys(values, chunk, q):
 
 def _Smallest_k(n: int, q: float) -> int:
     return min(n, math.floor((n - 1) * (q / 100.0)) + 2)
+
+
+def test_a_short_last_chunk_is_measured_like_a_full_one():
+    """numpy 2.4 mis-strides in-place unary ufuncs on (4, 1) views of (4, c)
+    buffers; the last, shorter chunk must not compute on such views (hypothesis
+    found this: a folded quad after eight collapsed ones, chunks of 8)."""
+    pts = np.zeros((11, 2))
+    pts[0], pts[2] = (0.0, 1.0), (1.0, 0.0)
+    quads = np.zeros((9, 4), dtype=np.int64)
+    quads[8] = (0, 1, 0, 2)
+    want = reference_metrics(pts, quads)
+    for chunk in (1, 3, 8, 9):
+        got = Q.metrics(pts, quads, chunk_size=chunk).as_dict()
+        for name in Q.METRIC_NAMES:
+            assert np.array_equal(got[name], want[name]), (chunk, name)
+    assert Q.metrics(pts, quads, chunk_size=8).max_angle[-1] == 315.0
