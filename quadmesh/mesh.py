@@ -50,6 +50,11 @@ class QuadMesh:
     higher : (M, 4) or (M, 5) int or None
         Second-order nodes of every quad: the mid-side nodes of sides 0..3
         (quad8), then the centre (quad9); None for 4-node quads.
+    exact : ExactPatches or None
+        Set by refine: the patches whose quads are an exact affine image of
+        the paper's template, so the quality summary evaluates 3 quads per
+        patch (see :class:`ExactPatches`); valid only while ``points`` and
+        ``quads`` are the very arrays refine made.
     curved : CurvedSides or None
         The mesh sides that lie on circular boundaries, with their circles
         (None: every side is straight).  Later stages read it instead of the
@@ -69,6 +74,7 @@ class QuadMesh:
     region_names: tuple[str, ...] = ("domain",)
     higher: np.ndarray | None = None
     curved: "CurvedSides | None" = None
+    exact: "ExactPatches | None" = field(default=None, repr=False)
 
     @property
     def patch_corners(self) -> np.ndarray:
@@ -135,6 +141,46 @@ class QuadMesh:
         if name in self.node_sets:
             return np.unique(self.node_sets[name])
         return np.unique(self.side_nodes(self.boundary_sets[name]))
+
+
+@dataclass(frozen=True, eq=False)
+class ExactPatches:
+    """Patches whose quads take only three shapes, up to rigid motion.
+
+    A paper-scheme patch with straight sides is the affine image of its
+    ``(n, L)`` template (a trapezium when its top corners sit at fraction
+    ``L / n`` of a triangle's sides).  Its six-node triangles are translates of
+    the first (upright) one or its point reflections (inverted), and each
+    splits into three quads in the same order, so local quad ``i`` has the
+    scaled Jacobian, angles and aspect ratio of local quad ``i % 3``, to
+    rounding.  Written by :func:`quadmesh.mesher.refine`; read by
+    :func:`quadmesh.quality.summary_of_mesh`.
+
+    Attributes
+    ----------
+    representatives : (R,) int64
+        Quad indices: the first three quads of every exact patch.
+    weights : (R,) int64
+        How many quads of the mesh each representative stands for (the
+        patch's six-node triangle count).
+    rest : (K, 2) int64
+        ``[start, stop)`` ranges of the quads not covered (other patches).
+
+    Validity is by identity, through weak references: the summary takes this
+    path only when ``mesh.points`` and ``mesh.quads`` are the arrays refine
+    made.  A stage that moves nodes (smoothing, layers, elevation,
+    renumbering) returns new arrays, so its mesh falls back to the full pass;
+    nothing may write into a mesh's ``points`` in place.
+    """
+
+    representatives: np.ndarray
+    weights: np.ndarray
+    rest: np.ndarray
+    points_ref: Any = field(repr=False)
+    quads_ref: Any = field(repr=False)
+
+    def valid_for(self, mesh: "QuadMesh") -> bool:
+        return self.points_ref() is mesh.points and self.quads_ref() is mesh.quads
 
 
 @dataclass(frozen=True, eq=False)

@@ -24,6 +24,7 @@ ids at the same place (crack faces) stay two nodes.
 from __future__ import annotations
 
 import os
+import weakref
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
@@ -32,7 +33,7 @@ import numpy as np
 from . import blocks, lattice
 from .case import SCHEMES as _SCHEMES
 from .errors import CaseError
-from .mesh import QuadMesh, signed_areas
+from .mesh import ExactPatches, QuadMesh, signed_areas
 from .sets import mesh_sets
 from .topology import Topology
 
@@ -160,9 +161,54 @@ def refine(topo: Topology, *, max_quads: int | None = None,
                     coarse=topo,
                     boundary_sets=sets.boundary_sets, boundary_kinds=sets.boundary_kinds,
                     node_sets=sets.node_sets, region=sets.region,
-                    region_names=sets.region_names, curved=curved)
+                    region_names=sets.region_names, curved=curved,
+                    exact=(_exact_patches(topo, quad_start, patch_quads, points, quads)
+                           if scheme == "paper" and topo.curved is None else None))
     _check_positive(topo, mesh)
     return mesh
+
+
+#: A patch is taken as affine when its top side differs from the template's
+#: image by at most this, relative to its size: the bilinear map's departure
+#: from affine then changes each quad's metrics by about as much, far below
+#: the summary's 1e-12.
+_AFFINE_TOL = 1e-14
+
+
+def _exact_patches(topo: Topology, quad_start: np.ndarray, patch_quads: np.ndarray,
+                   points: np.ndarray, quads: np.ndarray) -> ExactPatches:
+    """The paper-scheme patches that are affine images of their template.
+
+    A patch's nodes are the bilinear map of corners ``N1, N2, N4, N3``
+    (:func:`quadmesh.lattice.bilinear_weights`); it is affine exactly when
+    ``N4 - N3 = (N2 - N1) (n - L) / n`` (a triangle: ``N3 = N4``, ``L = n``).
+    Derived cut vertices satisfy it to rounding; given ones are tested.
+    Only straight-sided meshes come here (bent patches are not affine).
+    """
+    xy = topo.vertex_xy[topo.corners].astype(np.float64)       # (P, 4, 2)
+    n = topo.divisions.astype(np.float64)
+    L = topo.layers.astype(np.float64)
+    base = xy[:, 1] - xy[:, 0]
+    gap = (xy[:, 2] - xy[:, 3]) - base * ((n - L) / n)[:, None]
+    size = np.maximum(np.abs(base).max(axis=1), np.abs(xy[:, 3] - xy[:, 0]).max(axis=1))
+    exact = np.abs(gap).max(axis=1) <= _AFFINE_TOL * size
+    exact &= patch_quads > 0
+    ids = np.flatnonzero(exact)
+    start = quad_start.astype(np.int64)
+    stop = start + patch_quads.astype(np.int64)
+    reps = (start[ids][:, None] + np.arange(3)).ravel()
+    weights = np.repeat(patch_quads[ids].astype(np.int64) // 3, 3)
+    # uncovered quads as ranges (consecutive non-exact patches merged)
+    other = np.flatnonzero(~exact)
+    if other.size:
+        breaks = np.flatnonzero(np.diff(other) != 1) + 1
+        first = np.concatenate([[0], breaks])
+        last = np.concatenate([breaks, [other.size]]) - 1
+        rest = np.stack([start[other[first]], stop[other[last]]], axis=1)
+    else:
+        rest = np.zeros((0, 2), dtype=np.int64)
+    return ExactPatches(representatives=reps, weights=weights, rest=rest,
+                        points_ref=weakref.ref(points), quads_ref=weakref.ref(quads))
 
 
 def _shape_groups(n: np.ndarray, L: np.ndarray):

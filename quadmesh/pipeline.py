@@ -285,7 +285,7 @@ def pipeline(
             metrics = Q.metrics(mesh.points, mesh.quads)
             summary_q, fields = Q.summary(metrics), metrics.as_dict()
         else:
-            summary_q = Q.summary_of(mesh.points, mesh.quads)   # one pass, no (M,) arrays
+            summary_q = Q.summary_of_mesh(mesh)   # refine's exact patches + one fused pass
         clock.lap("quality")
 
     area, sets = _summarise(mesh)

@@ -920,20 +920,81 @@ def summary_of(points, quads, *, poor_threshold: float = 0.2,
     ValueError
         As :func:`metrics`.
     """
-    if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)) or chunk_size < 1:
-        raise ValueError(f"chunk_size must be a positive integer, got {chunk_size!r}")
+    _check_chunk(chunk_size)
     pts, q = _check(points, quads)
     m = q.shape[0]
-    empty = np.empty(0)
-    out = summary({"scaled_jacobian": empty, "min_angle": empty, "max_angle": empty,
-                   "aspect_ratio": empty}, poor_threshold=poor_threshold)
+    out = _empty_summary(poor_threshold)
     if m == 0:
         return out
-    thr = float(poor_threshold)
-    c = min(int(chunk_size), m)
+    part = _fused_part(pts, q, _kept(m), float(poor_threshold), int(chunk_size))
+    return _finish(out, [part], m)
+
+
+def _check_chunk(chunk_size) -> None:
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)) or chunk_size < 1:
+        raise ValueError(f"chunk_size must be a positive integer, got {chunk_size!r}")
+
+
+def _empty_summary(poor_threshold: float) -> dict:
+    empty = np.empty(0)
+    return summary({"scaled_jacobian": empty, "min_angle": empty, "max_angle": empty,
+                    "aspect_ratio": empty}, poor_threshold=poor_threshold)
+
+
+def _kept(m: int) -> int:
+    """How many smallest scaled Jacobians of ``m`` values the 1st percentile needs."""
+    return min(m, math.floor((m - 1) * 0.01) + 2)
+
+
+def _finish(out: dict, parts: list[dict], m: int) -> dict:
+    """The summary of ``m`` quads from the statistics of disjoint parts.
+
+    Each part holds ``sum`` (list of floats), ``min``, ``ar_max``,
+    ``min_angle``, ``max_angle``, ``n_poor``, ``n_invalid`` and ``low``
+    (values, weights): sorted candidates for the smallest scaled Jacobians,
+    each standing for ``weights`` quads, covering at least the part's
+    :func:`_kept` (m) smallest.  The 1st percentile is numpy's linear one of
+    the expanded array: the values at ranks ``floor(vi)`` and ``+1``.
+    """
+    values = np.concatenate([p["low"][0] for p in parts])
+    weights = np.concatenate([p["low"][1] for p in parts])
+    order = np.argsort(values, kind="stable")
+    values, cum = values[order], np.cumsum(weights[order])
+
+    def rank(r: int) -> np.float64:
+        return np.float64(values[int(np.searchsorted(cum, r, side="right"))])
+
+    vi = (m - 1) * 0.01
+    if vi >= m - 1:
+        p01 = float(rank(m - 1))
+    else:
+        lo = math.floor(vi)
+        a, b = rank(lo), rank(lo + 1)
+        t = np.float64(vi - lo)
+        diff = b - a
+        p01 = float(b - diff * (1 - t) if t >= 0.5 else a + diff * t)
+    out.update(
+        n_elements=m,
+        scaled_jacobian_min=min(p["min"] for p in parts),
+        scaled_jacobian_p01=p01,
+        scaled_jacobian_mean=math.fsum(x for p in parts for x in p["sum"]) / m,
+        min_angle=min(p["min_angle"] for p in parts),
+        max_angle=max(p["max_angle"] for p in parts),
+        max_aspect_ratio=max(p["ar_max"] for p in parts),
+        n_poor=sum(p["n_poor"] for p in parts),
+        n_invalid=sum(p["n_invalid"] for p in parts),
+    )
+    return out
+
+
+def _fused_part(pts: np.ndarray, q: np.ndarray, k: int, thr: float, chunk_size: int) -> dict:
+    """Statistics (as :func:`_finish` takes) of the quads ``q`` (M > 0), in
+    one chunked pass, keeping the ``k`` smallest scaled Jacobians."""
+    m = q.shape[0]
+    c = min(chunk_size, m)
     z = _as_complex(pts)
     t = _ChunkTerms(c)
-    low = _Smallest(min(m, math.floor((m - 1) * 0.01) + 2), c)
+    low = _Smallest(min(m, k), c)
     sums: list[float] = []
     n_poor = n_invalid = 0
     sj_min, ar_max = math.inf, -math.inf
@@ -988,15 +1049,62 @@ def summary_of(points, quads, *, poor_threshold: float = 0.2,
             n_invalid += int(np.count_nonzero(sj <= 0.0))
             low.add(sj)
 
-    out.update(
-        n_elements=m,
-        scaled_jacobian_min=sj_min,
-        scaled_jacobian_p01=_percentile_of_smallest(low.smallest(), m, 1.0),
-        scaled_jacobian_mean=math.fsum(sums) / m,
-        min_angle=min_angle.value,
-        max_angle=max_angle.value,
-        max_aspect_ratio=ar_max,
-        n_poor=n_poor,
-        n_invalid=n_invalid,
-    )
-    return out
+    smallest = low.smallest()
+    return {"sum": sums, "min": sj_min, "ar_max": ar_max, "min_angle": min_angle.value,
+            "max_angle": max_angle.value, "n_poor": n_poor, "n_invalid": n_invalid,
+            "low": (smallest, np.ones(smallest.size, dtype=np.int64))}
+
+
+def summary_path(mesh) -> str:
+    """Which path :func:`summary_of_mesh` takes for ``mesh``: ``"exact"``
+    (every quad is covered by refine's exact patches), ``"mixed"`` (some
+    are) or ``"fused"`` (none, or the mesh's arrays are no longer refine's)."""
+    ex = getattr(mesh, "exact", None)
+    if ex is None or not ex.valid_for(mesh) or ex.representatives.size == 0:
+        return "fused"
+    return "mixed" if ex.rest.size else "exact"
+
+
+def summary_of_mesh(mesh, *, poor_threshold: float = 0.2,
+                    chunk_size: int = SUMMARY_CHUNK_SIZE) -> dict:
+    """``summary(metrics(mesh.points, mesh.quads))`` of a :class:`QuadMesh`,
+    using what refine knows.
+
+    The quads of a patch refine placed as an exact affine image of its
+    template (:class:`quadmesh.mesh.ExactPatches`) take only three shapes up
+    to rigid motion, so that patch costs three quad evaluations (with the
+    reference kernel) weighted by its six-node triangle count: O(patches),
+    not O(quads).  Every other quad goes through the fused pass of
+    :func:`summary_of`, and both parts' statistics combine exactly (the 1st
+    percentile as numpy's linear interpolation over the expanded array).
+    Values equal :func:`summary_of`'s to rounding (the translates of a quad
+    differ only in their coordinates' last bits); counts are equal unless a
+    quad's scaled Jacobian lies within rounding of ``poor_threshold`` or 0.
+    Which path ran: :func:`summary_path`.
+    """
+    path = summary_path(mesh)
+    if path == "fused":
+        return summary_of(mesh.points, mesh.quads, poor_threshold=poor_threshold,
+                          chunk_size=chunk_size)
+    _check_chunk(chunk_size)
+    pts, q = _check(mesh.points, mesh.quads)
+    m = q.shape[0]
+    thr = float(poor_threshold)
+    ex = mesh.exact
+    reps, w = ex.representatives, ex.weights
+    x, y = pts[q[reps]].transpose(2, 1, 0)                # (4, R) each
+    with np.errstate(all="ignore"):
+        r = _block(np.ascontiguousarray(x), np.ascontiguousarray(y))
+    sj = r["scaled_jacobian"]
+    parts = [{"sum": (sj * w).tolist(), "min": float(sj.min()),
+              "ar_max": float(r["aspect_ratio"].max()),
+              "min_angle": float(r["min_angle"].min()),
+              "max_angle": float(r["max_angle"].max()),
+              "n_poor": int(w[sj < thr].sum()), "n_invalid": int(w[sj <= 0.0].sum()),
+              "low": (sj, w)}]
+    if path == "mixed":
+        a, b = ex.rest[:, 0], ex.rest[:, 1]
+        size = b - a
+        rest = np.arange(int(size.sum()), dtype=np.int64) + np.repeat(a - (np.cumsum(size) - size), size)
+        parts.append(_fused_part(pts, q[rest], _kept(m), thr, int(chunk_size)))
+    return _finish(_empty_summary(poor_threshold), parts, m)
