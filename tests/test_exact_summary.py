@@ -1,0 +1,182 @@
+"""The quality summary from refine's exact affine patches (quality.summary_of_mesh).
+
+A straight-sided paper-scheme patch is an affine image of its template, so
+its quads take three shapes up to rigid motion and the summary evaluates
+three quads per patch.  It must give ``summary(metrics(points, quads))``:
+every float to 1e-12 relative, the counts exactly; and any stage that moves
+nodes (or a mesh refine did not lay out affinely) must fall back to the
+fused pass and still agree.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from quadmesh import case_from_data, coarse_topology, load_case, refine
+from quadmesh import quality as Q
+from quadmesh.highorder import elevate
+from quadmesh.pipeline import pipeline
+from quadmesh.renumber import rcm
+
+CASES = Path(__file__).resolve().parent.parent / "cases"
+CASE_FILES = sorted(CASES.glob("*.yaml"))
+FLOATS = ("scaled_jacobian_min", "scaled_jacobian_p01", "scaled_jacobian_mean",
+          "min_angle", "max_angle", "max_aspect_ratio", "poor_threshold")
+PROPERTY = settings(max_examples=60, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+
+
+def assert_same(got: dict, mesh) -> None:
+    ref = Q.summary(Q.metrics(mesh.points, mesh.quads))
+    assert set(got) == set(ref)
+    for key, want in ref.items():
+        if key in FLOATS and want is not None:
+            assert isinstance(got[key], float), key
+            assert abs(got[key] - want) <= 1e-12 * abs(want) + 1e-300, (key, got[key], want)
+        else:
+            assert got[key] == want and type(got[key]) is type(want), (key, got[key], want)
+
+
+def paper_mesh(case, divisions: int):
+    topo = coarse_topology(case.with_divisions(divisions))
+    return topo, refine(topo, scheme="paper")
+
+
+@pytest.mark.parametrize("path", CASE_FILES, ids=lambda p: p.stem)
+@pytest.mark.parametrize("scale", [1, 2])
+def test_every_case_at_two_divisions(path, scale):
+    case = load_case(path)
+    topo, mesh = paper_mesh(case, case.divisions * scale)
+    got = Q.summary_of_mesh(mesh)
+    assert_same(got, mesh)
+    which = Q.summary_path(mesh)
+    if topo.curved is not None:
+        assert mesh.exact is None and which == "fused"      # bent patches are not affine
+    else:
+        assert which in ("exact", "mixed")
+
+
+@pytest.mark.parametrize("name", ["annulus-16", "square-hole-ring8", "unit-square",
+                                  "square-duct"])
+def test_lattice_cases_take_the_exact_path(name):
+    case = load_case(CASES / f"{name}.yaml")
+    _, mesh = paper_mesh(case, 2 * case.divisions)
+    assert Q.summary_path(mesh) == "exact"
+    assert mesh.exact.representatives.size == 3 * mesh.coarse.n_patches
+    assert int(mesh.exact.weights.sum()) == mesh.n_quads
+    # and the pipeline's quality phase is the exact one
+    res = pipeline(case, divisions=2 * case.divisions, smooth=False)
+    assert Q.summary_path(res.mesh) == "exact"
+    assert_same(res.quality, res.mesh)
+
+
+def test_the_exact_path_reads_only_the_representatives():
+    """Spoiling a non-representative quad's node (in place, which no stage
+    does) is invisible to the exact path: proof that it ran, and that it is
+    O(patches)."""
+    case = load_case(CASES / "square-hole-ring8.yaml")
+    _, mesh = paper_mesh(case, 16)
+    before = Q.summary_of_mesh(mesh)
+    reps = mesh.exact.representatives
+    others = np.setdiff1d(np.unique(mesh.quads), np.unique(mesh.quads[reps]))
+    mesh.points[others[0]] += 1e-3
+    assert Q.summary_of_mesh(mesh) == before
+    assert Q.summary_of(mesh.points, mesh.quads) != before
+
+
+def _star(rng_angles, radii, centre):
+    k = len(radii)
+    ang = [2 * math.pi * (i + 0.35 * u) / k for i, u in enumerate(rng_angles)]
+    pts = {i + 1: [centre[0] + r * math.cos(a), centre[1] + r * math.sin(a)]
+           for i, (a, r) in enumerate(zip(ang, radii))}
+    pts[k + 1] = list(centre)
+    return pts
+
+
+@st.composite
+def star_case(draw):
+    k = draw(st.integers(3, 7))
+    jitter = draw(st.lists(st.floats(-1, 1), min_size=k, max_size=k))
+    radii = draw(st.lists(st.floats(0.3, 3.0), min_size=k, max_size=k))
+    centre = (draw(st.floats(-5, 5)), draw(st.floats(-5, 5)))
+    n = 2 * draw(st.integers(1, 6))
+    pts = _star(jitter, radii, centre)
+    n1, n2, c = list(range(1, k + 1)), [(i + 1) % k + 1 for i in range(k)], [k + 1] * k
+    kind = draw(st.sampled_from(["fan", "derived", "given", "perturbed"]))
+    if kind == "fan":
+        return {"divisions": n, "points": pts, "fans": [{"n1": n1, "n2": n2, "n3": c}]}, kind
+    layers = 2 * draw(st.integers(1, n // 2 - 1)) if n > 2 else 2
+    if layers >= n:
+        return {"divisions": n, "points": pts, "fans": [{"n1": n1, "n2": n2, "n3": c}]}, "fan"
+    cut = [k + 2 + i for i in range(k)]
+    ring = {"n1": n1, "n2": n2, "n3": c, "N1": n1, "N2": n2, "N3": cut,
+            "N4": [cut[(i + 1) % k] for i in range(k)], "layers": layers}
+    if kind != "derived":
+        f = layers / n
+        cx, cy = centre
+        for i in range(k):
+            x, y = pts[i + 1]
+            pts[cut[i]] = [x + (cx - x) * f, y + (cy - y) * f]
+        if kind == "perturbed":
+            pts[cut[0]] = [pts[cut[0]][0] + 1e-3 * radii[0], pts[cut[0]][1]]
+    return {"divisions": n, "points": pts, "rings": [ring]}, kind
+
+
+@PROPERTY
+@given(star_case())
+def test_random_fans_and_rings(data_kind):
+    data, kind = data_kind
+    topo = coarse_topology(case_from_data(data))
+    mesh = refine(topo, scheme="paper")
+    assert_same(Q.summary_of_mesh(mesh), mesh)
+    which = Q.summary_path(mesh)
+    if kind in ("fan", "derived"):
+        assert which == "exact"
+    elif kind == "perturbed":
+        assert which == "mixed"          # the two patches at the moved vertex
+
+
+def test_later_stages_fall_back_and_agree():
+    case = load_case(CASES / "square-hole-ring8.yaml").with_divisions(8)
+    topo = coarse_topology(case)
+    mesh = refine(topo, scheme="paper")
+    assert Q.summary_path(mesh) == "exact"
+    for moved in (elevate(mesh), elevate(mesh, quad9=True), rcm(mesh)[0]):
+        assert Q.summary_path(moved) == "fused"
+        assert_same(Q.summary_of_mesh(moved), moved)
+    smoothed = pipeline(case, smooth=True).mesh
+    assert smoothed.points is not mesh.points
+    assert Q.summary_path(smoothed) == "fused"
+    assert_same(Q.summary_of_mesh(smoothed), smoothed)
+    blocks = refine(topo, scheme="blocks")
+    assert blocks.exact is None and Q.summary_path(blocks) == "fused"
+    assert_same(Q.summary_of_mesh(blocks), blocks)
+
+
+@pytest.mark.parametrize("scheme", ["paper", "blocks"])
+def test_layered_and_bent_meshes_fall_back(scheme):
+    res = pipeline(CASES / "outline-quarter-plate-layers.yaml", scheme=scheme)
+    assert Q.summary_path(res.mesh) == "fused"
+    assert_same(res.quality, res.mesh)
+    topo = coarse_topology(load_case(CASES / "outline-annulus.yaml"))
+    bent = refine(topo, scheme=scheme)
+    assert bent.exact is None and Q.summary_path(bent) == "fused"
+    assert_same(Q.summary_of_mesh(bent), bent)
+
+
+def test_a_freed_points_array_invalidates():
+    import dataclasses
+    case = load_case(CASES / "unit-square.yaml")
+    _, mesh = paper_mesh(case, 8)
+    copy = dataclasses.replace(mesh, points=mesh.points.copy())
+    assert copy.exact is mesh.exact and Q.summary_path(copy) == "fused"
+    del mesh
+    assert copy.exact.points_ref() is None
+    assert Q.summary_path(copy) == "fused"
+    assert_same(Q.summary_of_mesh(copy), copy)
