@@ -28,7 +28,7 @@ CASES = Path(__file__).resolve().parent.parent / "cases"
 CASE_FILES = sorted(CASES.glob("*.yaml"))
 FLOATS = ("scaled_jacobian_min", "scaled_jacobian_p01", "scaled_jacobian_mean",
           "min_angle", "max_angle", "max_aspect_ratio", "poor_threshold")
-PROPERTY = settings(max_examples=60, deadline=None,
+PROPERTY = settings(max_examples=150, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
 
@@ -92,7 +92,7 @@ def test_the_exact_path_reads_only_the_representatives():
 
 def _star(rng_angles, radii, centre):
     k = len(radii)
-    ang = [2 * math.pi * (i + 0.35 * u) / k for i, u in enumerate(rng_angles)]
+    ang = [2 * math.pi * (i + 0.2 * u) / k for i, u in enumerate(rng_angles)]
     pts = {i + 1: [centre[0] + r * math.cos(a), centre[1] + r * math.sin(a)]
            for i, (a, r) in enumerate(zip(ang, radii))}
     pts[k + 1] = list(centre)
