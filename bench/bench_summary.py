@@ -6,7 +6,9 @@ For each lattice case and size, one fresh process (so its peak RSS is its own):
   ``--repeat`` runs; the machine is shared, so wall time would measure the
   neighbours): the mesh (coarse topology + refine), the mesh summary
   (:func:`quadmesh.summary.mesh_summary`: area, counts, set sizes), the
-  quality summary (:func:`quadmesh.quality.summary_of`) and, up to
+  quality summary by the fused pass (:func:`quadmesh.quality.summary_of`) and
+  from refine's exact patches (:func:`quadmesh.quality.summary_of_mesh`, the
+  pipeline's default), and, up to
   ``--before-max`` quads, what they replaced: ``QuadMesh.area`` as the
   shoelace over (M, 4, 2) gathers, ``summary(metrics(...))``, and the eight
   metrics with the previous kernel (``_block`` on fancy-indexed chunks)
@@ -111,6 +113,13 @@ def run_one(name: str, quads: float, repeat: int, before_max: float) -> dict:
                                                      max_quads=int(4e8)), repeat)
     row["cpu_summary"], _ = cpu(lambda: mesh_summary(mesh), repeat)
     row["cpu_quality"], s = cpu(lambda: Q.summary_of(mesh.points, mesh.quads), repeat)
+    row["quality_path"] = Q.summary_path(mesh)
+    row["cpu_quality_exact"], fast = cpu(lambda: Q.summary_of_mesh(mesh), repeat)
+    row["exact_over_mesh"] = row["cpu_quality_exact"] / row["cpu_mesh"]
+    row["exact_max_rel_diff"] = max(abs(fast[k] - s[k]) / abs(s[k]) for k in s
+                                    if isinstance(s[k], float) and s[k])
+    row["exact_counts_equal"] = all(fast[k] == s[k] for k in ("n_elements", "n_poor",
+                                                              "n_invalid"))
     row["summary_over_mesh"] = row["cpu_summary"] / row["cpu_mesh"]
     row["quality_over_mesh"] = row["cpu_quality"] / row["cpu_mesh"]
     if mesh.n_quads <= before_max:
@@ -155,9 +164,10 @@ def main(argv=None) -> int:
             print(f"# {name} {size}: done", file=sys.stderr)
     print("CPU seconds (time.process_time, min of", args.repeat, "runs; before: 1 run)\n")
     print("| case | quads | mesh | summary (x mesh) | quality summary (x mesh) | "
+          "exact-patch quality summary (x mesh) | "
           "quality before | metrics before / now | area before | peak build / output | "
           "quality peak / output |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     for r in rows:
         before = (f"{r['cpu_quality_before']:.2f}" if "cpu_quality_before" in r else "")
         mets = (f"{r['cpu_metrics_before']:.2f} / {r['cpu_metrics']:.2f}"
@@ -165,10 +175,15 @@ def main(argv=None) -> int:
         area = f"{r['cpu_area_before']:.2f}" if "cpu_area_before" in r else ""
         print(f"| {r['case']} | {r['quads']:,} | {r['cpu_mesh']:.3f} | "
               f"{r['cpu_summary']:.4f} ({r['summary_over_mesh']:.3f}x) | "
-              f"{r['cpu_quality']:.3f} ({r['quality_over_mesh']:.1f}x) | {before} | {mets} | "
+              f"{r['cpu_quality']:.3f} ({r['quality_over_mesh']:.1f}x) | "
+              f"{r['cpu_quality_exact']:.5f} ({r['exact_over_mesh']:.4f}x, "
+              f"{r['quality_path']}) | {before} | {mets} | "
               f"{area} | {r['peak_build_over_output']:.2f} | "
               f"{r['peak_quality_over_output']:.3f} |")
     for r in rows:
+        print(f"\n{r['case']} {r['quads']:,}: summary_of_mesh ({r['quality_path']}) against "
+              f"summary_of: max relative difference {r['exact_max_rel_diff']:.1e}, counts "
+              f"equal: {r['exact_counts_equal']}")
         if "quality_max_rel_diff" in r:
             print(f"\n{r['case']} {r['quads']:,}: summary_of against summary(metrics(...)): "
                   f"max relative difference {r['quality_max_rel_diff']:.1e}, counts equal: "

@@ -1087,12 +1087,14 @@ def summary_of_mesh(mesh, *, poor_threshold: float = 0.2,
         return summary_of(mesh.points, mesh.quads, poor_threshold=poor_threshold,
                           chunk_size=chunk_size)
     _check_chunk(chunk_size)
-    pts, q = _check(mesh.points, mesh.quads)
+    # refine's own arrays (identity checked): valid by construction, so no
+    # O(M) check here; the fused part checks its quads
+    pts, q = mesh.points, mesh.quads
     m = q.shape[0]
     thr = float(poor_threshold)
     ex = mesh.exact
     reps, w = ex.representatives, ex.weights
-    x, y = pts[q[reps]].transpose(2, 1, 0)                # (4, R) each
+    x, y = pts[q[reps]].astype(np.float64).transpose(2, 1, 0)   # (4, R) each
     with np.errstate(all="ignore"):
         r = _block(np.ascontiguousarray(x), np.ascontiguousarray(y))
     sj = r["scaled_jacobian"]
@@ -1106,5 +1108,6 @@ def summary_of_mesh(mesh, *, poor_threshold: float = 0.2,
         a, b = ex.rest[:, 0], ex.rest[:, 1]
         size = b - a
         rest = np.arange(int(size.sum()), dtype=np.int64) + np.repeat(a - (np.cumsum(size) - size), size)
-        parts.append(_fused_part(pts, q[rest], _kept(m), thr, int(chunk_size)))
+        pts_rest, q_rest = _check(pts, q[rest])
+        parts.append(_fused_part(pts_rest, q_rest, _kept(m), thr, int(chunk_size)))
     return _finish(_empty_summary(poor_threshold), parts, m)
