@@ -30,7 +30,14 @@ def test_build_reports_the_quality_of_what_it_wrote(tmp_path):
     assert result.exit_code == 0
     report = json.loads(result.stdout)
     mesh = io.read(out)
-    assert report["quality"] == summary(metrics(mesh.points, mesh.quads))
+    want = summary(metrics(mesh.points, mesh.quads))
+    assert set(report["quality"]) == set(want)
+    for key, value in want.items():      # floats to rounding (the exact-patch path)
+        got = report["quality"][key]
+        if isinstance(value, float):
+            assert got == pytest.approx(value, rel=1e-12, abs=0), key
+        else:
+            assert got == value, key
     assert report["smooth"] is None and report["scheme"] == "paper"
     human = invoke("build", HEXAGON)
     for words in ("scaled Jacobian", "p01", "interior angle", "max aspect ratio",
