@@ -35,12 +35,14 @@ test: $(VENV)/.installed-test
 bench: $(VENV)/.installed-test
 	$(PY) bench/bench.py
 	$(PY) bench/bench_summary.py
+	$(PY) bench/bench_convert.py
 
 bench-summary: $(VENV)/.installed-test
 	$(PY) bench/bench_summary.py
 
 bench-outline: $(VENV)/.installed-test
 	$(PY) bench/bench_outline.py
+	$(PY) bench/bench_outline.py --graded
 # Needs the gmsh package (a test extra); prints a Markdown table and the goals.
 bench-quality: $(VENV)/.installed-test
 	$(PY) bench/bench_quality.py --json $(OUT)/bench-quality.json

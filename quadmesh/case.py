@@ -47,7 +47,8 @@ MAX_DIVISIONS = 100_000
 Path_ = tuple  # a key path such as ("fans", 0, "n1", 2)
 
 _TOP_KEYS = ("name", "divisions", "points", "fans", "rings", "boundaries", "nodes",
-             "domain", "size", "curves", "smooth", "scheme", "boundary_layers")
+             "domain", "size", "curves", "smooth", "scheme", "boundary_layers",
+             "sizes")
 #: The global ``n`` of an outline case meshed by the paper's scheme that gives
 #: none (the blocks scheme chooses its own: :func:`quadmesh.decompose.auto_divisions`).
 OUTLINE_DIVISIONS = 2
@@ -94,9 +95,17 @@ class Entry:
     key : tuple
         Key path of the entry in the case file, e.g. ``("rings", 0)``.
     form : str
-        ``"lists"`` for the paper's n1/n2/n3 form, ``"loop"`` for the shorthand.
+        ``"lists"`` for the paper's n1/n2/n3 form, ``"loop"`` for the shorthand,
+        ``"cells"`` for the triangles of a mesh file (patch ``i`` is located
+        as ``key[i]``, e.g. ``triangles[17]``).
     region : str
         The region (material) of the entry's patches; ``"domain"`` by default.
+    regions : tuple of str
+        When not empty, the patches' regions one by one: patch ``i`` is in
+        ``regions[patch_region[i]]`` (a mesh file's physical groups), and
+        ``region`` is not used.
+    patch_region : (K,) int32 or None
+        Index into ``regions`` of every patch (with ``regions``).
     """
 
     kind: str
@@ -110,6 +119,8 @@ class Entry:
     key: tuple = ()
     form: str = "lists"
     region: str = DEFAULT_REGION
+    regions: tuple = ()
+    patch_region: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.n1.shape[0])
@@ -120,6 +131,8 @@ class Entry:
 
     def patch_key(self, i: int) -> tuple:
         """Key path that best locates patch ``i`` of this entry."""
+        if self.form == "cells":
+            return self.key + (i,)
         return self.key + (("loop", i) if self.form == "loop" else ("n1", i))
 
 
@@ -194,8 +207,9 @@ class Case:
         The case's ``scheme:``: the paper's for explicit cases unless given,
         ``blocks`` for outline input.
     warnings : tuple of str
-        Notes for stderr made while reading (a drawing's units); the coarse
-        topology's warnings start with them.
+        Notes for stderr made while reading (a drawing's units, a ``sizes``
+        region outside the domain); the coarse topology's warnings start
+        with them.
     boundary_layers : tuple of quadmesh.layers.BoundaryLayer
         Graded rows of quads grown out of coarse boundary edges after
         refinement and smoothing (``boundary_layers:``; an outline case's are
@@ -264,7 +278,7 @@ def load_case(path: str | os.PathLike, *, size: float | None = None) -> Case:
     problem: unreadable file, malformed YAML, unsafe tags, wrong types or values;
     for a drawing, the entity and what is wrong with it.
     """
-    from .drawing import DRAWING_SUFFIXES, drawing_case
+    from .drawings import DRAWING_SUFFIXES
 
     path = Path(path)
     file = str(path)
@@ -294,6 +308,38 @@ def load_case(path: str | os.PathLike, *, size: float | None = None) -> Case:
                         f"offset {exc.start})", file=file, line=line) from None
     data, marks = parse_yaml(text, file)
     return case_from_data(data, file=file, marks=marks, default_name=path.stem)
+
+
+def drawing_case(path, size):
+    """The outline case of a drawing given directly (``quadmesh build part.dxf --size S``)."""
+    from .drawing import DrawingError
+    from .drawings import _readable, read_drawing
+    from .outline import _number
+
+    path = Path(path)
+    file = str(path)
+    if size is None:
+        raise CaseError("a drawing needs the mesh size: give --size (the element edge "
+                        "length, in the drawing's units) to build, or a case file with "
+                        "domain: {file: ...} and size:", file=file)
+    v = _Validator(file, {})
+
+    def error(message, key):        # --size errors name the option, not a case key
+        return CaseError(message, file=file,
+                         key="--size" if tuple(key[:1]) == ("size",) else None)
+
+    v.error = error
+    size = _number(v, size, ("size",), "a positive number")
+    if not size > 0:
+        raise CaseError(f"must be positive, got {size:g}", file=file, key="--size")
+    problem = _readable(path)
+    if problem:
+        raise CaseError(problem, file=file)
+    try:
+        domain = read_drawing(path, size, file=file)
+    except DrawingError as exc:
+        raise CaseError(exc.message, file=file, key=exc.entity) from None
+    return _outline_case(v, {"size": size}, file, {}, path.stem, domain=domain)
 
 
 def parse_yaml(text: str, file: str | None = None) -> tuple[Any, dict]:
@@ -580,6 +626,9 @@ def case_from_data(data: Any, *, file: str | None = None, marks: Mapping | None 
     if "size" in top:
         raise v.error("'size' belongs to outline input (domain:); a case with "
                       "points and patches has its sizes in its divisions", ("size",))
+    if "sizes" in top:
+        raise v.error("'sizes' belongs to outline input (domain:); a case with "
+                      "points and patches has its sizes in its divisions", ("sizes",))
     for required in ("divisions", "points"):
         if required not in top:
             raise v.error(f"missing key {required!r}", ())
@@ -650,8 +699,22 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name,
 
     name = _case_name(v, top, default_name)
     scheme = _scheme(v, top, "blocks")
+    if domain is None and isinstance(top["domain"], dict) and "file" in top["domain"]:
+        from .drawings import parse_file_domain
+        domain = parse_file_domain(v, top["domain"], top["size"])
     if domain is None:
         domain = parse_domain(v, top["domain"], top["size"])
+    warnings = tuple(domain.notes)
+    field = None
+    if "sizes" in top:
+        from .sizes import parse_sizes
+
+        field, found = parse_sizes(v, top["sizes"], domain)
+        warnings += tuple(str(v.error(m, k)) for m, k in found)
+        if field.uniform:               # (entries no smaller than size change nothing)
+            field = None
+        else:
+            domain = replace(domain, sizes=field)
     meshed, layers = domain, ()
     if "boundary_layers" in top:
         # the layers' walls move in by their thickness; the rest is meshed
@@ -659,6 +722,8 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name,
         from .layers import offset_domain, parse_layers
         layers = parse_layers(v, top["boundary_layers"], outline=True)
         meshed, layer_segments = offset_domain(v, domain, layers)
+        if field is not None:           # the moved-in domain is meshed to the same field
+            meshed = replace(meshed, sizes=field)
     if "divisions" in top:
         divisions = v.even_count(top["divisions"], ("divisions",))
     else:
@@ -676,7 +741,7 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name,
                 point_xy=parts.point_xy, entries=(parts.entry,), file=file,
                 marks=dict(marks or {}), boundaries=parts.boundaries,
                 node_groups=node_groups, curves=parts.curves, domain=domain,
-                smooth=smooth, scheme=scheme, warnings=domain.notes,
+                smooth=smooth, scheme=scheme, warnings=warnings,
                 boundary_layers=layers)
 
 

@@ -228,9 +228,33 @@ def signed_areas(points: np.ndarray, polygons: np.ndarray) -> np.ndarray:
     points : (N, 2) float; polygons : (M, K) int node indices.
     Returns (M,) float64, positive for counter-clockwise polygons.
     """
-    x = points[:, 0][polygons]
-    y = points[:, 1][polygons]
-    return 0.5 * (x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y).sum(axis=1)
+    # A chunk of polygons at a time, corners gathered as (x, y) pairs (one
+    # cache line for both), terms by column (an axis of length K crawls):
+    # x_k y_k+1 - x_k+1 y_k added in order k = 0, 1, ... as the row sum did,
+    # so the same bits.  (M, K) gathers of x and y with rolled copies were
+    # the pipeline summary's memory peak.
+    pts = np.ascontiguousarray(points, dtype=np.float64)
+    m, k = polygons.shape
+    out = np.empty(m)
+    for lo in range(0, m, _AREA_CHUNK):
+        rows = polygons[lo:lo + _AREA_CHUNK]
+        corner = np.take(pts, rows, axis=0)              # (R, K, 2)
+        x, y = corner[..., 0], corner[..., 1]
+        total = out[lo:lo + rows.shape[0]]
+        for c in range(k):
+            n = (c + 1) % k
+            term = x[:, c] * y[:, n]
+            term -= x[:, n] * y[:, c]
+            if c:
+                total += term
+            else:
+                total[:] = term
+        total *= 0.5
+    return out
+
+
+#: Polygons per pass in :func:`signed_areas` (temporaries stay in cache).
+_AREA_CHUNK = 1 << 15
 
 
 def total_area(mesh: QuadMesh) -> float:
