@@ -39,7 +39,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import quadmesh  # noqa: E402
 from gmsh_pipelines import set_pipeline  # noqa: E402
-from quadmesh.case import Case, Entry  # noqa: E402
+from quadmesh.input.model import Case, Entry  # noqa: E402
 
 CASES = {
     "annulus-16": ROOT / "cases" / "annulus-16.yaml",

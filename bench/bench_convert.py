@@ -109,7 +109,8 @@ def make_random_input(path: Path, triangles: float, seed: int = 1) -> None:
 def _convert(source: Path, out: Path):
     """One conversion as ``quadmesh convert SOURCE -o OUT --no-quality`` runs it:
     the CPU seconds of its three steps, and the result."""
-    from quadmesh.convert import load_mesh_case, mesh_topology
+    from quadmesh.input.convert import load_mesh_case
+    from quadmesh.topology.convert import mesh_topology
     from quadmesh.pipeline import pipeline
 
     t0 = CPU()
@@ -157,7 +158,7 @@ def run_times(source: Path, repeat: int, folder: Path) -> dict:
 
 def run_memory(source: Path, folder: Path) -> dict:
     """Peak RSS of one conversion in this (fresh) process, against its outputs."""
-    import quadmesh.convert  # noqa: F401  (imports before the baseline)
+    import quadmesh.input.convert
     import quadmesh.pipeline  # noqa: F401
     import meshio  # noqa: F401
 

@@ -56,9 +56,9 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from quadmesh import case_from_data, coarse_topology, refine  # noqa: E402
-from quadmesh.multilevel import smooth_mesh  # noqa: E402
-from quadmesh.outline import domain_from_data  # noqa: E402
-from quadmesh.quality import metrics  # noqa: E402
+from quadmesh.improve.multilevel import smooth_mesh  # noqa: E402
+from quadmesh.input.outline import domain_from_data  # noqa: E402
+from quadmesh.measure.quality import metrics  # noqa: E402
 
 _HEX = [[0.5 + 0.25 * math.cos(k * math.pi / 3), 0.5 + 0.25 * math.sin(k * math.pi / 3)]
         for k in range(6)]
@@ -163,9 +163,9 @@ def layered_domain(name: str, size: float) -> dict:
 def run_layers(name: str, quads: int) -> dict:
     """``run_quadmesh`` with a boundary layer on the hole (:func:`layered_domain`),
     through the pipeline; the layer's own quality and CPU time."""
-    from quadmesh.mesher import counts
+    from quadmesh.refinement.mesher import counts
     from quadmesh.pipeline import pipeline
-    from quadmesh.quality import scaled_jacobian
+    from quadmesh.measure.quality import scaled_jacobian
 
     size = math.sqrt(math.sqrt(3) * _area(name) / quads)
     import scipy.spatial  # noqa: F401

@@ -46,8 +46,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from quadmesh import coarse_topology, io, load_case, refine  # noqa: E402
-from quadmesh.multilevel import smooth_mesh  # noqa: E402
-from quadmesh.quality import metrics, summary  # noqa: E402
+from quadmesh.improve.multilevel import smooth_mesh  # noqa: E402
+from quadmesh.measure.quality import metrics, summary  # noqa: E402
 
 DOMAINS = ("square-square-hole", "annulus", "square-hexagon-hole", "pentagon-square-hole",
            "quarter-plate")

@@ -33,7 +33,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from quadmesh.random_outlines import sharpest_corner, star_outline  # noqa: E402
+from quadmesh.input.random_outlines import sharpest_corner, star_outline  # noqa: E402
 
 #: Per-outline limits of the child process: CPU seconds (the machine may be
 #: shared, so wall time says little), wall seconds, address space.
@@ -49,8 +49,8 @@ def draw(kind: str, seed: int) -> dict:
 def mesh_one(data: dict) -> dict:
     """Mesh one outline case (plain data) with the outline defaults."""
     from quadmesh import CaseError, case_from_data, coarse_topology, refine
-    from quadmesh.multilevel import smooth_mesh
-    from quadmesh.quality import scaled_jacobian
+    from quadmesh.improve.multilevel import smooth_mesh
+    from quadmesh.measure.quality import scaled_jacobian
 
     t0 = time.process_time()
     try:

@@ -38,10 +38,10 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import quadmesh  # noqa: E402
-from quadmesh import quality as Q  # noqa: E402
+from quadmesh.measure import quality as Q  # noqa: E402
 from quadmesh.mesh import signed_areas  # noqa: E402
 from quadmesh.pipeline import pipeline  # noqa: E402
-from quadmesh.summary import mesh_summary  # noqa: E402
+from quadmesh.measure.summary import mesh_summary  # noqa: E402
 
 CASES = {name: ROOT / "cases" / f"{name}.yaml" for name in ("annulus-16", "square-hole-ring8")}
 

@@ -130,7 +130,7 @@ def compare(out: Path, ccx: str) -> list[dict]:
                               ("graded 0.02 at the hole .. 0.1", GRADED, None)):
         case = quadmesh.load_case(path)
         if size is not None and size != case.domain.size:
-            from quadmesh.case import parse_yaml
+            from quadmesh.input.case import parse_yaml
             data, marks = parse_yaml(path.read_text(), str(path))
             data["size"] = size
             case = quadmesh.case_from_data(data, file=str(path), marks=marks)

@@ -12,15 +12,16 @@
 """
 
 from ._version import __version__
-from . import blocks
-from .mesher import SCHEMES, counts, refine
+from .refinement import blocks
+from .refinement.mesher import SCHEMES, counts, refine
 from .pipeline import Result, build, pipeline
-from .case import Case, Entry, case_from_data, load_case
+from .input.model import Case, Entry
+from .input.case import case_from_data, load_case
 from .errors import CaseError, OutputError, QuadmeshError
-from .highorder import elevate
+from .improve.highorder import elevate
 from .mesh import QuadMesh
-from .renumber import bandwidth, rcm
-from .topology import Topology, coarse_topology
+from .improve.renumber import bandwidth, rcm
+from .topology.coarse import Topology, coarse_topology
 
 
 def write(path, mesh, **options):
@@ -28,6 +29,39 @@ def write(path, mesh, **options):
     from .io import write as _write
 
     return _write(path, mesh, **options)
+
+# Modules that moved into their stage's folder (docs/architecture.md) stay
+# importable by their old names: quadmesh.blocks is quadmesh.refinement.blocks.
+def _keep_old_names() -> None:
+    import importlib
+    import sys
+
+    for old, new in {
+            "quality": "measure.quality",
+            "blocks": "refinement.blocks",
+            "case": "input.case",
+            "outline": "input.outline",
+            "decompose": "input.decompose",
+            "multilevel": "improve.multilevel",
+            "highorder": "improve.highorder",
+            "smooth": "improve.smooth",
+            "renumber": "improve.renumber",
+            "lattice": "refinement.lattice",
+            "mesher": "refinement.mesher",
+            "triangulate": "input.triangulate",
+            "msh": "io.msh",
+            "vtu": "io.vtu",
+            "convert": "input.convert",
+            "layers": "improve.layers",
+            "names": "input.names",
+            "drawing": "input.drawing",
+    }.items():
+        module = importlib.import_module(f".{new}", __name__)
+        sys.modules[f"{__name__}.{old}"] = module
+        globals().setdefault(old, module)
+
+
+_keep_old_names()
 
 
 __all__ = [

@@ -14,10 +14,11 @@ from pathlib import Path
 
 import click
 
-from . import __version__
+from ._version import __version__
 from click import UsageError
 
-from .case import SCHEMES, load_case
+from .input.model import SCHEMES
+from .input.case import load_case
 from .errors import QuadmeshError
 from ._runtime import prefer_small_pages
 
@@ -214,7 +215,7 @@ def quality(mesh_file, histogram, bins, as_json) -> None:
       quadmesh quality deck.inp --json | jq .quality.scaled_jacobian_min
     """
     from . import io
-    from . import quality as Q
+    from .measure import quality as Q
 
     notes: list[str] = []
     mesh = io.read(mesh_file, notes)
@@ -296,7 +297,7 @@ def decompose(case_file, output, as_json) -> None:
 
 
 def _human_summary(s: dict) -> str:
-    from .quality import format_summary
+    from .measure.quality import format_summary
 
     kind = {4: "quads", 8: "8-node quads", 9: "9-node quads"}[s["nodes_per_element"]]
     scheme = "" if s["scheme"] == "paper" else f", scheme {s['scheme']}"

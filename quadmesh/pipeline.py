@@ -29,10 +29,11 @@ from pathlib import Path
 from typing import Any
 
 
-from .case import Case, load_case
+from .input.model import Case
+from .input.case import load_case
 from .errors import QuadmeshError
 from .mesh import QuadMesh
-from .topology import Topology
+from .topology.coarse import Topology
 
 #: The phases of ``Result.seconds``, in the order they run.  A key is present
 #: when its phase ran: ``load`` (read and validate the case and the output
@@ -247,7 +248,7 @@ def pipeline(
         if divisions is not None:
             case = case.with_divisions(divisions)
     elif convert:
-        from .convert import load_mesh_case
+        from .input.convert import load_mesh_case
         source = str(case)
         case = load_mesh_case(case, divisions, on_warning=warn)
     else:
@@ -258,49 +259,49 @@ def pipeline(
 
     if topo is None:
         if convert:
-            from .convert import mesh_topology
+            from .topology.convert import mesh_topology
             topo = mesh_topology(case)      # names hanging nodes and inverted triangles
         else:
-            from .topology import coarse_topology
+            from .topology.coarse import coarse_topology
             topo = coarse_topology(case)
         for message in topo.warnings:
             warn(message)
         clock.lap("topology")
 
-    from .mesher import refine
+    from .refinement.mesher import refine
     scheme = scheme or case.scheme
     mesh = refine(topo, max_quads=max_quads, scheme=scheme)
     clock.lap("mesh")
 
-    from .smooth import requested
+    from .improve.smooth import requested
     smoothing = None
     options = requested(case.smooth, smooth)
     if options is not None:
-        from .multilevel import smooth_mesh
+        from .improve.multilevel import smooth_mesh
         mesh, smoothing = smooth_mesh(topo, mesh, scheme, options)
         clock.lap("smooth")
 
     if case.boundary_layers:
         # graded rows grow from the (smoothed) interior's boundary nodes
-        from .layers import attach
+        from .improve.layers import attach
         mesh = attach(mesh)
         clock.lap("layers")
 
     if order == 2:
-        from .highorder import elevate
+        from .improve.highorder import elevate
         mesh = elevate(mesh, quad9=quad9)
         clock.lap("elevate")
 
     band = None
     if renumber == "rcm":
-        from .renumber import rcm
+        from .improve.renumber import rcm
         mesh, before, after = rcm(mesh)
         band = {"before": before, "after": after}
         clock.lap("renumber")
 
     summary_q = fields = None
     if quality:
-        from . import quality as Q
+        from .measure import quality as Q
         if quality_fields:
             metrics = Q.metrics(mesh.points, mesh.quads)
             summary_q, fields = Q.summary(metrics), metrics.as_dict()
@@ -341,8 +342,8 @@ def check(case: Case | str | os.PathLike, *, divisions: int | None = None,
           on_warning: Callable[[str], None] | None = None) -> dict:
     """Validate ``case`` (load and topology) and give the counts its mesh would
     have, without meshing: what ``quadmesh check --json`` prints."""
-    from .mesher import counts
-    from .topology import coarse_topology
+    from .refinement.mesher import counts
+    from .topology.coarse import coarse_topology
 
     if not isinstance(case, Case):
         case = load_case(case) if size is None else load_case(case, size=size)
@@ -354,7 +355,7 @@ def check(case: Case | str | os.PathLike, *, divisions: int | None = None,
             on_warning(message)
     scheme = scheme or case.scheme
     size_ = counts(topo, scheme)
-    from .layers import layer_counts
+    from .improve.layers import layer_counts
     layer_nodes, layer_quads = layer_counts(topo)      # also checks their edges
     return {
         "name": case.name,
@@ -375,8 +376,8 @@ def _layered_area(topo: Topology, scheme: str) -> float:
     """The area of the mesh with its boundary layers.  Smoothing keeps every
     boundary node on its line or circle, so the unsmoothed mesh has the same
     area; the layers are measured on it (their coarse patches do not hold them)."""
-    from .layers import attach
-    from .mesher import refine
+    from .improve.layers import attach
+    from .refinement.mesher import refine
     return attach(refine(topo, scheme=scheme)).area
 
 
@@ -384,10 +385,10 @@ def decompose(case: Case | str | os.PathLike, output: str | os.PathLike, *,
               on_warning: Callable[[str], None] | None = None) -> dict:
     """Write the explicit case (paper form) of an outline case to ``output``
     (atomically); return what ``quadmesh decompose --json`` prints."""
-    from .case import MAX_FILE_BYTES
-    from .decompose import describe, dump_case
+    from .input.case import MAX_FILE_BYTES
+    from .input.decompose import describe, dump_case
     from .io import atomic_output
-    from .topology import coarse_topology
+    from .topology.coarse import coarse_topology
 
     file = None if isinstance(case, Case) else str(case)
     if not isinstance(case, Case):
@@ -458,7 +459,7 @@ def _checked_renumber(renumber) -> str:
 
 def _summarise(mesh: QuadMesh) -> tuple[float, dict]:
     """The mesh's area and every named set with its size (:mod:`quadmesh.summary`)."""
-    from .summary import set_sizes
+    from .measure.summary import set_sizes
     return mesh.area, set_sizes(mesh)
 
 

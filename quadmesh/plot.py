@@ -79,7 +79,7 @@ from PIL import Image, PngImagePlugin          # Pillow is a matplotlib dependen
 
 from .errors import QuadmeshError
 from .mesh import QuadMesh
-from .quality import scaled_jacobian
+from .measure.quality import scaled_jacobian
 
 __all__ = ["plot_mesh", "plot_file", "check_plot_path", "PlotError", "FORMATS", "COLORS"]
 

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Callable, Iterator, Sequence
 
 from . import io
-from .case import Case
+from .input.model import Case
 from .errors import QuadmeshError
 
 #: Placeholders an output pattern may use.

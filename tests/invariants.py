@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from quadmesh import blocks
-from quadmesh.mesher import counts
-from quadmesh.lattice import quad_count
+from quadmesh.refinement import blocks
+from quadmesh.refinement.mesher import counts
+from quadmesh.refinement.lattice import quad_count
 from quadmesh.mesh import QuadMesh
-from quadmesh.topology import Topology
+from quadmesh.topology.coarse import Topology
 
 
 def mesh_edges(quads: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -177,7 +177,7 @@ def check_layered_mesh(mesh: QuadMesh, topo: Topology, area: float,
     ``topo``; the layers add the closed-form ``layer_counts(topo)``; the whole
     mesh covers ``area`` (the outline's true area, to ``area_rtol``).
     """
-    from quadmesh.layers import layer_counts
+    from quadmesh.improve.layers import layer_counts
 
     size = counts(topo)
     layer_nodes, layer_quads = layer_counts(topo)

@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 
-from quadmesh import CaseError, blocks, case_from_data, coarse_topology, refine
-from quadmesh.mesher import counts
-from quadmesh.lattice import bilinear_weights
+from quadmesh import CaseError, case_from_data, coarse_topology, refine
+from quadmesh.refinement import blocks
+from quadmesh.refinement.mesher import counts
+from quadmesh.refinement.lattice import bilinear_weights
 
 from invariants import check_mesh
 from test_mesher import SQUARE_HOLE_RING4, UNIT_SQUARE, graded_rings, star_fans

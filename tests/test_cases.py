@@ -34,8 +34,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from quadmesh import CaseError, case_from_data, coarse_topology, load_case, refine
-from quadmesh.case import parse_yaml
+from quadmesh import case_from_data, coarse_topology, load_case, refine
+from quadmesh.input.case import parse_yaml
 
 from invariants import boundary_loop_count, check_mesh
 
@@ -191,7 +191,7 @@ def _mesh_and_check(case, expect: dict, label: str, scheme: str = "paper"):
     rtol = expect["area_rtol"]
     if case.boundary_layers:            # the layers are attached to the interior
         from invariants import check_layered_mesh
-        from quadmesh.layers import attach
+        from quadmesh.improve.layers import attach
         check_mesh(mesh, topo, holes=holes, scheme=scheme)
         mesh = attach(mesh)
         check_layered_mesh(mesh, topo, expect["area"], area_rtol=rtol)

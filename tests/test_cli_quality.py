@@ -13,7 +13,7 @@ from click.testing import CliRunner
 
 from quadmesh import io
 from quadmesh.cli import main
-from quadmesh.quality import METRIC_NAMES, metrics, summary
+from quadmesh.measure.quality import METRIC_NAMES, metrics, summary
 
 CASES = Path(__file__).resolve().parent.parent / "cases"
 RING4 = CASES / "square-hole-ring4.yaml"

@@ -14,9 +14,10 @@ from hypothesis import given, settings, strategies as st
 
 import meshio
 
-from quadmesh.convert import mesh_topology, read_triangle_mesh
+from quadmesh.topology.convert import mesh_topology
+from quadmesh.input.convert import read_triangle_mesh
 from quadmesh.errors import QuadmeshError
-from quadmesh.mesher import refine
+from quadmesh.refinement.mesher import refine
 from quadmesh import io
 
 from invariants import check_mesh

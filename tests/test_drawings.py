@@ -15,13 +15,13 @@ import pytest
 from click.testing import CliRunner
 from hypothesis import given, settings, strategies as st
 
-from quadmesh.case import load_case
+from quadmesh.input.case import load_case
 from quadmesh.cli import main
-from quadmesh.drawings import read_drawing
+from quadmesh.input.drawings import read_drawing
 
 from invariants import check_mesh
-from quadmesh.mesher import refine
-from quadmesh.topology import coarse_topology
+from quadmesh.refinement.mesher import refine
+from quadmesh.topology.coarse import coarse_topology
 
 ezdxf = pytest.importorskip("ezdxf")
 pytest.importorskip("svgelements")

@@ -26,7 +26,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from quadmesh.case import MAX_FILE_BYTES
+from quadmesh.input.case import MAX_FILE_BYTES
 from quadmesh.cli import main
 
 HERE = Path(__file__).resolve().parent

@@ -19,10 +19,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from quadmesh import case_from_data, coarse_topology, load_case, refine
-from quadmesh import quality as Q
-from quadmesh.highorder import elevate
+from quadmesh.measure import quality as Q
+from quadmesh.improve.highorder import elevate
 from quadmesh.pipeline import pipeline
-from quadmesh.renumber import rcm
+from quadmesh.improve.renumber import rcm
 
 CASES = Path(__file__).resolve().parent.parent / "cases"
 CASE_FILES = sorted(CASES.glob("*.yaml"))

@@ -15,7 +15,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from quadmesh import floattext, io
+from quadmesh.io import floattext
+from quadmesh import io
 from quadmesh.mesh import QuadMesh
 
 TRICKY = [

@@ -14,16 +14,14 @@ import copy
 import os
 from pathlib import Path
 
-import numpy as np
-import pytest
 import yaml
 from click.testing import CliRunner
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from quadmesh import CaseError, case_from_data, coarse_topology, refine
-from quadmesh.mesher import counts
-from quadmesh.case import _FAN_KEYS, _RING_KEYS, _TOP_KEYS, parse_yaml
+from quadmesh.refinement.mesher import counts
+from quadmesh.input.case import _FAN_KEYS, _RING_KEYS, _TOP_KEYS, parse_yaml
 from quadmesh.cli import main
 
 from invariants import check_mesh

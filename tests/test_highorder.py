@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import quadmesh
-from quadmesh.highorder import elevate
-from quadmesh.renumber import bandwidth, rcm
+from quadmesh.improve.highorder import elevate
+from quadmesh.improve.renumber import bandwidth, rcm
 
 from invariants import check_mesh, mesh_edges
 

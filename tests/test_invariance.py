@@ -18,7 +18,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from quadmesh import case_from_data, coarse_topology, refine
-from quadmesh.quality import METRIC_NAMES, metrics
+from quadmesh.measure.quality import METRIC_NAMES, metrics
 
 from test_mesher import graded_rings, star_fans
 

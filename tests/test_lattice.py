@@ -3,16 +3,8 @@
 import numpy as np
 import pytest
 
-from quadmesh.lattice import (
-    bilinear_weights,
-    interior_node_count,
-    kernel,
-    lattice_node_count,
-    map_nodes,
-    quad_count,
-    six_node_count,
-    template,
-)
+from quadmesh.refinement.lattice import (bilinear_weights, interior_node_count, kernel,
+    lattice_node_count, map_nodes, quad_count, six_node_count, template)
 from quadmesh.mesh import signed_areas
 
 SHAPES = [(n, L) for n in (2, 4, 6, 8, 10, 16) for L in range(2, n + 1, 2)]

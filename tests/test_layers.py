@@ -20,12 +20,12 @@ from click.testing import CliRunner
 from invariants import check_layered_mesh
 from quadmesh import build, case_from_data, coarse_topology, load_case, refine
 from quadmesh.cli import main
-from quadmesh.decompose import dump_case
-from quadmesh.layers import attach, layer_counts
-from quadmesh.mesher import counts
-from quadmesh.multilevel import smooth_mesh
+from quadmesh.input.decompose import dump_case
+from quadmesh.improve.layers import attach, layer_counts
+from quadmesh.refinement.mesher import counts
+from quadmesh.improve.multilevel import smooth_mesh
 from quadmesh.pipeline import pipeline
-from quadmesh.quality import scaled_jacobian
+from quadmesh.measure.quality import scaled_jacobian
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "bench"))

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 import quadmesh
 from quadmesh import case_from_data, coarse_topology, refine
-from quadmesh.mesher import counts
+from quadmesh.refinement.mesher import counts
 
 from invariants import check_mesh
 

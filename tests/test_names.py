@@ -3,9 +3,9 @@
 import pytest
 from hypothesis import given, strategies as st
 
-from quadmesh.case import SET_NAME, _RESERVED_NAME
+from quadmesh.input.validation import SET_NAME, _RESERVED_NAME
 from quadmesh.errors import CaseError
-from quadmesh.names import set_name, set_names
+from quadmesh.input.names import set_name, set_names
 
 
 @pytest.mark.parametrize("raw, prefix, expected", [

@@ -12,11 +12,11 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from quadmesh import case_from_data, coarse_topology, load_case, refine
-from quadmesh.case import parse_yaml
+from quadmesh.input.case import parse_yaml
 from quadmesh.cli import main
-from quadmesh.curved import _sweep
-from quadmesh.decompose import dump_case
-from quadmesh.quality import metrics
+from quadmesh.topology.curves import _sweep
+from quadmesh.input.decompose import dump_case
+from quadmesh.measure.quality import metrics
 
 from invariants import check_mesh
 
@@ -313,8 +313,8 @@ def test_hard_outlines(name, domain, size, min_angle):
 
 @pytest.mark.parametrize("quad9", [False, True])
 def test_second_order_nodes_on_the_curve(quad9):
-    from quadmesh.highorder import elevate
-    from quadmesh.curved import curved_sides
+    from quadmesh.improve.highorder import elevate
+    from quadmesh.refinement.curved import curved_sides
 
     case = load_case(CASES / "outline-annulus.yaml")
     topo, mesh = _mesh(case)
@@ -344,7 +344,7 @@ def test_second_order_nodes_on_the_curve(quad9):
         assert np.allclose(c[bent], 0.5 * high.points[mids[bent]].sum(1)
                            - 0.25 * corners.sum(1))
     # the curved sides travel on the mesh: renumbering first changes nothing
-    from quadmesh.renumber import rcm
+    from quadmesh.improve.renumber import rcm
     renumbered, _, _ = rcm(mesh)
     assert not np.array_equal(renumbered.points[:topo.vertex_ids.size], topo.vertex_xy)
     late = elevate(renumbered, quad9=quad9)
@@ -414,8 +414,8 @@ def test_outline_meshing_is_deterministic(path):
 def test_blocks_on_curves(path):
     """Blocks grids bent onto the circles keep every invariant and put every
     boundary node (and second-order mid-side node) on its circle."""
-    from quadmesh.curved import curved_sides
-    from quadmesh.highorder import elevate
+    from quadmesh.refinement.curved import curved_sides
+    from quadmesh.improve.highorder import elevate
 
     case = load_case(path)
     case = case.with_divisions(4 * case.divisions)
@@ -467,8 +467,8 @@ def test_bent_blocks_refuse_inversion_with_a_located_error():
 
 def test_outline_defaults_and_scheme_key():
     from quadmesh import CaseError
-    from quadmesh.case import OUTLINE_SMOOTH
-    from quadmesh.decompose import MAX_AUTO_DIVISIONS
+    from quadmesh.input.case import OUTLINE_SMOOTH
+    from quadmesh.input.decompose import MAX_AUTO_DIVISIONS
 
     domain = {"outer": [[0, 0], [4, 0], [4, 4], [0, 4]],
               "holes": [{"circle": {"center": [2, 2], "radius": 0.5}}]}
@@ -522,8 +522,8 @@ def test_cli_outline_defaults_and_overrides():
 def test_tangent_turn_gives_the_curve_angle():
     """Inside an arc the chords meet at 180 degrees minus the edge's turn; the
     correction restores the tangents' 180 degrees, on the outer loop and on holes."""
-    from quadmesh.outline import domain_from_data, sample_boundary
-    from quadmesh.triangulate import _interior_angles, _tangent_turn
+    from quadmesh.input.outline import domain_from_data, sample_boundary
+    from quadmesh.input.triangulate import _interior_angles, _tangent_turn
 
     d = domain_from_data({"outer": {"circle": {"center": [0, 0], "radius": 5}},
                           "holes": [{"circle": {"center": [0, 0], "radius": 1.25}}]}, 0.5)
@@ -552,7 +552,7 @@ def test_delaunay_without_points_matches_a_fresh_delaunay():
     """Taking points out of a Delaunay triangulation by re-triangulating their
     stars gives the Delaunay triangulation of the rest (random points, so no
     four are cocircular), neighbouring removed points included."""
-    from quadmesh.triangulate import _delaunay, _delaunay_without
+    from quadmesh.input.triangulate import _delaunay, _delaunay_without
 
     rng = np.random.default_rng(7)
     pts = rng.uniform(0.0, 1.0, (400, 2))
@@ -576,8 +576,8 @@ def test_delaunay_without_points_matches_a_fresh_delaunay():
 def test_coarse_outline_hands_boundary_surplus_inwards():
     """The annulus's coarse triangulation leaves no arc point with four
     triangles (45 degree quads); the lattice's surplus goes to the interior."""
-    from quadmesh.outline import domain_from_data
-    from quadmesh.triangulate import triangulate
+    from quadmesh.input.outline import domain_from_data
+    from quadmesh.input.triangulate import triangulate
 
     d = domain_from_data({"outer": {"circle": {"center": [0, 0], "radius": 5}},
                           "holes": [{"circle": {"center": [0, 0], "radius": 1.25}}]}, 0.434)
@@ -590,8 +590,8 @@ def test_corner_seeds_take_corners_at_the_angle_limits():
     """A parallelogram with 80 and 100 degree corners (100 = CORNER_MAX_ANGLE):
     its corner angles, computed from the coordinates, come out a few ulps off,
     and every corner still gets its seed, on every one of a range of lengths."""
-    from quadmesh.outline import domain_from_data, sample_boundary
-    from quadmesh.triangulate import _corner_seeds, _interior_angles, _lattice
+    from quadmesh.input.outline import domain_from_data, sample_boundary
+    from quadmesh.input.triangulate import _corner_seeds, _interior_angles, _lattice
 
     a = math.radians(80.0)
     off = 0.0
@@ -639,8 +639,8 @@ def rectangles_with_holes(draw):
 def _corner_caps(domain, spacing):
     """The coarse triangulation's boundary vertex scores ``sin(A / d)`` (B,)
     for ``d`` triangles in an angle ``A``, and its interior valences (V - B,)."""
-    from quadmesh.outline import domain_from_data
-    from quadmesh.triangulate import _interior_angles, triangulate
+    from quadmesh.input.outline import domain_from_data
+    from quadmesh.input.triangulate import _interior_angles, triangulate
 
     cm = triangulate(domain_from_data(domain, spacing), spacing)
     n_b = cm.boundary.points.shape[0]
@@ -705,7 +705,7 @@ def test_square_hole_quads_beat_the_corner_cap(size):
     """With one coarse triangle per corner and no straight boundary vertex with
     four, the default outline pipeline (blocks + multilevel smoothing) gets the
     square plate with a square hole above the old 0.707 = sin 45 cap."""
-    from quadmesh.multilevel import smooth_mesh
+    from quadmesh.improve.multilevel import smooth_mesh
 
     case = case_from_data({"domain": SQUARE_HOLE, "size": size})
     topo, mesh = _mesh(case)

@@ -28,12 +28,13 @@ from click.testing import CliRunner
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from quadmesh import case_from_data, coarse_topology, refine, triangulate
+from quadmesh import case_from_data, coarse_topology, refine
+from quadmesh.input import triangulate
 from quadmesh.cli import main
-from quadmesh.multilevel import smooth_mesh
-from quadmesh.outline import domain_from_data
-from quadmesh.quality import scaled_jacobian
-from quadmesh.random_outlines import corner_angles, sharpest_corner, star_outline
+from quadmesh.improve.multilevel import smooth_mesh
+from quadmesh.input.outline import domain_from_data
+from quadmesh.measure.quality import scaled_jacobian
+from quadmesh.input.random_outlines import corner_angles, sharpest_corner, star_outline
 
 from invariants import check_mesh
 

@@ -16,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from quadmesh import CaseError, case_from_data, coarse_topology
-from quadmesh.topology import _box_pairs
+from quadmesh.topology.checks import _box_pairs
 
 corner = st.tuples(st.integers(0, 4), st.integers(0, 4))
 triangle = st.tuples(corner, corner, corner)

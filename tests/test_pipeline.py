@@ -83,8 +83,8 @@ def test_the_command_line_builds_the_stress_analysts_mesh(tmp_path):
 
 
 def test_stages_called_in_the_wrong_order_say_what_to_do():
-    from quadmesh.highorder import elevate
-    from quadmesh.smooth import smooth
+    from quadmesh.improve.highorder import elevate
+    from quadmesh.improve.smooth import smooth
 
     mesh = quadmesh.build(quadmesh.load_case(QUARTER))
     high = elevate(mesh)

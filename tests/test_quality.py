@@ -12,7 +12,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from quadmesh import quality as Q
+from quadmesh.measure import quality as Q
 from quadmesh.mesh import QuadMesh, signed_areas
 
 S60 = math.sqrt(3.0) / 2.0

@@ -16,8 +16,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from quadmesh import coarse_topology, load_case, refine
-from quadmesh import quality as Q
-from quadmesh.multilevel import smooth_mesh
+from quadmesh.measure import quality as Q
+from quadmesh.improve.multilevel import smooth_mesh
 
 CASE_FILES = sorted((Path(__file__).resolve().parent.parent / "cases").glob("*.yaml"))
 FLOATS = ("scaled_jacobian_min", "scaled_jacobian_p01", "scaled_jacobian_mean",

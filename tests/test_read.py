@@ -157,7 +157,7 @@ def test_gmsh_opens_the_quality_views(tmp_path, version):
     """Gmsh itself reads the $ElementData of --quality-fields as views."""
     gmsh = pytest.importorskip("gmsh")
     from quadmesh import build, load_case
-    from quadmesh.quality import metrics
+    from quadmesh.measure.quality import metrics
 
     mesh = build(load_case(REPO / "cases" / "square-hole-ring4.yaml"))
     fields = metrics(mesh.points, mesh.quads).as_dict()

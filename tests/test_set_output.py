@@ -24,9 +24,9 @@ from click.testing import CliRunner
 import quadmesh
 from quadmesh import io
 from quadmesh.cli import main
-from quadmesh.highorder import elevate
-from quadmesh.msh import physical_groups
-from quadmesh.renumber import rcm
+from quadmesh.improve.highorder import elevate
+from quadmesh.io.msh import physical_groups
+from quadmesh.improve.renumber import rcm
 
 CASES = Path(__file__).resolve().parent.parent / "cases"
 CCX = shutil.which("ccx")

@@ -13,11 +13,11 @@ from hypothesis import strategies as st
 
 from quadmesh import case_from_data, coarse_topology, load_case, refine
 from quadmesh.cli import main
-from quadmesh.decompose import dump_case
-from quadmesh.multilevel import smooth_mesh
-from quadmesh.outline import domain_from_data
-from quadmesh.quality import metrics
-from quadmesh.sizes import SizeEntry, SizeField
+from quadmesh.input.decompose import dump_case
+from quadmesh.improve.multilevel import smooth_mesh
+from quadmesh.input.outline import domain_from_data
+from quadmesh.measure.quality import metrics
+from quadmesh.input.sizes import SizeEntry, SizeField
 
 from invariants import check_mesh
 

@@ -11,11 +11,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from quadmesh import case_from_data, coarse_topology, load_case, refine
-from quadmesh import blocks
-from quadmesh import smooth as S
+from quadmesh.improve import smooth as S
 from quadmesh.mesh import QuadMesh
-from quadmesh.multilevel import _carry, levels, smooth_mesh
-from quadmesh.quality import metrics, scaled_jacobian
+from quadmesh.improve.multilevel import _carry, levels, smooth_mesh
+from quadmesh.measure.quality import metrics, scaled_jacobian
 
 from invariants import check_mesh, mesh_edges
 from test_mesher import UNIT_SQUARE, graded_rings

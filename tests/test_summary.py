@@ -15,11 +15,11 @@ from hypothesis import strategies as st
 import quadmesh
 from quadmesh import coarse_topology, load_case, refine
 from quadmesh.cli import main
-from quadmesh.highorder import elevate
+from quadmesh.improve.highorder import elevate
 from quadmesh.mesh import QuadMesh, quad_area_sum, signed_areas, total_area
-from quadmesh.multilevel import smooth_mesh
-from quadmesh.renumber import rcm
-from quadmesh.summary import mesh_summary, set_sizes
+from quadmesh.improve.multilevel import smooth_mesh
+from quadmesh.improve.renumber import rcm
+from quadmesh.measure.summary import mesh_summary, set_sizes
 
 CASES = Path(__file__).resolve().parent.parent / "cases"
 CASE_FILES = sorted(CASES.glob("*.yaml"))

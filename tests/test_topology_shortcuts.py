@@ -19,10 +19,10 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from quadmesh import CaseError, coarse_topology
-from quadmesh.case import Case, Entry
-from quadmesh.topology import (
-    _angle_sums, _box_cells, _boxes_near, _Geometry, _grid, _IdLookup, _wraps,
-)
+from quadmesh.input.model import Case, Entry
+from quadmesh.topology.checks import _angle_sums, _box_cells, _boxes_near, _grid, _wraps
+from quadmesh.topology.geometry import _Geometry
+from quadmesh.topology.coarse import _IdLookup
 
 
 def fan_case(ids, xy, triangles) -> Case:

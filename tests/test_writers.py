@@ -690,7 +690,7 @@ def test_real_write_error_keeps_old_file(tmp_path, name):
 
 def test_streaming_vtu_matches_meshio_writer(tmp_path):
     """Our streaming VTU reads back (meshio) exactly as meshio's own file does."""
-    from quadmesh.vtu import write_vtu
+    from quadmesh.io.vtu import write_vtu
 
     mesh = grid_mesh()
     ours = tmp_path / "ours.vtu"
@@ -712,7 +712,7 @@ def test_streaming_vtu_matches_meshio_writer(tmp_path):
 
 
 def test_streaming_vtu_blocks_do_not_change_the_file(tmp_path, monkeypatch):
-    import quadmesh.vtu as vtu
+    import quadmesh.io.vtu as vtu
 
     mesh = grid_mesh()
     whole = tmp_path / "whole.vtu"

@@ -34,7 +34,7 @@ from typing import BinaryIO
 
 import numpy as np
 
-from .mesh import QuadMesh
+from ..mesh import QuadMesh
 
 #: Gmsh element type numbers.
 QUAD_TYPE = {4: 3, 8: 16, 9: 10}

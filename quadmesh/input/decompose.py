@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .case import Case, Curve, Entry, NamedSet
+from .model import Case, Curve, Entry, NamedSet
 from .outline import Domain
 from .triangulate import triangulate
 
@@ -252,7 +252,7 @@ def _smooth_text(options) -> str:
     """``true`` for the default smoothing, else the options as a flow mapping."""
     import dataclasses
 
-    from .smooth import SmoothOptions
+    from .model import SmoothOptions
 
     if options == SmoothOptions():
         return "true"

@@ -31,11 +31,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import blocks, lattice
-from .case import SCHEMES as _SCHEMES
-from .errors import CaseError
-from .mesh import ExactPatches, QuadMesh, signed_areas
+from ..input.model import SCHEMES as _SCHEMES
+from ..errors import CaseError
+from ..mesh import ExactPatches, QuadMesh, signed_areas
 from .sets import mesh_sets
-from .topology import Topology
+from ..topology.coarse import Topology
 
 #: Array entries of temporaries per chunk of patches (~100 MB of them).
 CHUNK_ENTRIES = 1 << 23

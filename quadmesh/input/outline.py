@@ -192,18 +192,18 @@ def parse_domain(v, value, size_value, key=("domain",)) -> Domain:
 def domain_from_data(value, size: float, file: str | None = None) -> Domain:
     """A :class:`Domain` from plain data (the ``domain`` mapping), without
     decomposing it; raises :class:`~quadmesh.errors.CaseError`."""
-    from .case import _Validator
+    from .validation import _Validator
     return parse_domain(_Validator(file, {}), value, size)
 
 
 def _kind(value) -> str:
-    from .case import _kind as kind
+    from .validation import _kind as kind
     return kind(value)
 
 
 def _number(v, value, key, what="a number") -> float:
     """A finite number no larger than the case format's coordinate limit."""
-    from .case import MAX_COORDINATE, _yaml11_float
+    from .validation import MAX_COORDINATE, _yaml11_float
 
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         fixed = _yaml11_float(value) if isinstance(value, str) else None
@@ -272,7 +272,7 @@ def _loop(v, value, key) -> Loop:
 
 
 def _label(key: tuple) -> str:
-    from .case import format_key
+    from .validation import format_key
     return format_key(key)
 
 

@@ -21,8 +21,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from .errors import QuadmeshError
-from .mesh import QuadMesh
+from ..errors import QuadmeshError
+from ..mesh import QuadMesh
 
 
 def _on_curves(mesh: QuadMesh, sides: np.ndarray, mid: np.ndarray) -> np.ndarray:

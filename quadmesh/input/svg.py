@@ -22,7 +22,7 @@ import math
 import numpy as np
 
 from .drawing import (DrawingError, _check_count, arc, build_domain, check_file_size,
-                      even_parameters, flatten, line)
+    even_parameters, flatten, line)
 from .names import set_names
 
 #: SVG's CSS pixel, in millimetres.

@@ -304,7 +304,7 @@ def parse_sizes(v, value, domain, key=("sizes",)) -> tuple[SizeField, list]:
     from .outline import _number, _positive, _xy
 
     if not isinstance(value, list):
-        from .case import _kind
+        from .validation import _kind
         raise v.error(f"must be a list of entries ({{near: ..., size: ...}} or "
                       f"{{inside: ..., size: ...}}), got {_kind(value)}", key)
     names = loop_names(domain)
@@ -338,7 +338,7 @@ def parse_sizes(v, value, domain, key=("sizes",)) -> tuple[SizeField, list]:
                                   f"{', '.join(names)}", k + ("near",))
                 geometry.update(_geometry(names[near]))
             else:
-                from .case import _kind
+                from .validation import _kind
                 raise v.error(f"must be a boundary name or a point [x, y], got "
                               f"{_kind(near)} {near!r}"[:200], k + ("near",))
         else:

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .mesh import QuadMesh
+from ..mesh import QuadMesh
 
 __all__ = ["mesh_summary", "set_sizes"]
 

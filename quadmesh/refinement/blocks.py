@@ -46,7 +46,7 @@ from functools import lru_cache
 import numpy as np
 
 from .lattice import (LatticeTemplate, PatchKernel, _rows_of, _side_faces, bilinear_weights,
-                      block_layout)
+    block_layout)
 
 
 def quad_count(n, layers):

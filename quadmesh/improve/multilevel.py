@@ -27,13 +27,14 @@ from dataclasses import replace
 
 import numpy as np
 
-from . import blocks
-from .errors import CaseError
-from .mesh import QuadMesh
-from .mesher import _exclusive_cumsum, _shape_groups, patch_counts, refine
-from .quality import scaled_jacobian
-from .smooth import SmoothOptions, SmoothReport, classify_boundary, pin_curved, smooth
-from .topology import Topology, coarse_topology
+from ..refinement import blocks
+from ..errors import CaseError
+from ..mesh import QuadMesh
+from ..refinement.mesher import _exclusive_cumsum, _shape_groups, patch_counts, refine
+from ..measure.quality import scaled_jacobian
+from ..input.model import SmoothOptions
+from .smooth import SmoothReport, classify_boundary, pin_curved, smooth
+from ..topology.coarse import Topology, coarse_topology
 
 __all__ = ["levels", "smooth_blocks", "smooth_mesh"]
 

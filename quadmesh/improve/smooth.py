@@ -48,9 +48,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .errors import QuadmeshError
-from .mesh import QuadMesh
-from .quality import DBL_MIN as _DBL_MIN, scaled_jacobian
+from ..errors import QuadmeshError
+from ..mesh import QuadMesh
+from ..measure.quality import DBL_MIN as _DBL_MIN, scaled_jacobian
+from ..input.model import SmoothOptions
 
 __all__ = ["SmoothOptions", "SmoothReport", "classify_boundary", "smooth"]
 
@@ -72,53 +73,6 @@ _BAND = 0.05
 _BAND_QUANTILE = 0.01
 #: Max-min sweeps after each Newton sweep (fewer when one changes nothing).
 _MAXMIN_SWEEPS = 4
-
-
-@dataclass(frozen=True)
-class SmoothOptions:
-    """What :func:`smooth` does.
-
-    Attributes
-    ----------
-    sweeps : int
-        Newton sweeps over the region (each followed by max-min sweeps); it
-        stops earlier when a sweep moves nothing.
-    fraction : float in (0, 1]
-        The region is the nodes of the worst ``fraction`` of the quads by
-        scaled Jacobian, grown by ``rings`` layers of quads; 1 smooths every
-        free node.
-    rings : int
-        Layers of quads added around the worst quads.
-    boundary : {"slide", "fixed"}
-        Boundary nodes slide along straight stretches of the boundary, or stay.
-    multilevel : bool
-        For a blocks-scheme mesh, smooth the coarser nested meshes first
-        (:mod:`quadmesh.multilevel`); ignored for the paper's scheme.
-    polish : int
-        Sweeps on each finer level of more than 100k quads in the multilevel
-        smoothing (at most ``sweeps``; smaller levels get ``sweeps``), which
-        starts from the carried coarse positions.
-    """
-
-    sweeps: int = 4
-    fraction: float = 0.05
-    rings: int = 2
-    boundary: str = "slide"
-    multilevel: bool = True
-    polish: int = 2
-
-    def __post_init__(self) -> None:
-        for name in ("sweeps", "rings", "polish"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise ValueError(f"{name} must be a non-negative integer, got {value!r}")
-        if not isinstance(self.multilevel, bool):
-            raise ValueError(f"multilevel must be true or false, got {self.multilevel!r}")
-        if not (isinstance(self.fraction, (int, float)) and not isinstance(self.fraction, bool)
-                and 0 < self.fraction <= 1):
-            raise ValueError(f"fraction must be a number in (0, 1], got {self.fraction!r}")
-        if self.boundary not in ("slide", "fixed"):
-            raise ValueError(f"boundary must be 'slide' or 'fixed', got {self.boundary!r}")
 
 
 def requested(case_options: SmoothOptions | None, flag: bool | None) -> SmoothOptions | None:

@@ -20,9 +20,8 @@ import math
 
 import numpy as np
 
-from .drawing import (MAX_CHORDS, DrawingError, _check_count, arc, bulge_arc,
-                      build_domain, check_file_size, even_parameters, flatten, line,
-                      polyline)
+from .drawing import (MAX_CHORDS, DrawingError, _check_count, arc, bulge_arc, build_domain,
+    check_file_size, even_parameters, flatten, line, polyline)
 from .names import set_names
 
 SUPPORTED = ("LINE", "ARC", "CIRCLE", "LWPOLYLINE", "POLYLINE", "SPLINE", "ELLIPSE")

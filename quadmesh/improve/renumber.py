@@ -17,7 +17,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from .mesh import QuadMesh
+from ..mesh import QuadMesh
 
 
 def bandwidth(mesh: QuadMesh) -> int:

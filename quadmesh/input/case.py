@@ -10,19 +10,20 @@ The case format is documented in ``docs/case-format.md``.
 
 from __future__ import annotations
 
-import difflib
 import math
-import re
 import os
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
 import yaml
 
-from .errors import CaseError
-from .smooth import SmoothOptions
+from ..errors import CaseError
+from .model import SmoothOptions
+from .validation import (MAX_COORDINATE, _Validator, _edge_list, _kind,
+    _yaml11_float, format_key)
+from .model import Case, Curve, DEFAULT_REGION, Entry, NamedSet, SCHEMES
 
 try:  # libyaml's safe loader when present: same grammar, ~10x faster
     _Loader: type = yaml.CSafeLoader
@@ -38,11 +39,6 @@ MAX_ALIAS_VALUES = 100_000
 #: Deepest nesting of mappings and lists (a case needs 5; the cap keeps the
 #: recursive conversion far from Python's stack limit).
 MAX_YAML_DEPTH = 32
-#: Largest accepted coordinate magnitude: areas and angles of coordinates up
-#: to this are computed without overflow (a product of four stays < 1e308).
-MAX_COORDINATE = 1e75
-#: Largest accepted division count on one edge.
-MAX_DIVISIONS = 100_000
 
 Path_ = tuple  # a key path such as ("fans", 0, "n1", 2)
 
@@ -52,9 +48,6 @@ _TOP_KEYS = ("name", "divisions", "points", "fans", "rings", "boundaries", "node
 #: The global ``n`` of an outline case meshed by the paper's scheme that gives
 #: none (the blocks scheme chooses its own: :func:`quadmesh.decompose.auto_divisions`).
 OUTLINE_DIVISIONS = 2
-#: Refinement schemes (:mod:`quadmesh.mesher`): the paper's six-node-triangle
-#: split and structured blocks.
-SCHEMES = ("paper", "blocks")
 #: The smoothing of an outline case that says nothing: one sweep per level
 #: (multilevel), which keeps quadmesh well under a tenth of Gmsh Blossom's time
 #: at a mean scaled Jacobian within 0.005 of four sweeps (bench/bench_outline.py).
@@ -63,208 +56,6 @@ _SMOOTH_KEYS = ("sweeps", "fraction", "rings", "boundary", "multilevel", "polish
 _FAN_KEYS = ("n1", "n2", "n3", "divisions", "center", "loop", "closed", "region")
 _RING_KEYS = ("n1", "n2", "n3", "N1", "N2", "N3", "N4", "layers", "divisions",
               "center", "loop", "cut", "closed", "region")
-
-#: The region of a patch whose entry names none.
-DEFAULT_REGION = "domain"
-#: A set name: a letter, then letters, digits, '_' or '-'.  The same name must
-#: work as a Gmsh physical name, an Abaqus set label (80 characters, with the
-#: ``_NAME_S1`` face sets of a surface) and a VTU array name.
-SET_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_-]{0,63}")
-#: Names quadmesh gives itself (case-insensitive): boundary loops, crack
-#: faces, and the .inp sets of every node and element.
-_RESERVED_NAME = re.compile(r"outer|hole-\d+|crack-\d+-[ab]|nall|eall", re.IGNORECASE)
-
-
-@dataclass(frozen=True, eq=False)
-class Entry:
-    """One ``fans`` or ``rings`` entry: a block of patches sharing counts.
-
-    Attributes
-    ----------
-    kind : {"fan", "ring"}
-    n1, n2, n3 : (K,) int64
-        Coarse triangle vertex ids; ``n3`` is the apex.  For a ring ``n3`` may
-        be -1 when both cut vertices have coordinates of their own.
-    cut3, cut4 : (K,) int64
-        Ring cut vertex ids ``N3`` (on n1 -> n3) and ``N4`` (on n2 -> n3);
-        for a fan they repeat ``n3``.
-    divisions : int
-        Divisions of the base ``n1 -> n2`` (and every edge of a fan).
-    layers : int
-        Divisions of a ring's sides; equals ``divisions`` for a fan.
-    key : tuple
-        Key path of the entry in the case file, e.g. ``("rings", 0)``.
-    form : str
-        ``"lists"`` for the paper's n1/n2/n3 form, ``"loop"`` for the shorthand,
-        ``"cells"`` for the triangles of a mesh file (patch ``i`` is located
-        as ``key[i]``, e.g. ``triangles[17]``).
-    region : str
-        The region (material) of the entry's patches; ``"domain"`` by default.
-    regions : tuple of str
-        When not empty, the patches' regions one by one: patch ``i`` is in
-        ``regions[patch_region[i]]`` (a mesh file's physical groups), and
-        ``region`` is not used.
-    patch_region : (K,) int32 or None
-        Index into ``regions`` of every patch (with ``regions``).
-    """
-
-    kind: str
-    n1: np.ndarray
-    n2: np.ndarray
-    n3: np.ndarray
-    cut3: np.ndarray
-    cut4: np.ndarray
-    divisions: int
-    layers: int
-    key: tuple = ()
-    form: str = "lists"
-    region: str = DEFAULT_REGION
-    regions: tuple = ()
-    patch_region: np.ndarray | None = None
-
-    def __len__(self) -> int:
-        return int(self.n1.shape[0])
-
-    @property
-    def label(self) -> str:
-        return format_key(self.key)
-
-    def patch_key(self, i: int) -> tuple:
-        """Key path that best locates patch ``i`` of this entry."""
-        if self.form == "cells":
-            return self.key + (i,)
-        return self.key + (("loop", i) if self.form == "loop" else ("n1", i))
-
-
-@dataclass(frozen=True, eq=False)
-class NamedSet:
-    """A named boundary or node group as the case file gives it.
-
-    Attributes
-    ----------
-    name : str
-    ids : (K, 2) int64 for a boundary (coarse edges as point id pairs, in the
-        file's order and direction), (K,) int64 for a node group (point ids).
-    key : tuple
-        Key path in the case file, e.g. ``("boundaries", "left")``.
-    """
-
-    name: str
-    ids: np.ndarray
-    key: tuple = ()
-
-
-@dataclass(frozen=True, eq=False)
-class Curve:
-    """Coarse boundary edges that lie on one circle (``curves:`` in a case).
-
-    Attributes
-    ----------
-    center : (2,) float64
-    radius : float
-    edges : (K, 2) int64
-        Point id pairs; each is a coarse boundary edge whose mesh nodes go on
-        the shorter arc of the circle between its two ends.
-    key : tuple
-        Key path of the entry, e.g. ``("curves", 0)``.
-    """
-
-    center: np.ndarray
-    radius: float
-    edges: np.ndarray
-    key: tuple = ()
-
-
-@dataclass(frozen=True, eq=False)
-class Case:
-    """A validated case: points and patch entries, not yet topology-checked.
-
-    Attributes
-    ----------
-    name : str
-    divisions : int
-        The global ``n``: even, >= 2.
-    point_ids : (P,) int64, strictly increasing
-    point_xy : (P, 2) float64, finite
-    entries : tuple of Entry
-    file : str or None
-        The case file, for error messages.
-    marks : mapping of key path -> 1-based line
-    boundaries : tuple of NamedSet
-        The ``boundaries`` section: named sets of coarse boundary edges
-        (checked against the topology by :func:`quadmesh.sets.coarse_sets`).
-    node_groups : tuple of NamedSet
-        The ``nodes`` section: named sets of coarse points.
-    curves : tuple of Curve
-        Coarse boundary edges whose nodes are placed on circles.
-    domain : quadmesh.outline.Domain or None
-        The outline a ``domain`` case was decomposed from (its named outline
-        segments are its ``boundaries``, in boundary order).
-    smooth : SmoothOptions or None
-        The case's ``smooth:`` request (``None``: no smoothing unless asked);
-        an outline case smooths unless it says ``smooth: false``.
-    scheme : {"paper", "blocks"}
-        The case's ``scheme:``: the paper's for explicit cases unless given,
-        ``blocks`` for outline input.
-    warnings : tuple of str
-        Notes for stderr made while reading (a drawing's units, a ``sizes``
-        region outside the domain); the coarse topology's warnings start
-        with them.
-    boundary_layers : tuple of quadmesh.layers.BoundaryLayer
-        Graded rows of quads grown out of coarse boundary edges after
-        refinement and smoothing (``boundary_layers:``; an outline case's are
-        resolved to the coarse edges of its layers' outer edges).
-    """
-
-    name: str
-    divisions: int
-    point_ids: np.ndarray
-    point_xy: np.ndarray
-    entries: tuple[Entry, ...]
-    file: str | None = None
-    marks: Mapping[tuple, int] = field(default_factory=dict)
-    boundaries: tuple[NamedSet, ...] = ()
-    node_groups: tuple[NamedSet, ...] = ()
-    curves: tuple[Curve, ...] = ()
-    domain: Any = None
-    smooth: SmoothOptions | None = None
-    scheme: str = "paper"
-    warnings: tuple[str, ...] = ()
-    boundary_layers: tuple = ()
-
-    def error(self, message: str, key: tuple = ()) -> CaseError:
-        """A :class:`CaseError` located at ``key`` (its nearest marked prefix)."""
-        return _located_error(message, key, self.file, self.marks)
-
-    def with_divisions(self, divisions: int) -> "Case":
-        """The same case with global ``n = divisions``.
-
-        Every other count (per-entry divisions, layers) scales by
-        ``divisions / self.divisions`` so geometry and grading are kept; a count
-        that would not be an even integer is a :class:`CaseError` naming it.
-        """
-        if isinstance(divisions, bool) or not isinstance(divisions, (int, np.integer)):
-            raise CaseError(f"--divisions must be an integer, got {divisions!r}")
-        divisions = int(divisions)
-        _check_even("--divisions", divisions, None, self.file, self.marks, option=True)
-        old = self.divisions
-        entries = []
-        for e in self.entries:
-            counts = {}
-            for name, value in (("divisions", e.divisions), ("layers", e.layers)):
-                scaled, rem = divmod(value * divisions, old)
-                if rem or scaled % 2 or scaled <= 0:
-                    exact = value * divisions / old
-                    raise self.error(
-                        f"{value} scaled by --divisions {divisions}/{old} gives "
-                        f"{exact:g}, not an even integer; choose --divisions so "
-                        f"that every count stays even",
-                        e.key + (name,),
-                    )
-                counts[name] = scaled
-            entries.append(replace(e, divisions=counts["divisions"],
-                                   layers=counts["layers"]))
-        return replace(self, divisions=divisions, entries=tuple(entries))
 
 
 # --------------------------------------------------------------------------
@@ -499,121 +290,6 @@ def _tag_error(node: yaml.Node, key: tuple, file) -> CaseError:
 
 # --------------------------------------------------------------------------
 # validation
-
-
-_PLAIN_KEY = re.compile(r"[^\s.\[\]'\"]+")   # shown as is in a key path
-
-
-def format_key(key: tuple) -> str:
-    """``("fans", 0, "n1", 2)`` -> ``"fans[0].n1[2]"``; ``("points", 7)`` -> ``"points.7"``.
-
-    A key that is not a plain name is quoted (``["a b\\n"]``) so that the
-    error stays one line.
-    """
-    out = ""
-    for i, part in enumerate(key):
-        if isinstance(part, int) and not (i > 0 and key[i - 1] == "points"):
-            out += f"[{part}]"
-        elif isinstance(part, str) and not (_PLAIN_KEY.fullmatch(part) and part.isprintable()):
-            out += f"[{part!r}]"
-        else:
-            out += ("." if out else "") + str(part)
-    return out
-
-
-def _located_error(message: str, key: tuple, file, marks: Mapping) -> CaseError:
-    line = None
-    for cut in range(len(key), -1, -1):
-        if key[:cut] in marks:
-            line = marks[key[:cut]]
-            break
-    return CaseError(message, file=file, line=line, key=format_key(key) or None)
-
-
-class _Validator:
-    """Turns plain data into a Case, raising located CaseErrors."""
-
-    def __init__(self, file, marks) -> None:
-        self.file = file
-        self.marks = marks
-
-    def error(self, message: str, key: tuple) -> CaseError:
-        return _located_error(message, key, self.file, self.marks)
-
-    def mapping(self, value, key: tuple, allowed: tuple, what: str) -> dict:
-        if not isinstance(value, dict):
-            raise self.error(f"{what} must be a mapping (key: value), got "
-                             f"{_kind(value)}", key)
-        for k in value:
-            if k not in allowed:
-                hint = difflib.get_close_matches(str(k), allowed, n=1, cutoff=0.6)
-                tail = f"; did you mean {hint[0]!r}?" if hint else \
-                    f"; known keys: {', '.join(allowed)}"
-                raise self.error(f"unknown key {k!r}{tail}", key + (k,))
-        return value
-
-    def integer(self, value, key: tuple) -> int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise self.error(f"must be an integer, got {_kind(value)} {value!r}", key)
-        return value
-
-    def even_count(self, value, key: tuple, what: str = "divisions") -> int:
-        value = self.integer(value, key)
-        _check_even(what, value, key, self.file, self.marks)
-        return value
-
-    def id_list(self, value, key: tuple) -> np.ndarray:
-        if not isinstance(value, list):
-            raise self.error(f"must be a list of point ids, got {_kind(value)}", key)
-        if not value:
-            raise self.error("must not be empty", key)
-        for i, v in enumerate(value):
-            self.point_id(v, key + (i,))
-        return np.asarray(value, dtype=np.int64)
-
-    def set_name(self, value, key: tuple, what: str) -> str:
-        """A valid set name (see :data:`SET_NAME`), or a located error."""
-        if not isinstance(value, str):
-            raise self.error(f"{what} name must be a string, got {_kind(value)} "
-                             f"{value!r}"[:200], key)
-        if not SET_NAME.fullmatch(value):
-            raise self.error(f"{what} name must start with a letter and contain only "
-                             f"letters, digits, '_' and '-' (at most 64 characters), "
-                             f"got {value!r}"[:200], key)
-        if _RESERVED_NAME.fullmatch(value):
-            raise self.error(f"{value!r} is a name quadmesh gives itself (outer, "
-                             f"hole-K, crack-K-a, crack-K-b, NALL, EALL); choose "
-                             f"another", key)
-        return value
-
-    def point_id(self, value, key: tuple) -> int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise self.error(f"a point id must be a positive integer, got "
-                             f"{_kind(value)} {value!r}", key)
-        if value <= 0 or value >= 2**62:
-            raise self.error(f"a point id must be a positive integer, got {value}", key)
-        return value
-
-
-def _kind(value) -> str:
-    return {dict: "a mapping", list: "a list", str: "a string", bool: "a boolean",
-            float: "a number", int: "an integer", type(None): "nothing"}.get(
-        type(value), type(value).__name__)
-
-
-def _check_even(what: str, value: int, key, file, marks, option: bool = False) -> None:
-    problem = None
-    if value <= 0:
-        problem = f"must be a positive even integer, got {value}"
-    elif value % 2:
-        problem = (f"must be even (each six-node triangle spans two divisions), "
-                   f"got {value}")
-    elif value > MAX_DIVISIONS:
-        problem = f"{value} is more than the supported {MAX_DIVISIONS:,}"
-    if problem:
-        if option:
-            raise CaseError(f"{what} {problem}")
-        raise _located_error(problem, key or (), file, marks)
 
 
 def case_from_data(data: Any, *, file: str | None = None, marks: Mapping | None = None,
@@ -889,20 +565,6 @@ def _points(v: _Validator, value) -> tuple[np.ndarray, np.ndarray]:
     return ids[order], xy[order]
 
 
-def _yaml11_float(text: str) -> str | None:
-    """How to write ``text`` so that YAML 1.1 reads a number, or None.
-
-    PyYAML follows YAML 1.1, where a float needs a dot and a signed exponent:
-    ``1e-3`` and ``1.0e5`` are strings, ``1.0e-3`` and ``1.0e+5`` numbers.
-    """
-    m = re.fullmatch(r"\s*([-+]?)(\d*)(?:\.(\d*))?[eE]([-+]?)(\d+)\s*", text)
-    if m is None or not (m[2] or m[3]):
-        return None
-    sign, whole, frac, esign, exp = m.groups()
-    fixed = f"{sign}{whole or '0'}.{frac or '0'}e{esign or '+'}{exp}"
-    return fixed if math.isfinite(float(fixed)) else None
-
-
 def _entry(v: _Validator, kind: str, item, key: tuple, global_n: int) -> Entry:
     allowed = _FAN_KEYS if kind == "fan" else _RING_KEYS
     what = "a fans entry" if kind == "fan" else "a rings entry"
@@ -1070,23 +732,6 @@ def _named_sets(v: _Validator, top: dict, section: str,
                           key + ((i, j) if ids.ndim == 2 else (i,)))
         out.append(NamedSet(name=name, ids=ids, key=key))
     return tuple(out)
-
-
-def _edge_list(v: _Validator, value, key: tuple) -> np.ndarray:
-    """A list of coarse edges ``[[a, b], ...]`` as (K, 2) int64 point ids."""
-    if not isinstance(value, list) or not value:
-        raise v.error(f"must be a non-empty list of edges [a, b] (point id pairs), "
-                      f"got {_kind(value) if value != [] else 'an empty list'}", key)
-    for i, edge in enumerate(value):
-        if not isinstance(edge, list) or len(edge) != 2:
-            raise v.error(f"an edge is a pair of point ids [a, b], got {_kind(edge)} "
-                          f"{edge!r}"[:200], key + (i,))
-        for j, pid in enumerate(edge):
-            v.point_id(pid, key + (i, j))
-        if edge[0] == edge[1]:
-            raise v.error(f"an edge joins two different points, got [{edge[0]}, "
-                          f"{edge[1]}]", key + (i,))
-    return np.asarray(value, dtype=np.int64).reshape(-1, 2)
 
 
 def _check_set_names(v: _Validator, entries, boundaries, node_groups) -> None:

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import re
 
-from .errors import CaseError
+from ..errors import CaseError
 
 #: Longest set name (:data:`quadmesh.case.SET_NAME`).
 MAX_NAME = 64

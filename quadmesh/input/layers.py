@@ -1,0 +1,448 @@
+"""Boundary layers in the input: parsing them, and moving their walls in by their thickness
+(the rows themselves are grown by :mod:`quadmesh.improve.layers`)."""
+
+from __future__ import annotations
+import math
+from dataclasses import dataclass, replace
+import numpy as np
+
+
+#: Keys of a ``boundary_layers`` entry in outline and explicit cases.
+OUTLINE_KEYS = ("along", "first", "ratio", "count")
+
+
+EXPLICIT_KEYS = ("edges", "first", "ratio", "count")
+
+
+#: At most this many rows per layer (a bound on the work, far above need).
+MAX_COUNT = 1000
+
+
+#: The ratio is at most this (the last row would dwarf the first).
+MAX_RATIO = 10.0
+
+
+@dataclass(frozen=True, eq=False)
+class BoundaryLayer:
+    """One ``boundary_layers`` entry.
+
+    Attributes
+    ----------
+    first : float
+        Thickness of the row on the wall.
+    ratio : float
+        Growth factor from row to row (>= 1).
+    count : int
+        Number of rows (>= 1).
+    edges : (K, 2) int64 or None
+        Coarse boundary edges (point id pairs) the layer grows outwards from;
+        None until an outline case is decomposed.
+    along : tuple of str
+        The names an outline entry gives (``()`` for an explicit entry).
+    key : tuple
+        Key path of the entry, e.g. ``("boundary_layers", 0)``.
+    """
+
+    first: float
+    ratio: float
+    count: int
+    edges: np.ndarray | None = None
+    along: tuple = ()
+    key: tuple = ()
+
+    @property
+    def thickness(self) -> float:
+        return float(self.offsets()[-1])
+
+    def offsets(self) -> np.ndarray:
+        """(count + 1,) float64: distance of row line ``j`` from the wall."""
+        rows = self.first * self.ratio ** np.arange(self.count)
+        return np.concatenate([[0.0], np.cumsum(rows)])
+
+
+def parse_layers(v, value, *, outline: bool) -> tuple[BoundaryLayer, ...]:
+    """The ``boundary_layers`` list (``v`` is the case validator)."""
+    from .outline import _number
+
+    key0 = ("boundary_layers",)
+    if not isinstance(value, list) or not value:
+        raise v.error("must be a non-empty list of layers, e.g. [{along: hole, first: "
+                      "0.002, ratio: 1.2, count: 6}]", key0)
+    allowed = OUTLINE_KEYS if outline else EXPLICIT_KEYS
+    out = []
+    for i, item in enumerate(value):
+        key = key0 + (i,)
+        if isinstance(item, dict):
+            other = "edges" if outline else "along"
+            if other in item:
+                raise v.error(
+                    f"{other!r} belongs to {'explicit' if outline else 'outline'} cases; "
+                    f"an {'outline' if outline else 'explicit'} case names its wall by "
+                    f"{'along: NAME' if outline else 'edges: [[a, b], ...]'}",
+                    key + (other,))
+        entry = v.mapping(item, key, allowed, "a boundary layer")
+        for k in allowed:
+            if k not in entry:
+                raise v.error(f"missing key {k!r} (a layer needs {', '.join(allowed)})",
+                              key)
+        count = entry["count"]
+        if isinstance(count, bool) or not isinstance(count, int):
+            raise v.error(f"must be an integer (the number of rows), got "
+                          f"{type(count).__name__} {count!r}"[:200], key + ("count",))
+        if count < 1:
+            raise v.error(f"count must be at least 1 (rows of quads), got {count}",
+                          key + ("count",))
+        if count > MAX_COUNT:
+            raise v.error(f"count must be at most {MAX_COUNT}, got {count}",
+                          key + ("count",))
+        first = _number(v, entry["first"], key + ("first",), "a positive number")
+        if first <= 0:
+            raise v.error(f"first (the thickness of the row on the wall) must be "
+                          f"positive, got {entry['first']}", key + ("first",))
+        ratio = _number(v, entry["ratio"], key + ("ratio",), "a number >= 1")
+        if ratio < 1:
+            raise v.error(f"ratio must be at least 1 (rows grow away from the wall), got "
+                          f"{entry['ratio']}", key + ("ratio",))
+        if ratio > MAX_RATIO:
+            raise v.error(f"ratio must be at most {MAX_RATIO:g}, got {entry['ratio']}",
+                          key + ("ratio",))
+        if outline:
+            names = entry["along"]
+            names = names if isinstance(names, list) else [names]
+            if not names or not all(isinstance(n, str) for n in names):
+                raise v.error(f"must be a boundary name (a named segment, outer or "
+                              f"hole-K) or a list of them, got {entry['along']!r}"[:200],
+                              key + ("along",))
+            out.append(BoundaryLayer(first, ratio, count, along=tuple(names), key=key))
+        else:
+            from .validation import _edge_list
+            edges = _edge_list(v, entry["edges"], key + ("edges",))
+            out.append(BoundaryLayer(first, ratio, count, edges=edges, key=key))
+        if not math.isfinite(out[-1].thickness):
+            raise v.error("the layer's thickness overflows", key)
+    return tuple(out)
+
+
+def _cross(a, b) -> float:
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
+def _tangent(s, at_end: bool) -> np.ndarray:
+    """Unit tangent of segment ``s`` (in its direction) at its start or end."""
+    if s.kind == "line":
+        d = s.end - s.start
+        return d / np.hypot(*d)
+    th = s.theta1 if at_end else s.theta0
+    sgn = 1.0 if s.theta1 > s.theta0 else -1.0
+    return sgn * np.array([-math.sin(th), math.cos(th)])
+
+
+def _inward(s, at_end: bool) -> np.ndarray:
+    """Unit normal into the domain (the left of the boundary direction)."""
+    t = _tangent(s, at_end)
+    return np.array([-t[1], t[0]])
+
+
+def _offset_radius(s, T: float) -> float:
+    """Radius of an arc moved into the domain by ``T``."""
+    ccw = s.theta1 > s.theta0           # domain on the left: the centre's side
+    return s.radius - T if ccw else s.radius + T
+
+
+def _line_hits(p, d, s, T_s):
+    """Smallest u > 0 with ``p + u d`` on segment ``s`` moved in by ``T_s``."""
+    if s.kind == "line":
+        n = _inward(s, False)
+        q = s.start + T_s * n
+        t = s.end - s.start
+        den = _cross(d, t)
+        if abs(den) < 1e-12 * np.hypot(*t):
+            return None
+        u = _cross(q - p, t) / den
+        return u if u > 0 else None
+    r = _offset_radius(s, T_s)
+    f = p - s.center
+    b = float(f @ d)
+    c = float(f @ f) - r * r
+    disc = b * b - c
+    if disc < 0:
+        return None
+    roots = sorted([-b - math.sqrt(disc), -b + math.sqrt(disc)])
+    pos = [u for u in roots if u > 1e-12 * max(1.0, r)]
+    return pos[0] if pos else None
+
+
+def offset_domain(v, domain, layers):
+    """The domain with every layer's wall moved inwards by its thickness.
+
+    Returns ``(offset, segments)``: the offset :class:`~quadmesh.outline.Domain`
+    (same loops and segments, in the same order: a segment keeps its index)
+    and, per layer, the indices (over ``offset.loops``' segments, in order) of
+    the segments the layer follows.  Raises located errors for unknown names,
+    layers that overlap or meet, and layers thicker than their feature.
+    """
+    from .outline import Domain, Loop, Segment, _check_crossings, _check_nesting
+
+    loops = domain.loops
+    flat = [(li, si, s) for li, loop in enumerate(loops) for si, s in enumerate(loop.segments)]
+    names = {}
+    for g, (li, si, s) in enumerate(flat):
+        if s.name is not None:
+            names.setdefault(s.name, []).append(g)
+    loop_names = {"outer": 0} | {f"hole-{k}": k for k in range(1, len(loops))}
+    owner = np.full(len(flat), -1)
+    chosen = []
+    for k, layer in enumerate(layers):
+        picked = []
+        for j, name in enumerate(layer.along):
+            where = layer.key + (("along", j) if len(layer.along) > 1 else ("along",))
+            if name in loop_names:
+                li = loop_names[name]
+                picked += [g for g, f in enumerate(flat) if f[0] == li]
+            elif name in names:
+                picked += names[name]
+            else:
+                known = sorted(loop_names, key=lambda n: (n != "outer", len(n), n)) \
+                    + sorted(names)
+                raise v.error(f"unknown boundary {name!r}; known names: "
+                              f"{', '.join(known)}", where)
+        for g in picked:
+            if owner[g] >= 0 and owner[g] != k:
+                other = layers[owner[g]]
+                raise v.error(f"this layer overlaps {_label(other.key)}: both follow "
+                              f"segment {flat[g][1]} of {loops[flat[g][0]].label}",
+                              layer.key + ("along",))
+            owner[g] = k
+        chosen.append(sorted(set(picked)))
+    T = np.array([layer.thickness for layer in layers])
+
+    new_loops = []
+    base = 0
+    for li, loop in enumerate(loops):
+        segs = list(loop.segments)
+        m = len(segs)
+        own = owner[base:base + m]
+        base += m
+        if (own < 0).all():
+            new_loops.append(loop)
+            continue
+        starts = [s.start.copy() for s in segs]
+        ends = [s.end.copy() for s in segs]
+        for i in range(m):                               # joints: a handful
+            a, b = segs[i], segs[(i + 1) % m]
+            ka, kb = int(own[i]), int(own[(i + 1) % m])
+            p = a.end
+            if ka < 0 and kb < 0:
+                continue
+            if ka >= 0 and kb >= 0 and ka != kb:
+                raise v.error(f"this layer meets {_label(layers[ka].key)} at "
+                              f"{_fmt(p)}; layers that meet at a corner must be one "
+                              f"entry (along: [NAME, NAME])", layers[kb].key + ("along",))
+            if ka >= 0 and kb >= 0:
+                n1, n2 = _inward(a, True), _inward(b, False)
+                if abs(_cross(n1, n2)) < 1e-9 and n1 @ n2 > 0:
+                    q = p + T[ka] * n1
+                elif 1 + n1 @ n2 < 1e-3:
+                    raise v.error(f"the boundary turns back at {_fmt(p)}; a layer "
+                                  f"cannot follow it round", layers[ka].key)
+                elif a.kind == "line" and b.kind == "line":
+                    q = p + T[ka] * (n1 + n2) / (1 + n1 @ n2)
+                else:
+                    # where the two moved curves meet (near the miter point)
+                    guess = p + T[ka] * (n1 + n2) / (1 + n1 @ n2)
+                    q = _meet(_moved(a, p, True, T[ka]), _moved(b, p, False, T[ka]), guess)
+                    if q is None or np.hypot(*(q - guess)) > 2 * T[ka]:
+                        raise v.error(f"the layer cannot turn the corner at {_fmt(p)}: "
+                                      f"its moved sides do not meet there",
+                                      layers[ka].key)
+                ends[i], starts[(i + 1) % m] = q, q.copy()
+                continue
+            # the layer ends here on a segment it does not follow
+            k = ka if ka >= 0 else kb
+            layered, other = (a, b) if ka >= 0 else (b, a)
+            d = _tangent(other, False) if ka >= 0 else -_tangent(other, True)
+            if (d @ _inward(layered, ka >= 0)) < 0.1:
+                raise v.error(f"the layer cannot end at {_fmt(p)}: the boundary it ends "
+                              f"on does not leave the wall", layers[k].key)
+            if other.kind == "line":
+                u = _line_hits(p, d, layered, T[k])
+                q = None if u is None else p + u * d
+                short = u is None or u >= other.length * (1 - 1e-9)
+            else:
+                q = _meet(_moved(layered, p, ka >= 0, T[k]),
+                          ("circle", other.center, other.radius), p + T[k] * d)
+                short = q is None or np.hypot(*(q - p)) >= 0.5 * other.length
+            if short:
+                raise v.error(f"the layer (thickness {T[k]:.6g}) is thicker than the "
+                              f"feature it sits in: its edge does not meet the segment "
+                              f"it ends on at {_fmt(p)}", layers[k].key)
+            ends[i], starts[(i + 1) % m] = q, q.copy()
+        out = []
+        for i, s in enumerate(segs):
+            k = int(own[i])
+            if s.kind == "line":
+                t_old = s.end - s.start
+                t_new = ends[i] - starts[i]
+                if t_new @ t_old <= 1e-6 * (t_old @ t_old):
+                    key = layers[k].key if k >= 0 else layers[int(own[(i + 1) % m])
+                                                             if own[(i + 1) % m] >= 0
+                                                             else int(own[i - 1])].key
+                    raise v.error(f"the layer is thicker than the feature it sits in: "
+                                  f"segment {i} of {loop.label} ({s.length:.6g} long) "
+                                  f"would vanish", key)
+                out.append(Segment("line", starts[i], ends[i], name=s.name, key=s.key))
+                continue
+            if k < 0:
+                if np.array_equal(starts[i], s.start) and np.array_equal(ends[i], s.end):
+                    out.append(s)
+                    continue
+                t0 = _unwrap(math.atan2(*(starts[i] - s.center)[::-1]), s.theta0)
+                t1 = _unwrap(math.atan2(*(ends[i] - s.center)[::-1]), s.theta1)
+                if (t1 - t0) * (s.theta1 - s.theta0) <= 0:
+                    raise v.error(f"the layer is thicker than the feature it sits in: "
+                                  f"the arc {i} of {loop.label} would vanish",
+                                  layers[int(own[(i + 1) % m]) if own[(i + 1) % m] >= 0
+                                         else int(own[i - 1])].key)
+                out.append(Segment("arc", starts[i], ends[i], s.center, s.radius, t0, t1,
+                                   s.name, s.key))
+                continue
+            r = _offset_radius(s, T[k])
+            if r <= 1e-9 * s.radius:
+                raise v.error(f"the layer (thickness {T[k]:.6g}) is thicker than the "
+                              f"radius {s.radius:.6g} of the arc it follows",
+                              layers[k].key)
+            full = abs(s.theta1 - s.theta0) >= 2 * math.pi - 1e-12
+            if full:
+                t0, t1 = s.theta0, s.theta1
+                st = s.center + r * np.array([math.cos(t0), math.sin(t0)])
+                out.append(Segment("arc", st, st.copy(), s.center, r, t0, t1, s.name,
+                                   s.key))
+                continue
+            t0 = _unwrap(math.atan2(*(starts[i] - s.center)[::-1]), s.theta0)
+            t1 = _unwrap(math.atan2(*(ends[i] - s.center)[::-1]), s.theta1)
+            if (t1 - t0) * (s.theta1 - s.theta0) <= 0:
+                raise v.error(f"the layer is thicker than the feature it sits in: the "
+                              f"arc {i} of {loop.label} would vanish", layers[k].key)
+            out.append(Segment("arc", starts[i], ends[i], s.center, r, t0, t1, s.name,
+                               s.key))
+        new_loops.append(Loop(tuple(out), loop.key, loop.label))
+
+    _check_offsets(v, domain, new_loops, owner, layers, _check_crossings, _check_nesting)
+    offset = Domain(outer=new_loops[0], holes=tuple(new_loops[1:]), size=domain.size)
+    return offset, chosen
+
+
+def _moved(s, p, at_end: bool, T: float):
+    """Segment ``s`` moved into the domain by ``T``, as a curve for :func:`_meet`."""
+    if s.kind == "line":
+        return ("line", p + T * _inward(s, at_end), _tangent(s, at_end))
+    return ("circle", s.center, _offset_radius(s, T))
+
+
+def _meet(c1, c2, guess):
+    """The point where curves ``c1`` and ``c2`` meet nearest ``guess`` (None if
+    they do not).  A curve is ``("line", point, unit direction)`` or
+    ``("circle", centre, radius)``."""
+    if c1[0] == "circle" and c2[0] == "line":
+        c1, c2 = c2, c1
+    found = []
+    if c1[0] == "line" and c2[0] == "line":
+        p, d = np.asarray(c1[1]), np.asarray(c1[2])
+        q, e = np.asarray(c2[1]), np.asarray(c2[2])
+        den = _cross(d, e)
+        if abs(den) > 1e-12:
+            found = [p + (_cross(q - p, e) / den) * d]
+    elif c1[0] == "line":
+        p, d = np.asarray(c1[1]), np.asarray(c1[2])
+        c, r = np.asarray(c2[1]), float(c2[2])
+        f = p - c
+        b, cc = float(f @ d), float(f @ f) - r * r
+        disc = b * b - cc
+        if disc >= 0:
+            found = [p + (-b + sg * math.sqrt(disc)) * d for sg in (-1.0, 1.0)]
+    else:
+        c, r = np.asarray(c1[1]), float(c1[2])
+        e, R = np.asarray(c2[1]), float(c2[2])
+        w = e - c
+        dd = float(np.hypot(*w))
+        if dd > 0:
+            a = (r * r - R * R + dd * dd) / (2 * dd)
+            h2 = r * r - a * a
+            if h2 >= 0:
+                base = c + a * w / dd
+                off = math.sqrt(h2) * np.array([-w[1], w[0]]) / dd
+                found = [base + off, base - off]
+    if not found:
+        return None
+    return min(found, key=lambda z: float(np.hypot(*(z - guess))))
+
+
+def _unwrap(theta: float, near: float) -> float:
+    return theta + 2 * math.pi * round((near - theta) / (2 * math.pi))
+
+
+class _Catch:
+    """A validator stand-in whose errors are plain exceptions."""
+
+    class Hit(Exception):
+        pass
+
+    def error(self, message, key):
+        return self.Hit(message)
+
+
+def _check_offsets(v, domain, new_loops, owner, layers, check_crossings,
+                   _check_nesting) -> None:
+    """No offset loop crosses itself, another loop or another layer."""
+    scale = max(float(np.ptp(domain.outer.polyline(), axis=0).max()),
+                np.finfo(float).tiny)
+    seg_loop = np.concatenate([np.full(len(loop.segments), li)
+                               for li, loop in enumerate(domain.loops)])
+    loop_layers = [sorted(set(owner[seg_loop == li].tolist()) - {-1})
+                   for li in range(len(new_loops))]
+    catch = _Catch()
+    for li, loop in enumerate(new_loops):
+        if not loop_layers[li]:
+            continue
+        try:
+            check_crossings(catch, [loop], scale)
+        except _Catch.Hit:
+            raise v.error(f"the layer is thicker than the feature it sits in: its "
+                          f"edge along {loop.label} crosses itself",
+                          layers[loop_layers[li][0]].key) from None
+        for lj, other in enumerate(new_loops):
+            if lj == li or (loop_layers[lj] and lj < li):
+                continue
+            try:
+                check_crossings(catch, [loop, other], scale)
+            except _Catch.Hit:
+                k = loop_layers[li][0]
+                if loop_layers[lj]:
+                    raise v.error(f"this layer overlaps {_label(layers[loop_layers[lj][0]].key)}"
+                                  f" (along {other.label}): together they are thicker "
+                                  f"than the gap between the loops",
+                                  layers[k].key) from None
+                raise v.error(f"the layer (thickness {layers[k].thickness:.6g}) is "
+                              f"thicker than the feature it sits in: its edge along "
+                              f"{loop.label} reaches {other.label}", layers[k].key) from None
+    try:
+        _check_nesting(catch, new_loops)
+    except _Catch.Hit as hit:
+        k = next(ks[0] for ks in loop_layers if ks)
+        raise v.error(f"a layer is thicker than the feature it sits in: with the layers' "
+                      f"edges in place of their walls, {hit}", layers[k].key) from None
+
+
+def _label(key) -> str:
+    from .validation import format_key
+    return format_key(key)
+
+
+def _fmt(p) -> str:
+    return f"({p[0]:.6g}, {p[1]:.6g})"
+
+
+def with_edges(layers, chosen, segment_edges) -> tuple[BoundaryLayer, ...]:
+    """Outline layers with their coarse edges (``segment_edges[g]`` (K, 2) per segment)."""
+    return tuple(replace(layer, edges=np.concatenate([segment_edges[g] for g in segs]))
+                 for layer, segs in zip(layers, chosen))
