@@ -151,17 +151,23 @@ def build(case_file, outputs, divisions, element_type, msh_version, max_quads,
           -o a.vtu --quality-fields
       for n in 4 8 16; do quadmesh build c.yaml -n $n -o m$n.inp --json; done
     """
+    _build_and_report(case_file, as_json, quality_fields=quality_fields,
+                      no_quality=no_quality, divisions=divisions, scheme=scheme,
+                      smooth=smooth, order=order, quad9=quad9, renumber=renumber,
+                      max_quads=max_quads, size=size, outputs=outputs,
+                      element_type=element_type, msh_version=msh_version, plot=plot_path)
+
+
+def _build_and_report(source, as_json: bool, *, quality_fields: bool, no_quality: bool,
+                      order: str, **options) -> None:
+    """Run the pipeline for ``build`` and ``convert``; print the summary."""
     from .pipeline import pipeline
 
     if quality_fields and no_quality:
         raise QuadmeshError("--quality-fields needs the metrics; drop --no-quality")
-    result = pipeline(case_file, divisions=divisions, scheme=scheme, smooth=smooth,
-                      order=int(order), quad9=quad9, renumber=renumber,
-                      quality=not no_quality, quality_fields=quality_fields,
-                      max_quads=max_quads, size=size, outputs=outputs,
-                      element_type=element_type,
-                      msh_version=msh_version, plot=plot_path, progress=_progress_bar,
-                      on_warning=lambda message: _warn([message]))
+    result = pipeline(source, order=int(order), quality=not no_quality,
+                      quality_fields=quality_fields, progress=_progress_bar,
+                      on_warning=lambda message: _warn([message]), **options)
     summary = result.summary()
     band = result.bandwidth
     if band is not None:
@@ -507,22 +513,8 @@ def convert(mesh_file, outputs, divisions, element_type, msh_version, max_quads,
       quadmesh convert part.vtu --scheme blocks --smooth -o part.vtu --json
       quadmesh convert box.1.ele -o box.vtu
     """
-    from .pipeline import pipeline
-
-    if quality_fields and no_quality:
-        raise QuadmeshError("--quality-fields needs the metrics; drop --no-quality")
-    result = pipeline(mesh_file, convert=True, divisions=divisions, scheme=scheme,
-                      smooth=smooth, order=int(order), quad9=quad9, renumber=renumber,
-                      quality=not no_quality, quality_fields=quality_fields,
-                      max_quads=max_quads, outputs=outputs, element_type=element_type,
-                      msh_version=msh_version, plot=plot_path, progress=_progress_bar,
-                      on_warning=lambda message: _warn([message]))
-    summary = result.summary()
-    band = result.bandwidth
-    if band is not None:
-        click.echo(f"renumbered the nodes by reverse Cuthill-McKee: bandwidth "
-                   f"{band['before']:,} -> {band['after']:,}", err=True)
-    if as_json:
-        click.echo(json.dumps(summary))
-    else:
-        click.echo(_human_summary(summary), err=True)
+    _build_and_report(mesh_file, as_json, quality_fields=quality_fields,
+                      no_quality=no_quality, convert=True, divisions=divisions,
+                      scheme=scheme, smooth=smooth, order=order, quad9=quad9,
+                      renumber=renumber, max_quads=max_quads, outputs=outputs,
+                      element_type=element_type, msh_version=msh_version, plot=plot_path)
