@@ -81,6 +81,22 @@ def order_options(func):
              "types CPS4 -> CPS8 etc.).")(func)
 
 
+def write_options(func):
+    """--element-type, --msh-version, --max-quads, --plot and the order options
+    (build and convert)."""
+    func = order_options(func)
+    func = click.option("--plot", "plot_path", type=click.Path(dir_okay=False),
+                        default=None, metavar="FILE",
+                        help="Also draw the mesh to FILE (.png, .svg or .pdf).")(func)
+    func = click.option("--max-quads", type=int, default=DEFAULT_MAX_QUADS,
+                        help="Refuse to build a mesh with more quads than this.")(func)
+    func = click.option("--msh-version", type=click.Choice(["4.1", "2.2"]), default="4.1",
+                        help="Gmsh file format version for .msh.")(func)
+    return click.option("--element-type", default="CPS4",
+                        help="Abaqus/CalculiX element type for .inp (CPS4, CPE4, "
+                             "CAX4, ...).")(func)
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"],
                                "show_default": True})
 @click.version_option(__version__, prog_name="quadmesh")
@@ -106,15 +122,7 @@ def main() -> None:
               help="Write the mesh; the format comes from the extension "
                    "(.vtu .vtk .msh .inp .csv). Repeat for several files.")
 @divisions_option
-@click.option("--element-type", default="CPS4",
-              help="Abaqus/CalculiX element type for .inp (CPS4, CPE4, CAX4, ...).")
-@click.option("--msh-version", type=click.Choice(["4.1", "2.2"]), default="4.1",
-              help="Gmsh file format version for .msh.")
-@click.option("--max-quads", type=int, default=DEFAULT_MAX_QUADS,
-              help="Refuse to build a mesh with more quads than this.")
-@click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
-              metavar="FILE", help="Also draw the mesh to FILE (.png, .svg or .pdf).")
-@order_options
+@write_options
 @scheme_option
 @click.option("--smooth/--no-smooth", default=None,
               help="Move the nodes around the worst quads to improve them, never "
@@ -470,15 +478,7 @@ class _NullFile:
 @click.option("--divisions", "-n", type=int, default=None, metavar="N",
               help="Divisions of every triangle edge (even): 3 (N/2)^2 quads per "
                    "triangle.  [default: 2, three quads per triangle]")
-@click.option("--element-type", default="CPS4",
-              help="Abaqus/CalculiX element type for .inp (CPS4, CPE4, CAX4, ...).")
-@click.option("--msh-version", type=click.Choice(["4.1", "2.2"]), default="4.1",
-              help="Gmsh file format version for .msh.")
-@click.option("--max-quads", type=int, default=DEFAULT_MAX_QUADS,
-              help="Refuse to build a mesh with more quads than this.")
-@click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
-              metavar="FILE", help="Also draw the mesh to FILE (.png, .svg or .pdf).")
-@order_options
+@write_options
 @click.option("--scheme", type=click.Choice(SCHEMES), default="paper",
               help="Refinement of each triangle: the paper's six-node-triangle split, "
                    "or structured blocks (3 grids per triangle).")

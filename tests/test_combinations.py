@@ -79,7 +79,9 @@ def build(tmp: Path, case: str, scheme: str, smooth: str, order: str, renumber: 
     extra = SAMPLES[case][0]
     outs = [tmp / f"mesh{ext}" for ext in formats]
     args = [_command(case), str(_source(case)), *extra, "--scheme", scheme, smooth,
-            *_order_args(order), "--renumber", renumber, "--json"]
+            *_order_args(order), "--renumber", renumber, "--json",
+            # both Gmsh versions: 2.2 with the renumbered half of the combinations
+            "--msh-version", "2.2" if renumber == "rcm" else "4.1"]
     for out in outs:
         args += ["-o", str(out)]
     result = CliRunner().invoke(main, args)
