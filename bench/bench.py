@@ -251,9 +251,22 @@ def writers_one(label: str, formats: list[str], reps: int, abaqus_reps: int,
     return row
 
 
+def installed_environment() -> dict:
+    """The environment of a ``quadmesh`` command as a user runs it: an
+    installed package has its bytecode compiled (pip compiles it; here
+    ``compileall`` does), and it is read even where PYTHONDONTWRITEBYTECODE is
+    set, as on this project's machines, which would otherwise recompile every
+    module in every child process (~0.3 s of each command)."""
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "quadmesh")],
+                   check=True, env={k: v for k, v in os.environ.items()
+                                    if k != "PYTHONDONTWRITEBYTECODE"})
+    return {**os.environ, "OMP_NUM_THREADS": "1"}
+
+
 def whole_build(label: str, ext: str, reps: int, folder: Path) -> dict:
     """``quadmesh build`` of the ring to ``.ext`` in a subprocess: the least wall
     time and CPU time (user + system) of ``reps`` runs, and its --json seconds."""
+    env = installed_environment()
     command = [sys.executable, "-m", "quadmesh", "build", str(WRITER_CASE),
                "--divisions", str(WRITER_SIZES[label]), "-o", str(folder / f"build.{ext}"),
                "--json"]
@@ -261,8 +274,7 @@ def whole_build(label: str, ext: str, reps: int, folder: Path) -> dict:
     for _ in range(reps):
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t = time.perf_counter()
-        proc = subprocess.run(command, capture_output=True, text=True, cwd=ROOT,
-                              env={**os.environ, "OMP_NUM_THREADS": "1"})
+        proc = subprocess.run(command, capture_output=True, text=True, cwd=ROOT, env=env)
         wall = time.perf_counter() - t
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         if proc.returncode:

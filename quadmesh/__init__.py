@@ -11,6 +11,11 @@
 >>> banded, before, after = quadmesh.rcm(quad8)
 """
 
+import importlib
+import importlib.abc
+import importlib.util
+import sys
+
 from ._version import __version__
 from .refinement import blocks
 from .refinement.mesher import SCHEMES, counts, refine
@@ -32,36 +37,53 @@ def write(path, mesh, **options):
 
 # Modules that moved into their stage's folder (docs/architecture.md) stay
 # importable by their old names: quadmesh.blocks is quadmesh.refinement.blocks.
-def _keep_old_names() -> None:
-    import importlib
-    import sys
-
-    for old, new in {
-            "quality": "measure.quality",
-            "blocks": "refinement.blocks",
-            "case": "input.case",
-            "outline": "input.outline",
-            "decompose": "input.decompose",
-            "multilevel": "improve.multilevel",
-            "highorder": "improve.highorder",
-            "smooth": "improve.smooth",
-            "renumber": "improve.renumber",
-            "lattice": "refinement.lattice",
-            "mesher": "refinement.mesher",
-            "triangulate": "input.triangulate",
-            "msh": "io.msh",
-            "vtu": "io.vtu",
-            "convert": "input.convert",
-            "layers": "improve.layers",
-            "names": "input.names",
-            "drawing": "input.drawing",
-    }.items():
-        module = importlib.import_module(f".{new}", __name__)
-        sys.modules[f"{__name__}.{old}"] = module
-        globals().setdefault(old, module)
+# They are resolved when first asked for, so a command imports only the stages
+# it runs (start-up is part of every command's time).
+_OLD_NAMES = {
+    "quality": "measure.quality",
+    "blocks": "refinement.blocks",
+    "case": "input.case",
+    "outline": "input.outline",
+    "decompose": "input.decompose",
+    "multilevel": "improve.multilevel",
+    "highorder": "improve.highorder",
+    "smooth": "improve.smooth",
+    "renumber": "improve.renumber",
+    "lattice": "refinement.lattice",
+    "mesher": "refinement.mesher",
+    "triangulate": "input.triangulate",
+    "msh": "io.msh",
+    "vtu": "io.vtu",
+    "convert": "input.convert",
+    "layers": "improve.layers",
+    "names": "input.names",
+    "drawing": "input.drawing",
+}
 
 
-_keep_old_names()
+class _OldNames(importlib.abc.MetaPathFinder, importlib.abc.Loader):
+    """Finds ``quadmesh.<old>`` as the module it moved to."""
+
+    def find_spec(self, fullname, path=None, target=None):
+        package, _, old = fullname.rpartition(".")
+        if package != __name__ or old not in _OLD_NAMES:
+            return None
+        return importlib.util.spec_from_loader(fullname, self)
+
+    def create_module(self, spec):
+        return importlib.import_module(f"{__name__}.{_OLD_NAMES[spec.name.rpartition('.')[2]]}")
+
+    def exec_module(self, module):
+        pass
+
+
+def __getattr__(name: str):
+    if name in _OLD_NAMES:
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+sys.meta_path.append(_OldNames())
 
 
 __all__ = [
