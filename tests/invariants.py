@@ -47,6 +47,8 @@ def boundary_loop_count(quads: np.ndarray, n_nodes: int) -> int:
 
 def _patch_quads(n: int, L: int, scheme: str) -> int:
     """Quads of one patch, from the closed forms written out per scheme."""
+    if L == 0:                                   # a quad patch: one n x n grid
+        return n * n
     if scheme == "paper":
         return quad_count(n, L)
     if L == n:                                   # three (n/2) x (n/2) blocks

@@ -18,6 +18,16 @@ Input
     pair, read here (meshio's ``.node``/``.ele`` is TetGen's 3-D format).
     Second-order triangles (``triangle6``) are taken by their corners.
 
+Mixed meshes
+    Quadrilaterals (``quad``; ``quad8``/``quad9`` by their corners) may come
+    with the triangles, or alone: each is a coarse quad patch
+    (:class:`~quadmesh.case.Entry` kind ``"quad"``) refined into an
+    ``n x n`` grid (4 quads at ``n = 2``), and a side it shares with a
+    triangle gets the same ``n + 1`` nodes from both, by the same numbering.
+    Quad ``q`` (0-based, in file order over all quad blocks) is patch
+    ``quads[q]`` in messages; its grid comes after every triangle's quads.
+    A quad that is not strictly convex is refused, naming it.
+
 Numbering
     Node ``k`` of the file (1-based, in file order) is point id ``k``; the
     nodes of no triangle are left out.  The mesh's first nodes are the
@@ -37,8 +47,8 @@ Groups
     on the boundary.
 
 Refused, one line each (:class:`~quadmesh.errors.CaseError`, exit 2):
-    a file meshio cannot read; no triangles; quadrilateral, polygon or 3-D
-    cells; nodes out of the plane (``z`` not one value); a cell naming a node
+    a file meshio cannot read; no triangles (nor quads); polygon or 3-D
+    cells; quads that are not strictly convex; nodes out of the plane (``z`` not one value); a cell naming a node
     that does not exist; zero-area triangles; inverted triangles (some turn
     clockwise against the rest -- when all do, the mesh is seen from -z and
     every triangle is turned round, with one warning); a triangle in two
@@ -92,6 +102,11 @@ class ImportedMesh:
         ``domain``).
     triangle_region : (T,) int32 or None
         Index into ``regions`` of every triangle (with ``regions``).
+    quads : (Q, 4) int64
+        Point ids of each quadrilateral's corners in the file's order (a
+        mixed mesh; ``(0, 4)`` when there are none).
+    quad_region : (Q,) int32 or None
+        Index into ``regions`` of every quad (with ``regions``).
     boundaries : dict of str -> (K, 2) int64
         Boundary sets: point id pairs of boundary triangle sides.
     node_groups : dict of str -> (K,) int64
@@ -109,6 +124,8 @@ class ImportedMesh:
     boundaries: dict = field(default_factory=dict)
     node_groups: dict = field(default_factory=dict)
     warnings: list = field(default_factory=list)
+    quads: np.ndarray = field(default_factory=lambda: np.zeros((0, 4), dtype=np.int64))
+    quad_region: np.ndarray | None = None
 
     def case(self, divisions: int = DEFAULT_DIVISIONS) -> Case:
         """The many-patch :class:`Case` of the mesh at global ``n = divisions``.
@@ -129,13 +146,25 @@ def mesh_case(mesh: ImportedMesh) -> Case:
     entry = Entry(kind="fan", n1=tri[:, 0], n2=tri[:, 1], n3=apex, cut3=apex, cut4=apex,
                   divisions=n, layers=n, key=("triangles",), form="cells",
                   regions=mesh.regions, patch_region=mesh.triangle_region)
+    entries = (entry,) if tri.shape[0] else ()
+    if mesh.quads.shape[0]:
+        entries += (_quad_entry(mesh, n),)
     boundaries = tuple(NamedSet(name=name, ids=ids, key=("boundaries", name))
                        for name, ids in mesh.boundaries.items())
     node_groups = tuple(NamedSet(name=name, ids=ids, key=("nodes", name))
                         for name, ids in mesh.node_groups.items())
     return Case(name=mesh.name, divisions=n, point_ids=mesh.point_ids,
-                point_xy=mesh.point_xy, entries=(entry,), file=mesh.file,
+                point_xy=mesh.point_xy, entries=entries, file=mesh.file,
                 boundaries=boundaries, node_groups=node_groups)
+
+
+def _quad_entry(mesh: ImportedMesh, n: int) -> Entry:
+    """The quads of a mixed mesh as one entry of quad patches (corners
+    ``n1, n2, N4, N3`` are the cell's four nodes in order)."""
+    q = mesh.quads
+    return Entry(kind="quad", n1=q[:, 0], n2=q[:, 1], n3=np.full(q.shape[0], -1, np.int64),
+                 cut3=q[:, 3], cut4=q[:, 2], divisions=n, layers=0, key=("quads",),
+                 form="cells", regions=mesh.regions, patch_region=mesh.quad_region)
 
 
 def load_mesh_case(path: str | os.PathLike, divisions: int | None = None,
@@ -320,14 +349,12 @@ def _imported(file: str, name: str, points, blocks, groups) -> ImportedMesh:
     if other:
         raise error(f"has {shown(other)} cells: quadmesh converts planar triangle "
                     f"meshes (triangles, with lines and points for sets)")
-    quads = {k: v for k, v in kinds.items() if k in _QUADS and v}
-    if quads:
-        raise error(f"has {shown(quads)} cells: mixed triangle/quad input is not "
-                    f"supported yet; split the quads into triangles first")
+    quad_blocks = [b for b, (kind, cells) in enumerate(blocks)
+                   if kind in _QUADS and len(cells)]
     tri_blocks = [b for b, (kind, cells) in enumerate(blocks)
                   if kind in _TRIANGLES and len(cells)]
-    if not tri_blocks:
-        raise error(f"has no triangles (cells: {shown(kinds) or 'none'})")
+    if not tri_blocks and not quad_blocks:
+        raise error(f"has no triangles or quads (cells: {shown(kinds) or 'none'})")
     if any(blocks[b][0] != "triangle" for b in tri_blocks):
         warnings.append(f"{file}: second-order triangles converted by their corners")
 
@@ -335,11 +362,13 @@ def _imported(file: str, name: str, points, blocks, groups) -> ImportedMesh:
     if points.ndim != 2 or points.shape[1] not in (2, 3):
         raise error("node coordinates are not 2-D or 3-D points")
     n_points = points.shape[0]
-    tri_parts = [np.asarray(blocks[b][1])[:, :3] for b in tri_blocks]
+    tri_parts = [np.asarray(blocks[b][1])[:, :3] for b in tri_blocks] or \
+        [np.zeros((0, 3), dtype=np.int64)]
     triangles = tri_parts[0] if len(tri_parts) == 1 else np.concatenate(tri_parts)
     triangles = np.ascontiguousarray(triangles, dtype=np.int64)
     t_count = triangles.shape[0]
-    low, high = int(triangles.min()), int(triangles.max())
+    quads = _quad_cells(blocks, quad_blocks, n_points, error, warnings, file)
+    low, high = (int(triangles.min()), int(triangles.max())) if t_count else (0, 0)
     if low < 0 or high >= n_points:
         bad = low if low < 0 else high
         t = int(np.flatnonzero(((triangles < 0) | (triangles >= n_points)).any(axis=1))[0])
@@ -347,6 +376,7 @@ def _imported(file: str, name: str, points, blocks, groups) -> ImportedMesh:
                     f"triangles[{t}]")
     used = np.zeros(n_points, dtype=bool)
     used[triangles.ravel()] = True
+    used[quads.ravel()] = True
     x, y = np.ascontiguousarray(points[:, 0]), np.ascontiguousarray(points[:, 1])
     every = bool(used.all())
     ux, uy = (x, y) if every else (x[used], y[used])
@@ -368,8 +398,8 @@ def _imported(file: str, name: str, points, blocks, groups) -> ImportedMesh:
                         f"(node {at(bottom)}) to {z[top]:.6g} (node {at(top)}); "
                         f"quadmesh converts planar meshes (one z)")
 
-    regions, triangle_region, boundaries, node_groups = _sets(
-        file, blocks, groups, tri_blocks, triangles, used, warnings)
+    regions, triangle_region, boundaries, node_groups, quad_region = _sets(
+        file, blocks, groups, tri_blocks, triangles, used, warnings, quad_blocks, quads)
 
     if every:
         point_ids = np.arange(1, n_points + 1, dtype=np.int64)
@@ -378,36 +408,68 @@ def _imported(file: str, name: str, points, blocks, groups) -> ImportedMesh:
         kept = np.flatnonzero(used)
         point_ids = kept + 1
         point_xy = np.ascontiguousarray(points[kept, :2])
-        warnings.append(f"{file}: {n_points - kept.size:,} nodes in no triangle were "
-                        f"left out")
+        warnings.append(f"{file}: {n_points - kept.size:,} nodes in no triangle"
+                        f"{' or quad' if quads.shape[0] else ''} were left out")
     triangles += 1                                 # file numbers are the point ids
+    quads += 1
     return ImportedMesh(file=file, name=name, point_ids=point_ids,
                         point_xy=np.ascontiguousarray(point_xy, dtype=np.float64),
                         triangles=triangles, regions=regions,
                         triangle_region=triangle_region, boundaries=boundaries,
-                        node_groups=node_groups, warnings=warnings)
+                        node_groups=node_groups, warnings=warnings,
+                        quads=quads, quad_region=quad_region)
+
+
+def _quad_cells(blocks, quad_blocks, n_points: int, error, warnings, file) -> np.ndarray:
+    """The quads (Q, 4) int64 of a mixed mesh, 0-based, their nodes checked."""
+    if not quad_blocks:
+        return np.zeros((0, 4), dtype=np.int64)
+    if any(blocks[b][0] != "quad" for b in quad_blocks):
+        warnings.append(f"{file}: second-order quads converted by their corners")
+    quads = np.ascontiguousarray(np.concatenate(
+        [np.asarray(blocks[b][1])[:, :4] for b in quad_blocks]), dtype=np.int64)
+    bad = (quads < 0) | (quads >= n_points)
+    if bad.any():
+        q = int(np.flatnonzero(bad.any(axis=1))[0])
+        node = int(quads[q][bad[q]][0])
+        raise error(f"refers to node {node + 1}, but the file has {n_points:,} nodes",
+                    f"quads[{q}]")
+    repeated = np.zeros(quads.shape[0], dtype=bool)
+    for i in range(4):                               # the 6 corner pairs
+        for j in range(i + 1, 4):
+            repeated |= quads[:, i] == quads[:, j]
+    if repeated.any():
+        q = int(np.flatnonzero(repeated)[0])
+        raise error(f"quad with nodes {_nodes(quads[q])} names a node twice (a "
+                    f"collapsed quad); give it as a triangle", f"quads[{q}]")
+    return quads
 
 
 def _nodes(row) -> str:
     return ", ".join(str(int(v) + 1) for v in row)
 
 
-def _sets(file, blocks, groups, tri_blocks, triangles, used, warnings):
+def _sets(file, blocks, groups, tri_blocks, triangles, used, warnings,
+          quad_blocks=(), quads=None):
     """Regions, boundary sets and node groups from the file's groups.
 
-    Returns ``(regions, triangle_region, boundaries, node_groups)`` as in
-    :class:`ImportedMesh`, node numbers still 0-based.
+    Returns ``(regions, triangle_region, boundaries, node_groups,
+    quad_region)`` as in :class:`ImportedMesh`, node numbers still 0-based.
+    A mixed mesh's regions number its cells triangles first, then quads.
     """
     from .names import set_names
 
     if not groups:
-        return (), None, {}, {}
+        return (), None, {}, {}, None
     # one reader, one prefix: gmsh's groups or Triangle's regions
     names = set_names([raw for raw, _, _, _ in groups], groups[0][1], what="group",
                       file=file)
     start = {}                                     # triangle block -> first triangle
     offset = 0
     for b in tri_blocks:
+        start[b] = offset
+        offset += len(blocks[b][1])
+    for b in quad_blocks:                          # a mixed mesh: quads after them
         start[b] = offset
         offset += len(blocks[b][1])
 
@@ -417,7 +479,7 @@ def _sets(file, blocks, groups, tri_blocks, triangles, used, warnings):
     vertex_cells: dict[str, list] = {}
     for raw, _, b, cells in groups:
         kind, data = blocks[b]
-        if kind in _TRIANGLES:
+        if kind in _TRIANGLES + _QUADS:
             dims.setdefault(raw, set()).add(2)
             region_cells.setdefault(raw, []).append(cells + start[b])
         elif kind in _LINES:
@@ -430,34 +492,42 @@ def _sets(file, blocks, groups, tri_blocks, triangles, used, warnings):
         if len(ds) > 1:
             raise CaseError(f"group {raw!r} holds cells of dimensions "
                             f"{', '.join(map(str, sorted(ds)))}; a set is triangles "
-                            f"(a region), lines (a boundary) or points (a node group)",
+                            f"or quads (a region), lines (a boundary) or points (a "
+                            f"node group)",
                             file=file)
 
     regions: tuple = ()
     triangle_region = None
+    t_count = triangles.shape[0]
+    q_count = 0 if quads is None else quads.shape[0]
+    quad_region = None
     if region_cells:
-        t_count = triangles.shape[0]
-        triangle_region = np.full(t_count, -1, dtype=np.int32)
+        triangle_region = np.full(t_count + q_count, -1, dtype=np.int32)
         order = list(region_cells)
         for k, raw in enumerate(order):
             cells = np.concatenate(region_cells[raw])
             taken = triangle_region[cells] >= 0
             if taken.any():
                 t = int(cells[np.flatnonzero(taken)[0]])
+                what, key = ("triangle", f"triangles[{t}]") if t < t_count else \
+                    ("quad", f"quads[{t - t_count}]")
                 raise CaseError(f"is in groups {order[triangle_region[t]]!r} and {raw!r}; "
-                                f"a triangle belongs to one region", file=file,
-                                key=f"triangles[{t}]")
+                                f"a {what} belongs to one region", file=file, key=key)
             triangle_region[cells] = k
         regions = tuple(names[raw] for raw in order)
         missing = triangle_region < 0
         if missing.any():
             regions += ("domain",) if "domain" not in regions else ()
             triangle_region[missing] = regions.index("domain")
+        if q_count:                                # the quads' part, then the triangles'
+            quad_region = triangle_region[t_count:]
+            triangle_region = triangle_region[:t_count]
 
     boundaries = {}
     if line_cells:
         edges = {raw: np.concatenate(parts) for raw, parts in line_cells.items()}
-        counts = _side_counts(triangles, used.size, np.concatenate(list(edges.values())))
+        counts = _side_counts(triangles, used.size, np.concatenate(list(edges.values())),
+                              quads)
         at = 0
         for raw, e in edges.items():
             count = counts[at:at + e.shape[0]]
@@ -466,13 +536,14 @@ def _sets(file, blocks, groups, tri_blocks, triangles, used, warnings):
             missing = np.flatnonzero(count == 0)
             if missing.size:
                 i = int(missing[0])
-                raise CaseError(f"{label}: line {_nodes(e[i])} is no side of a triangle "
+                cell = "a triangle" + (" or quad" if q_count else "")
+                raise CaseError(f"{label}: line {_nodes(e[i])} is no side of {cell} "
                                 f"({missing.size:,} of its {e.shape[0]:,} lines are not)",
                                 file=file)
             inner = count == 2
             if inner.any():
                 warnings.append(f"{file}: {label}: {int(inner.sum()):,} of its "
-                                f"{e.shape[0]:,} lines lie between two triangles, not on "
+                                f"{e.shape[0]:,} lines lie between two cells, not on "
                                 f"the boundary; boundary sets hold boundary sides, so they "
                                 f"were left out")
                 e = e[~inner]
@@ -489,15 +560,16 @@ def _sets(file, blocks, groups, tri_blocks, triangles, used, warnings):
         inside = used[ids]
         if not inside.all():
             warnings.append(f"{file}: group {raw!r}: {int((~inside).sum()):,} of its points "
-                            f"are on no triangle; left out")
+                            f"are on no triangle{' or quad' if q_count else ''}; left out")
             ids = ids[inside]
         if ids.size:
             node_groups[names[raw]] = ids + 1
-    return regions, triangle_region, boundaries, node_groups
+    return regions, triangle_region, boundaries, node_groups, quad_region
 
 
-def _side_counts(triangles: np.ndarray, n_points: int, lines: np.ndarray) -> np.ndarray:
-    """How many triangles have each line (L, 2) as a side, (L,) int64.
+def _side_counts(triangles: np.ndarray, n_points: int, lines: np.ndarray,
+                 quads: np.ndarray | None = None) -> np.ndarray:
+    """How many triangles (and quads, (Q, 4)) have each line (L, 2) as a side, (L,) int64.
 
     Only the triangles with two corners on lines are looked at: the lines
     are a boundary's worth, the triangles millions.
@@ -509,6 +581,9 @@ def _side_counts(triangles: np.ndarray, n_points: int, lines: np.ndarray) -> np.
     hits += on_line[triangles[:, 2]]
     near = triangles[hits >= 2]
     sides = np.concatenate([near[:, [0, 1]], near[:, [1, 2]], near[:, [2, 0]]])
+    if quads is not None and quads.shape[0]:
+        near = quads[on_line[quads].sum(axis=1) >= 2]
+        sides = np.concatenate([sides] + [near[:, [k, (k + 1) % 4]] for k in range(4)])
     sides.sort(axis=1)
     keys = np.sort(sides[:, 0] * n_points + sides[:, 1])
     lines = np.sort(lines, axis=1)

@@ -21,21 +21,27 @@ DEFAULT_REGION = "domain"
 
 @dataclass(frozen=True, eq=False)
 class Entry:
-    """One ``fans`` or ``rings`` entry: a block of patches sharing counts.
+    """One ``fans`` or ``rings`` entry, or a mesh file's quads: patches sharing counts.
 
     Attributes
     ----------
-    kind : {"fan", "ring"}
+    kind : {"fan", "ring", "quad"}
+        ``"quad"``: four-corner patches with ``divisions`` on every side, each
+        refined into a structured ``n x n`` grid in either scheme (the quads
+        of a mixed mesh file, :mod:`quadmesh.input.convert`).
     n1, n2, n3 : (K,) int64
         Coarse triangle vertex ids; ``n3`` is the apex.  For a ring ``n3`` may
-        be -1 when both cut vertices have coordinates of their own.
+        be -1 when both cut vertices have coordinates of their own; a quad's
+        is -1.
     cut3, cut4 : (K,) int64
         Ring cut vertex ids ``N3`` (on n1 -> n3) and ``N4`` (on n2 -> n3);
-        for a fan they repeat ``n3``.
+        for a fan they repeat ``n3``.  A quad's corners are ``n1, n2, cut4,
+        cut3`` in boundary order.
     divisions : int
-        Divisions of the base ``n1 -> n2`` (and every edge of a fan).
+        Divisions of the base ``n1 -> n2`` (and every edge of a fan or a quad).
     layers : int
-        Divisions of a ring's sides; equals ``divisions`` for a fan.
+        Divisions of a ring's sides; equals ``divisions`` for a fan; 0 for a
+        quad (the shape ``(n, 0)``, whose four sides all have ``n``).
     key : tuple
         Key path of the entry in the case file, e.g. ``("rings", 0)``.
     form : str
@@ -196,6 +202,9 @@ class Case:
         for e in self.entries:
             counts = {}
             for name, value in (("divisions", e.divisions), ("layers", e.layers)):
+                if name == "layers" and e.kind == "quad":
+                    counts[name] = 0             # a quad has no layers
+                    continue
                 scaled, rem = divmod(value * divisions, old)
                 if rem or scaled % 2 or scaled <= 0:
                     exact = value * divisions / old

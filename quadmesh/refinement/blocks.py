@@ -27,6 +27,14 @@ boundary divisions but puts the irregular nodes only where they must be:
         |     /   \\      \\
         N1 - B1 --- B2 --- N2          (B1 B2 T: the middle triangle)
 
+* a **quad** (shape ``(n, 0)``: a mesh file's quadrilateral, ``n`` divisions
+  on every side) is one structured ``n x n`` block, in this scheme and in the
+  paper's (which has no split of its own for a quadrilateral)::
+
+        N3 ------- N4
+        |          |          block [N1, N2, N4, N3]
+        N1 ------- N2
+
 Only the coarse vertices (as many quads as coarse patches there) and the
 triangle centroids (three) are irregular.  A triangle gives ``3 (n/2)^2``
 quads, as in the paper; a trapezium gives ``t L + 3 L^2 / 4``.
@@ -50,23 +58,25 @@ from .lattice import (LatticeTemplate, PatchKernel, _rows_of, _side_faces, bilin
 
 
 def quad_count(n, layers):
-    """Quads of one patch: ``3 (n/2)^2`` for a triangle (``L = n``), else ``tL + 3L^2/4``."""
+    """Quads of one patch: ``3 (n/2)^2`` for a triangle (``L = n``), ``n^2`` for a
+    quad (``L = 0``), else ``tL + 3L^2/4``."""
     n = np.asarray(n)
     layers = np.asarray(layers)
     tri = 3 * (n // 2) ** 2
     trap = (n - layers) * layers + 3 * (layers // 2) ** 2
-    return np.where(layers == n, tri, trap)
+    return np.where(layers == n, tri, np.where(layers == 0, n * n, trap))
 
 
 def interior_node_count(n, layers):
     """Nodes strictly inside one patch: ``1 + quads - boundary/2`` (a disk).
 
-    The boundary has ``3n`` edges for a triangle and ``2n + L`` for a
-    trapezium; Euler's formula for a quad-meshed disk gives the rest.
+    The boundary has ``3n`` edges for a triangle, ``4n`` for a quad and
+    ``2n + L`` for a trapezium; Euler's formula for a quad-meshed disk gives
+    the rest (``(n - 1)^2`` for a quad).
     """
     n = np.asarray(n)
     layers = np.asarray(layers)
-    boundary = np.where(layers == n, 3 * n, 2 * n + layers)
+    boundary = np.where(layers == n, 3 * n, np.where(layers == 0, 4 * n, 2 * n + layers))
     return 1 + quad_count(n, layers) - boundary // 2
 
 
@@ -113,6 +123,11 @@ def _triangle(lay: _Layout, p1: int, p2: int, p3: int, m12: int, m23: int,
 def _layout(n: int, layers: int) -> tuple[_Layout, list[list[int]]]:
     """The blocks of one patch and its four sides as vertex chains."""
     lay = _Layout()
+    if layers == 0:                                  # a quad: one n x n block
+        n1, n2, n4, n3 = (lay.vertex(k, j) for k, j in ((0, 0), (0, n), (n, n), (n, 0)))
+        lay.block(lay.chain(n1, n2, divisions=n), lay.chain(n2, n4, divisions=n),
+                  lay.chain(n4, n3, divisions=n), lay.chain(n3, n1, divisions=n), n, n)
+        return lay, [[n1, n2], [n2, n4], [n4, n3], [n3, n1]]
     if layers == n:
         h = n // 2
         p1, p2, p3 = lay.vertex(0, 0), lay.vertex(0, n), lay.vertex(n, 0)
@@ -156,7 +171,7 @@ def _chain_ids(lay: _Layout, first: dict, chain: list[int]) -> np.ndarray:
 def _blocks(n: int, layers: int):
     """Lattice coordinates (nl, 2) of the local nodes, the block grids (tuple of
     (dv + 1, du + 1) local-id arrays, ``grid[q, p]``), the corners (4,) and sides."""
-    if n < 2 or n % 2 or layers < 2 or layers % 2 or layers > n:
+    if n < 2 or n % 2 or (layers < 2 and layers != 0) or layers % 2 or layers > n:
         raise ValueError(f"bad patch shape n={n}, layers={layers}")
     lay, side_chains = _layout(n, layers)
     kj = [np.array(lay.kj, dtype=np.float64)]
@@ -193,6 +208,14 @@ def _blocks(n: int, layers: int):
     return np.concatenate(kj), tuple(grids), corners, sides
 
 
+def side_divisions(n: int, layers: int) -> np.ndarray:
+    """Divisions (4,) of sides ``N1N2, N2N4, N4N3, N3N1`` of an ``(n, L)`` patch:
+    ``n, L, n - L, L``, and ``n`` on every side of a quad (``L = 0``)."""
+    if layers == 0:
+        return np.array([n, n, n, n])
+    return np.array([n, layers, n - layers, layers])
+
+
 @lru_cache(maxsize=64)
 def template(n: int, layers: int) -> LatticeTemplate:
     """The cached template of one ``(n, L)`` patch in the blocks scheme.
@@ -219,7 +242,7 @@ def template(n: int, layers: int) -> LatticeTemplate:
     rows = _rows_of(slots)
     return LatticeTemplate(
         n=n, layers=layers, k=k, j=j, weights=weights, corners=corners, sides=sides,
-        side_divisions=np.array([n, layers, n - layers, layers]), interior=interior,
+        side_divisions=side_divisions(n, layers), interior=interior,
         centroid_weights=np.zeros((0, 4)), six_node=np.zeros((0, 6), dtype=np.int64),
         quads=quads, boundary=boundary, block_weights=weights[interior],
         block_quads=block_quads, boundary_slots=slots, boundary_columns=columns,

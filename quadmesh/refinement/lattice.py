@@ -155,9 +155,14 @@ def bilinear_weights(n: int, layers: int, k: np.ndarray, j: np.ndarray) -> np.nd
 
     Row ``k`` lies at fraction ``s = k/L`` between base and top and is divided
     uniformly: ``r = j / (n - k)`` (the apex row of a triangle has one node).
+    A quad patch (``layers = 0``, :mod:`quadmesh.blocks`) has ``n + 1`` rows
+    of ``n + 1`` nodes: ``s = k/n``, ``r = j/n``.
     """
-    s = k / layers
-    r = j / np.maximum(n - k, 1)
+    if layers == 0:
+        s, r = k / n, j / n
+    else:
+        s = k / layers
+        r = j / np.maximum(n - k, 1)
     out = np.empty((k.shape[0], 4))
     np.multiply(1 - r, 1 - s, out=out[:, 0])
     np.multiply(r, 1 - s, out=out[:, 1])

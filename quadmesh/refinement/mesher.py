@@ -10,7 +10,9 @@ Global node numbering (documented, stable):
    the centroids of its six-node triangles (in quad order); for
    ``scheme="blocks"`` its interior nodes in block-template order
    (:mod:`quadmesh.blocks`: block vertices, block-edge nodes, then each
-   block's inner nodes row-major).
+   block's inner nodes row-major).  A quad patch (shape ``(n, 0)``, a mesh
+   file's quadrilateral) is the blocks scheme's ``n x n`` grid in both
+   schemes: its inner nodes row-major from ``N1 N2``.
 
 Quads are numbered patch by patch in case order, each patch in template order
 (paper: band by band from the base, three quads per six-node triangle; blocks:
@@ -83,7 +85,13 @@ def patch_counts(topo: Topology, scheme: str | None = None):
 def _shape_counts(scheme: str, n: np.ndarray, L: np.ndarray):
     if scheme == "paper":
         six = lattice.six_node_count(n, L)
-        return lattice.interior_node_count(n, L), six, 3 * six
+        interior, quads = lattice.interior_node_count(n, L), 3 * six
+        quad = L == 0
+        if quad.any():                 # quad patches: the n x n grid of either scheme
+            six = np.where(quad, 0, six)
+            interior = np.where(quad, (n - 1) ** 2, interior)
+            quads = np.where(quad, n * n, quads)
+        return interior, six, quads
     return (blocks.interior_node_count(n, L), np.zeros_like(n),
             blocks.quad_count(n, L))
 
@@ -96,6 +104,30 @@ def counts(topo: Topology, scheme: str | None = None) -> Counts:
     return Counts(nodes=v + edge_nodes + interior + centroids,
                   quads=quads, vertices=v, edge_nodes=edge_nodes,
                   interior_nodes=interior, centroids=centroids)
+
+
+def scheme_kernel(scheme: str):
+    """``kernel(n, L)`` of ``scheme``: :func:`quadmesh.lattice.kernel` or
+    :func:`quadmesh.blocks.kernel`, and the blocks grid for a quad patch
+    (``L = 0``) in both."""
+    if scheme == "blocks":
+        return blocks.kernel
+    return _paper_kernel
+
+
+def scheme_template(scheme: str):
+    """``template(n, L)`` of ``scheme``, as :func:`scheme_kernel` picks kernels."""
+    if scheme == "blocks":
+        return blocks.template
+    return _paper_template
+
+
+def _paper_kernel(n: int, layers: int):
+    return blocks.kernel(n, 0) if layers == 0 else lattice.kernel(n, layers)
+
+
+def _paper_template(n: int, layers: int):
+    return blocks.template(n, 0) if layers == 0 else lattice.template(n, layers)
 
 
 def _checked_scheme(scheme: str | None, topo: Topology) -> str:
@@ -124,7 +156,7 @@ def refine(topo: Topology, *, max_quads: int | None = None,
     n_v = topo.vertex_ids.size
 
     interior, centroids, patch_quads = patch_counts(topo, scheme)
-    kernel = lattice.kernel if scheme == "paper" else blocks.kernel
+    kernel = scheme_kernel(scheme)
     # node and quad numbers in the outputs' index dtype (int32 up to 2^31):
     # these tables are alive, next to the topology, while the outputs fill
     edge_start = _exclusive_cumsum(topo.edge_divisions - 1, n_v, index)
@@ -153,8 +185,7 @@ def refine(topo: Topology, *, max_quads: int | None = None,
     curved = None
     if topo.curved is not None:
         from .curved import bend, mesh_curved_sides
-        bend(topo, points, quads, patch, quad_start,
-             lattice.template if scheme == "paper" else blocks.template)
+        bend(topo, points, quads, patch, quad_start, scheme_template(scheme))
         curved = mesh_curved_sides(topo)
     sets = mesh_sets(topo, quad_start, patch, kernel)
     mesh = QuadMesh(points=points, quads=quads, patch=patch, name=topo.case.name,
@@ -193,6 +224,7 @@ def _exact_patches(topo: Topology, quad_start: np.ndarray, patch_quads: np.ndarr
     size = np.maximum(np.abs(base).max(axis=1), np.abs(xy[:, 3] - xy[:, 0]).max(axis=1))
     exact = np.abs(gap).max(axis=1) <= _AFFINE_TOL * size
     exact &= patch_quads > 0
+    exact &= L > 0                      # a quad patch is a grid, not the paper's split
     ids = np.flatnonzero(exact)
     start = quad_start.astype(np.int64)
     stop = start + patch_quads.astype(np.int64)

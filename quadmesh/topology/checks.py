@@ -40,6 +40,8 @@ class _Checker:
         self.warnings: list[str] = []
         shapes = {(e.divisions, e.layers) for e in case.entries}
         self.uniform = next(iter(shapes)) if len(shapes) == 1 else None
+        #: quad patches (shape (n, 0)) have n divisions on all four sides
+        self.any_quad = any(e.kind == "quad" for e in case.entries)
 
     # -- locating errors -------------------------------------------------
     def label(self, p: int) -> str:
@@ -172,7 +174,7 @@ class _Checker:
         bad = np.flatnonzero(tiny)
         if bad.size:
             p = int(bad[0])
-            kind = "trapezium" if pt.is_ring[p] else "triangle"
+            kind = ("quad" if pt.is_quad[p] else "trapezium") if pt.is_ring[p] else "triangle"
             corner_ids = ids[point_of_corner[p]]
             shown = ", ".join(str(int(i)) for i in
                               (corner_ids if pt.is_ring[p] else corner_ids[:3]))
@@ -205,6 +207,12 @@ class _Checker:
             if bad.size:
                 p = int(ring[bad[0]])
                 shown = ", ".join(map(str, ids[point_of_corner[p]].tolist()))
+                if pt.is_quad[p]:
+                    raise self.error_at(
+                        p, f"quad with nodes {shown} is not strictly convex (a corner "
+                           f"angle of 180 degrees or more, or its sides cross); each "
+                           f"quad becomes a bilinear grid, which needs a convex "
+                           f"quadrilateral")
                 raise self.error_at(
                     p, f"trapezium N1 N2 N4 N3 = ({shown}) is not strictly convex; its "
                        f"cut vertices N3/N4 must lie across from the base so the four "
@@ -219,11 +227,13 @@ class _Checker:
         pt = self.pt
         if self.uniform is not None:              # one (n, L) for every patch
             n, L = self.uniform
-            if n == L:                            # triangles: every real side has n
+            if n == L or L == 0:                  # triangles, quads: every real side has n
                 return np.broadcast_to(np.int64(n), sides.shape)
             return np.array([n, L, n - L, L], dtype=np.int64)[sides & 3]
         k, p = sides & 3, sides >> 2
         n, L = pt.divisions[p], pt.layers[p]
+        if self.any_quad:                         # a quad's sides all have n
+            return np.where((k == 0) | pt.is_quad[p], n, np.where(k == 2, n - L, L))
         return np.where(k == 0, n, np.where(k == 2, n - L, L))
 
     def unique_edges(self, corners, vertex_ids):
@@ -238,6 +248,9 @@ class _Checker:
         n_p, n_v = corners.shape[0], vertex_ids.size
         bits = max(1, int(n_v - 1).bit_length())     # n_v < 2^31: a key fits int64
         div = (pt.divisions, pt.layers, pt.divisions - pt.layers, pt.layers)
+        if self.any_quad:                         # a quad's sides all have n
+            side_l = np.where(pt.is_quad, pt.divisions, pt.layers)
+            div = (pt.divisions, side_l, pt.divisions - pt.layers, side_l)
         # The real sides (a triangle's top has collapsed: 0 divisions), column
         # by column, keyed (low << bits | high): sorting the keys groups sides
         # by edge in (low, high) order.  One argsort of the keys (np.unique

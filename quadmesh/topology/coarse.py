@@ -8,7 +8,9 @@ a set of closed loops.  Everything is array code over all patches at once.
 
 Patch corners are kept as ``N1, N2, N4, N3`` (the counter-clockwise boundary
 order of a trapezium); a triangle is the trapezium with ``L = n`` whose top side
-has collapsed to the apex: ``n1, n2, n3, n3``.
+has collapsed to the apex: ``n1, n2, n3, n3``.  A quad patch (a mesh file's
+quadrilateral) has four given corners like a ring with its cut vertices, and
+``n`` divisions on every side: its shape is ``(n, L = 0)``.
 """
 
 from __future__ import annotations
@@ -39,7 +41,8 @@ class Topology:
     corners : (P, 4) int32 (int64 from 2^31 vertices)
         Vertex indices of each patch's ``N1, N2, N4, N3``, counter-clockwise.
     divisions, layers : (P,) int64
-        Base divisions ``n`` and side divisions ``L`` (``L = n`` for a triangle).
+        Base divisions ``n`` and side divisions ``L`` (``L = n`` for a triangle,
+        ``L = 0`` for a quad patch, whose four sides all have ``n``).
     patch_entry, patch_position : (P,) int32 (int64 from 2^31 patches)
         Which case entry, and which position in it, each patch comes from.
     reoriented : (P,) bool
@@ -101,6 +104,11 @@ class Topology:
     def is_triangle(self) -> np.ndarray:
         return self.layers == self.divisions
 
+    @property
+    def is_quad(self) -> np.ndarray:
+        """Quad patches (shape ``(n, 0)``: an ``n x n`` grid), (P,) bool."""
+        return self.layers == 0
+
     def patch_label(self, p: int) -> str:
         entry = self.case.entries[int(self.patch_entry[p])]
         return f"{entry.label}[{int(self.patch_position[p])}]"
@@ -139,8 +147,16 @@ class PatchLabels(Sequence):
         return self._topo.patch_label(int(p) % len(self))
 
 
+#: Entry kinds whose patches have four corners of their own.
+_FOUR_CORNERS = ("ring", "quad")
+
+
 class _Patches:
-    """All patches of a case as flat arrays (before validation)."""
+    """All patches of a case as flat arrays (before validation).
+
+    ``is_ring`` marks the four-corner patches (rings and quads), ``is_quad``
+    the quads among them.
+    """
 
     def __init__(self, case: Case) -> None:
         entries = case.entries
@@ -155,7 +171,9 @@ class _Patches:
             self.n1, self.n2, self.n3, self.c3, self.c4 = e.n1, e.n2, e.n3, e.cut3, e.cut4
             self.divisions = np.broadcast_to(np.int64(e.divisions), (p,))
             self.layers = np.broadcast_to(np.int64(e.layers), (p,))
-            self.is_ring = np.broadcast_to(e.kind == "ring", (p,))
+            # (a quad has four given corners, as a ring with its cut vertices)
+            self.is_ring = np.broadcast_to(e.kind in _FOUR_CORNERS, (p,))
+            self.is_quad = np.broadcast_to(e.kind == "quad", (p,))
             return
         index = _index_dtype(int(sizes.sum()))
         self.entry = np.repeat(np.arange(len(entries), dtype=index), sizes)
@@ -169,7 +187,8 @@ class _Patches:
         self.c4 = cat([e.cut4 for e in entries])
         self.divisions = np.repeat([e.divisions for e in entries], sizes).astype(np.int64)
         self.layers = np.repeat([e.layers for e in entries], sizes).astype(np.int64)
-        self.is_ring = np.repeat([e.kind == "ring" for e in entries], sizes)
+        self.is_ring = np.repeat([e.kind in _FOUR_CORNERS for e in entries], sizes)
+        self.is_quad = np.repeat([e.kind == "quad" for e in entries], sizes)
 
 
 class _IdLookup:

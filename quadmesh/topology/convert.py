@@ -28,21 +28,50 @@ def mesh_topology(case: Case):
         raise CaseError(hanging, file=exc.file, key=exc.key) from None
     turned = topo.reoriented
     count, total = int(np.count_nonzero(turned)), topo.n_patches
+    cells = _cell_words(case)
     if count == total:
         # one orientation, the other way round: the mesh seen from -z
         note = next(i for i, w in enumerate(topo.warnings) if "reoriented" in w)
-        topo.warnings[note] = (f"{case.file}: all {total:,} triangles turn clockwise (the "
+        topo.warnings[note] = (f"{case.file}: all {total:,} {cells} turn clockwise (the "
                                f"mesh is seen from -z); each was turned round")
     elif count:
         minority = turned if 2 * count <= total else ~turned
         t = int(np.flatnonzero(minority)[0])
-        entry = case.entries[0]
-        nodes = ", ".join(str(int(c[t])) for c in (entry.n1, entry.n2, entry.n3))
-        raise CaseError(f"triangle with nodes {nodes} is inverted: "
-                        f"{min(count, total - count):,} of {total:,} triangles turn the "
+        entry = case.entries[int(topo.patch_entry[t])]
+        i = int(topo.patch_position[t])
+        corners = (entry.n1, entry.n2, entry.n3) if entry.kind != "quad" else \
+            (entry.n1, entry.n2, entry.cut4, entry.cut3)
+        nodes = ", ".join(str(int(c[i])) for c in corners)
+        what = "quad" if entry.kind == "quad" else "triangle"
+        raise CaseError(f"{what} with nodes {nodes} is inverted: "
+                        f"{min(count, total - count):,} of {total:,} {cells} turn the "
                         f"other way round from the rest", file=case.file,
-                        key=f"triangles[{t}]")
+                        key=f"{entry.label}[{i}]")
     return topo
+
+
+def _cell_words(case: Case) -> str:
+    """What a converted mesh's patches are called: triangles, quads, or both."""
+    kinds = {e.kind for e in case.entries}
+    if "quad" not in kinds:
+        return "triangles"
+    return "quads" if len(kinds) == 1 else "cells (triangles and quads)"
+
+
+def _cell_sides(case: Case):
+    """Every side of every cell as point indices (S, 2), with the entry and
+    position of its cell (S,) each: triangles 3 sides, quads 4."""
+    ids = case.point_ids
+    sides, entry_of, position = [], [], []
+    for k, entry in enumerate(case.entries):           # triangles, quads
+        corners = (entry.n1, entry.n2, entry.n3) if entry.kind != "quad" else \
+            (entry.n1, entry.n2, entry.cut4, entry.cut3)
+        cell = np.stack([np.searchsorted(ids, c) for c in corners], axis=1)
+        m = cell.shape[1]
+        sides += [cell[:, [j, (j + 1) % m]] for j in range(m)]
+        entry_of.append(np.full(m * cell.shape[0], k))
+        position.append(np.tile(np.arange(cell.shape[0]), m))
+    return np.concatenate(sides), np.concatenate(entry_of), np.concatenate(position)
 
 
 def _hanging_node(case: Case) -> str | None:
@@ -54,17 +83,21 @@ def _hanging_node(case: Case) -> str | None:
     from .geometry import COINCIDENT, _domain_size
     from .checks import _box_pairs
 
-    entry = case.entries[0]
     ids, xy = case.point_ids, case.point_xy
-    tri = np.stack([np.searchsorted(ids, entry.n1), np.searchsorted(ids, entry.n2),
-                    np.searchsorted(ids, entry.n3)], axis=1)
-    sides = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
-    owner = np.tile(np.arange(tri.shape[0]), 3)
+    if len(case.entries) == 1:
+        entry = case.entries[0]
+        tri = np.stack([np.searchsorted(ids, entry.n1), np.searchsorted(ids, entry.n2),
+                        np.searchsorted(ids, entry.n3)], axis=1)
+        sides = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
+        owner = np.tile(np.arange(tri.shape[0]), 3)
+        owner_entry = np.zeros_like(owner)
+    else:                                        # a mixed mesh: triangles and quads
+        sides, owner_entry, owner = _cell_sides(case)
     low, high = sides.min(axis=1), sides.max(axis=1)
     key = low * ids.size + high
     _, inverse, count = np.unique(key, return_inverse=True, return_counts=True)
     single = count[inverse.ravel()] == 1
-    edges, owner = sides[single], owner[single]
+    edges, owner, owner_entry = sides[single], owner[single], owner_entry[single]
     nodes = np.unique(edges)
     tol = COINCIDENT * _domain_size(xy)
     a, b = xy[edges[:, 0]], xy[edges[:, 1]]
@@ -87,7 +120,10 @@ def _hanging_node(case: Case) -> str | None:
     k = int(inside[0])
     node, side, t = int(ids[v[k]]), ids[edges[e[k]]], int(owner[e[k]])
     at = xy[v[k]]
+    cell = case.entries[int(owner_entry[e[k]])]
+    what = "quad" if cell.kind == "quad" else "triangle"
+    cells = _cell_words(case)
     return (f"node {node} at ({at[0]:.6g}, {at[1]:.6g}) hangs on the side ({side[0]}, "
-            f"{side[1]}) of triangles[{t}]: it is a corner of the triangles on one side "
-            f"of that edge but not of the triangle on the other (a hanging node); a "
+            f"{side[1]}) of {cell.label}[{t}]: it is a corner of the {cells} on one side "
+            f"of that edge but not of the {what} on the other (a hanging node); a "
             f"conforming mesh has the same nodes along an edge from both sides")
