@@ -477,7 +477,8 @@ class _NullFile:
                    "(.vtu .vtk .msh .inp .csv). Repeat for several files.")
 @click.option("--divisions", "-n", type=int, default=None, metavar="N",
               help="Divisions of every triangle edge (even): 3 (N/2)^2 quads per "
-                   "triangle.  [default: 2, three quads per triangle]")
+                   "triangle, N^2 per input quad.  [default: 2, three quads per "
+                   "triangle]")
 @write_options
 @click.option("--scheme", type=click.Choice(SCHEMES), default="paper",
               help="Refinement of each triangle: the paper's six-node-triangle split, "
@@ -501,7 +502,9 @@ def convert(mesh_file, outputs, divisions, element_type, msh_version, max_quads,
     MESH is any triangle mesh meshio reads (Gmsh .msh 2.2 and 4.1, .vtu,
     .vtk, .obj, .ply, .off, ...) or Triangle's .node/.ele pair.  Every
     triangle is a coarse patch of the paper's split: 3 quads at the default
-    --divisions 2, 12 at 4; shared edges stay shared.  Gmsh physical groups
+    --divisions 2, 12 at 4; shared edges stay shared.  A mixed mesh's quads
+    become N x N grids (4 quads at --divisions 2), conforming with the
+    triangles' quads.  Gmsh physical groups
     and cell sets carry over: triangle groups as regions, line groups as
     boundary sets, point groups as node groups (names lower-cased, other
     characters '-', 'group-' before a name not starting with a letter).

@@ -81,8 +81,8 @@ class Result:
     area : float
         The mesh's area (sum of its quads' areas).
     source : dict or None
-        For a converted triangle mesh: ``{"file", "triangles", "nodes"}`` of
-        the input.
+        For a converted mesh: ``{"file", "triangles", "quads", "nodes"}`` of
+        the input (``quads``: a mixed mesh's quadrilaterals, else 0).
     sets : dict
         Every named set with its size: ``{"boundaries": {name: {"kind",
         "sides", "nodes"}}, "nodes": {name: count}, "regions": {name: quads}}``.
@@ -333,7 +333,9 @@ def pipeline(
                   fields=fields, smoothing=smoothing, bandwidth=band, outputs=written,
                   seconds=clock.seconds, warnings=warnings, area=area, sets=sets,
                   source=None if source is None else
-                  {"file": source, "triangles": topo.n_patches,
+                  {"file": source,
+                   "triangles": topo.n_patches - int(topo.is_quad.sum()),
+                   "quads": int(topo.is_quad.sum()),
                    "nodes": int(case.point_ids.size)})
 
 

@@ -50,6 +50,8 @@ SAMPLES = {
     "outline-quarter-plate-layers": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
     # another tool's triangle mesh, through 'quadmesh convert' (Gmsh groups as sets)
     "plate-gmsh.msh": ((), "left-edge, 1, 2", "hole, P, 1."),
+    # a mixed triangle/quad mesh (Gmsh recombined half of it): quad patches
+    "plate-mixed-gmsh.msh": ((), "left-edge, 1, 2", "right-edge, P, -1.\nhole, P, 1."),
     "plate-hole-circle-graded": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
     # CAD drawings given directly (examples/drawings/make_bracket.py)
     "../examples/drawings/bracket.dxf": (("--size", "4"), "bolt-holes, 1, 2", "slot, P, 1."),

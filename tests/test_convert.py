@@ -1,9 +1,10 @@
 """quadmesh convert: other tools' triangle meshes to all-quad meshes (issue 14).
 
 The meshes come from the gmsh package (a plate with a hole and physical
-groups), from meshio (the same triangles in every format it writes), by hand
-(Triangle's .node/.ele, and every bad mesh), and from hypothesis (Delaunay
-triangulations of random points).
+groups; the same plate half triangles, half recombined quads), from meshio
+(the same triangles in every format it writes), by hand (Triangle's
+.node/.ele, mixed triangle/quad meshes, and every bad mesh), and from
+hypothesis (Delaunay triangulations of random points).
 """
 
 from __future__ import annotations
@@ -279,12 +280,6 @@ def test_bad_missing_file(tmp_path):
     assert "no such file" in _error(tmp_path / "none.msh")
 
 
-def test_bad_quads(tmp_path):
-    points = np.vstack([SQUARE, [[2, 0], [2, 1]]])
-    path = _msh(tmp_path, points, [("triangle", FAN), ("quad", np.array([[1, 5, 6, 2]]))])
-    assert "quad" in _error(path)
-
-
 def test_bad_volume_cells(tmp_path):
     points = np.hstack([SQUARE, np.zeros((5, 1))])
     path = _msh(tmp_path, points, [("triangle", FAN), ("tetra", np.array([[0, 1, 2, 4]]))])
@@ -464,3 +459,323 @@ def test_calculix_runs_a_converted_mesh(tmp_path, order):
     rows = [line.split() for line in (tmp_path / "job.dat").read_text().splitlines()]
     u = np.array([r[1:3] for r in rows if len(r) >= 3 and r[0].isdigit()], dtype=float)
     assert np.isfinite(u).all() and np.abs(u).max() > 0
+
+
+# --------------------------------------------------------------------------
+# mixed triangle/quad meshes: each quad an n x n grid, conforming with the
+# triangles' quads by the numbering
+
+
+def _mixed_plate(path, version: str = "4.1", size: float = 0.15) -> None:
+    """A 2 x 1 plate, a hole of radius 0.2 at (0.5, 0.5): the left half (with
+    the hole) triangles, the right half recombined into quads by Gmsh; surface
+    groups 'Tri Part' and 'Quad Part', curve groups 'Left Edge', 'Right Edge'
+    (on quad sides) and 'Hole'.  (cases/plate-mixed-gmsh.msh is this, 4.1.)"""
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        occ = gmsh.model.occ
+        left = occ.addRectangle(0, 0, 0, 1, 1)
+        right = occ.addRectangle(1, 0, 0, 1, 1)
+        disk = occ.addDisk(0.5, 0.5, 0, 0.2, 0.2)
+        occ.cut([(2, left)], [(2, disk)])
+        occ.fragment([(2, left)], [(2, right)])
+        occ.synchronize()
+        tri, quad = [], []
+        for _, t in gmsh.model.getEntities(2):
+            x, _, _ = occ.getCenterOfMass(2, t)
+            (quad if x > 1 else tri).append(t)
+        for t in quad:
+            gmsh.model.mesh.setRecombine(2, t)
+        gmsh.model.addPhysicalGroup(2, tri, name="Tri Part")
+        gmsh.model.addPhysicalGroup(2, quad, name="Quad Part")
+        edges = {"Left Edge": [], "Right Edge": [], "Hole": []}
+        for _, t in gmsh.model.getEntities(1):
+            x, y, _ = occ.getCenterOfMass(1, t)
+            if abs(x - 0.5) < 1e-9 and abs(y - 0.5) < 1e-9:
+                edges["Hole"].append(t)
+            elif abs(x) < 1e-9:
+                edges["Left Edge"].append(t)
+            elif abs(x - 2) < 1e-9:
+                edges["Right Edge"].append(t)
+        for name, tags in edges.items():
+            gmsh.model.addPhysicalGroup(1, tags, name=name)
+        gmsh.option.setNumber("Mesh.MeshSizeMax", size)
+        gmsh.model.mesh.generate(2)
+        gmsh.option.setNumber("Mesh.MshFileVersion", float(version))
+        gmsh.write(str(path))
+    finally:
+        gmsh.finalize()
+
+
+@pytest.fixture(scope="module")
+def mixed_plates(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("mixed")
+    out = {}
+    for version in ("4.1", "2.2"):
+        out[version] = folder / f"mixed-{version}.msh"
+        _mixed_plate(out[version], version)
+    return out
+
+
+def _cell_counts(path) -> tuple[int, int]:
+    src = meshio.read(path)
+    count = lambda kind: sum(len(b.data) for b in src.cells if b.type == kind)  # noqa: E731
+    return count("triangle"), count("quad")
+
+
+@pytest.mark.parametrize("version", ["4.1", "2.2"])
+@pytest.mark.parametrize("out_version", ["4.1", "2.2"])
+def test_mixed_gmsh_groups_survive(mixed_plates, version, out_version, tmp_path):
+    triangles, quads = _cell_counts(mixed_plates[version])
+    assert triangles > 0 and quads > 0
+    source = _gmsh_groups(mixed_plates[version])
+    case, topo, mesh = _convert(mixed_plates[version])
+    check_mesh(mesh, topo, holes=1)
+    assert topo.n_patches == triangles + quads and int(topo.is_quad.sum()) == quads
+    assert mesh.n_quads == 3 * triangles + 4 * quads
+    assert mesh.region_names == ("tri-part", "quad-part")
+    assert np.bincount(mesh.region).tolist() == [3 * triangles, 4 * quads]
+    out = tmp_path / "quads.msh"
+    io.write(out, mesh, msh_version=out_version)
+    back = _gmsh_groups(out)
+    # every line of a boundary group is two sides at n = 2, on triangles or quads
+    for name, group in (("left-edge", "Left Edge"), ("right-edge", "Right Edge"),
+                        ("hole", "Hole")):
+        assert back[(1, name)] == 2 * source[(1, group)] > 0, name
+    assert back[(2, "tri-part")] == 3 * source[(2, "Tri Part")] == 3 * triangles
+    assert back[(2, "quad-part")] == 4 * source[(2, "Quad Part")] == 4 * quads
+    assert back[(1, "hole-1")] == back[(1, "hole")]
+
+
+@pytest.mark.parametrize("scheme", ["paper", "blocks"])
+def test_mixed_counts_scale_with_divisions(mixed_plates, scheme):
+    from quadmesh.refinement.mesher import counts
+
+    triangles, quads = _cell_counts(mixed_plates["4.1"])
+    for n in (2, 4, 6):
+        _, topo, mesh = _convert(mixed_plates["4.1"], n, scheme=scheme)
+        assert mesh.n_quads == counts(topo, scheme).quads == \
+            3 * (n // 2) ** 2 * triangles + n * n * quads
+        check_mesh(mesh, topo, holes=1, scheme=scheme)
+
+
+#: A unit square quad (nodes 1-4) beside two triangles (nodes 2, 5, 6, 3).
+MIXED_POINTS = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [2, 0], [2, 1]], dtype=float)
+MIXED_QUAD = np.array([[0, 1, 2, 3]])
+MIXED_TRIANGLES = np.array([[1, 4, 5], [1, 5, 2]])
+
+
+def _mixed_vtu(tmp_path, points=MIXED_POINTS, quads=MIXED_QUAD, triangles=MIXED_TRIANGLES,
+               name="mixed.vtu"):
+    path = tmp_path / name
+    cells = [("quad", quads)] + ([("triangle", triangles)] if len(triangles) else [])
+    meshio.write(path, meshio.Mesh(np.hstack([points, np.zeros((len(points), 1))]), cells))
+    return path
+
+
+@pytest.mark.parametrize("scheme", ["paper", "blocks"])
+@pytest.mark.parametrize("n", [2, 4])
+def test_mixed_by_hand_conforms(tmp_path, scheme, n):
+    """The quad's side (2, 3) and the triangles' get the same n + 1 nodes."""
+    _, topo, mesh = _convert(_mixed_vtu(tmp_path), n, scheme=scheme)
+    check_mesh(mesh, topo, holes=0, scheme=scheme)
+    assert mesh.n_quads == n * n + 2 * 3 * (n // 2) ** 2
+    quad_nodes = np.unique(mesh.quads[topo.is_quad[mesh.patch]])
+    tri_nodes = np.unique(mesh.quads[~topo.is_quad[mesh.patch]])
+    shared = np.intersect1d(quad_nodes, tri_nodes)
+    assert shared.size == n + 1
+    assert np.allclose(mesh.points[shared, 0], 1.0)
+    np.testing.assert_allclose(np.sort(mesh.points[shared, 1]), np.linspace(0, 1, n + 1))
+    # the quad's grid: n x n quads of area 1 / n^2
+    np.testing.assert_allclose(mesh.quad_areas()[topo.is_quad[mesh.patch]], 1 / n**2)
+
+
+def test_quads_only(tmp_path):
+    points = np.array([[0, 0], [1, 0], [2, 0], [0, 1], [1, 1.2], [2, 1]], dtype=float)
+    path = _mixed_vtu(tmp_path, points, np.array([[0, 1, 4, 3], [1, 2, 5, 4]]), [])
+    _, topo, mesh = _convert(path, 4)
+    check_mesh(mesh, topo, holes=0)
+    assert mesh.n_quads == 2 * 16 and topo.is_quad.all()
+
+
+def test_mixed_all_clockwise_is_turned_round(tmp_path):
+    path = _mixed_vtu(tmp_path, quads=MIXED_QUAD[:, ::-1], triangles=MIXED_TRIANGLES[:, ::-1])
+    topo = mesh_topology(read_triangle_mesh(path).case())
+    assert [w for w in topo.warnings if "clockwise" in w] == [
+        f"{path}: all 3 cells (triangles and quads) turn clockwise (the mesh is seen "
+        f"from -z); each was turned round"]
+    check_mesh(refine(topo), topo, holes=0)
+
+
+def test_mixed_second_order_cells(tmp_path):
+    """quad8 cells are taken by their corners, with a warning."""
+    points = np.vstack([MIXED_POINTS, [[0.5, 0], [1, 0.5], [0.5, 1], [0, 0.5]]])
+    path = tmp_path / "quad8.vtu"
+    meshio.write(path, meshio.Mesh(np.hstack([points, np.zeros((10, 1))]),
+                                   [("quad8", np.array([[0, 1, 2, 3, 6, 7, 8, 9]])),
+                                    ("triangle", MIXED_TRIANGLES)]))
+    assert any("second-order quads" in w for w in read_triangle_mesh(path).warnings)
+    _, topo, mesh = _convert(path)
+    check_mesh(mesh, topo, holes=0)
+    assert mesh.n_quads == 4 + 6
+
+
+def test_bad_mixed_inverted_quad(tmp_path):
+    points = np.vstack([MIXED_POINTS, [[3, 0], [3, 1]]])
+    quads = np.array([[0, 1, 2, 3], [5, 7, 6, 4]])        # the second turns clockwise
+    text = _error(_mixed_vtu(tmp_path, points, quads))
+    assert "quad with nodes 6, 8, 7, 5 is inverted" in text and "quads[1]" in text
+
+
+def test_bad_mixed_inverted_triangle(tmp_path):
+    text = _error(_mixed_vtu(tmp_path, triangles=np.array([[1, 4, 5], [1, 2, 5]])))
+    assert "triangle with nodes 2, 3, 6 is inverted" in text and "triangles[1]" in text
+
+
+def test_bad_mixed_zero_area_quad(tmp_path):
+    points = np.vstack([MIXED_POINTS, [[3, 0], [4, 0]]])
+    quads = np.array([[0, 1, 2, 3], [4, 6, 7, 4 + 0]])
+    quads[1] = [4, 6, 7, 1]                               # 2, 5, 7, 8 all on y = 0
+    text = _error(_mixed_vtu(tmp_path, points, quads))
+    assert "quad" in text and "zero area" in text and "quads[1]" in text
+
+
+@pytest.mark.parametrize("corner, order, words", [
+    ((0.3, 0.3), [0, 1, 2, 3], "not strictly convex"),         # a dart
+    ((0.0, 1.0), [0, 1, 3, 2], "two of its sides cross"),      # a symmetric bow-tie
+    ((0.2, 1.4), [0, 1, 3, 2], "not strictly convex"),         # a lopsided bow-tie
+], ids=["dart", "bow-tie", "lopsided-bow-tie"])
+def test_bad_mixed_non_convex_quad(tmp_path, corner, order, words):
+    # the quad's fourth corner moved inside, or its corners taken out of order
+    points = MIXED_POINTS.copy()
+    points[3] = corner
+    text = _error(_mixed_vtu(tmp_path, points, np.array([order])))
+    assert words in text and "quads[0]" in text
+
+
+def test_bad_mixed_hanging_node(tmp_path):
+    # the triangles' side x = 1 has a node at (1, 0.5) that the quad lacks
+    points = np.vstack([MIXED_POINTS, [[1, 0.5]]])
+    triangles = np.array([[1, 4, 6], [6, 4, 5], [6, 5, 2]])
+    text = _error(_mixed_vtu(tmp_path, points, triangles=triangles))
+    assert "hanging node" in text and "node 7 at (1, 0.5)" in text and "quads[0]" in text
+
+
+def test_bad_mixed_non_manifold_edge(tmp_path):
+    # a second quad on the quad's side (2, 3): three cells on that edge
+    points = np.vstack([MIXED_POINTS, [[1.5, 0.2], [1.5, 0.8]]])
+    quads = np.array([[0, 1, 2, 3], [1, 6, 7, 2]])
+    text = _error(_mixed_vtu(tmp_path, points, quads))
+    assert "edge (2, 3)" in text and "3 patches" in text and "quads[" in text
+
+
+def test_bad_mixed_node_reference(tmp_path):
+    text = _error(_mixed_vtu(tmp_path, quads=np.array([[0, 1, 2, 9]])))
+    assert "node 10" in text and "quads[0]" in text
+
+
+def test_bad_mixed_collapsed_quad(tmp_path):
+    text = _error(_mixed_vtu(tmp_path, quads=np.array([[0, 1, 2, 2]])))
+    assert "names a node twice" in text and "quads[0]" in text
+
+
+def test_bad_mixed_cell_in_two_regions():
+    """A quad in two surface groups (Gmsh 4.1 can say so; 2.2's one tag cannot),
+    through the checks every reader's cells and groups go through."""
+    from quadmesh.input.convert import _imported
+
+    blocks = [("triangle", MIXED_TRIANGLES), ("quad", MIXED_QUAD)]
+    groups = [("a", "group", 0, np.array([0, 1])), ("a", "group", 1, np.array([0])),
+              ("b", "group", 1, np.array([0]))]
+    with pytest.raises(QuadmeshError) as info:
+        _imported("m.msh", "m", MIXED_POINTS, blocks, groups)
+    text = str(info.value)
+    assert "a quad belongs to one region" in text and "quads[0]" in text
+
+
+def test_cli_convert_mixed(mixed_plates, tmp_path):
+    """Every later stage composes with quad patches: smoothing of both schemes
+    (the blocks one level by level), second order, renumbering, the writers."""
+    import json
+
+    triangles, quads = _cell_counts(mixed_plates["4.1"])
+    for options in (["--scheme", "blocks", "--smooth", "-n", "4"],
+                    ["--smooth", "--order", "2", "--renumber", "rcm"],
+                    ["--order", "2", "--quad9", "--scheme", "blocks"]):
+        outs = [tmp_path / f"m{ext}" for ext in (".vtu", ".msh", ".inp", ".csv")]
+        if "--quad9" in options:
+            outs = outs[:2]
+        result = _cli("convert", mixed_plates["4.1"], "--json", *options,
+                      *[a for o in outs for a in ("-o", o)])
+        assert result.exit_code == 0, result.output
+        summary = json.loads(result.stdout)
+        n = 4 if "-n" in options else 2
+        assert summary["quads"] == 3 * (n // 2) ** 2 * triangles + n * n * quads
+        assert summary["input"]["triangles"] == triangles
+        assert summary["input"]["quads"] == quads
+        assert summary["quality"]["n_invalid"] == 0
+        np.testing.assert_allclose(summary["area"], 2 - np.pi * 0.04, rtol=2e-2)
+        if "--scheme" in options and "--smooth" in options:
+            assert summary["smooth"]["levels"] == [2, 4]
+        back = meshio.read(outs[0])
+        kind = "quad9" if "--quad9" in options else "quad8" if "--order" in options else "quad"
+        assert [b.type for b in back.cells] == [kind]
+        assert back.cells[0].data.shape[0] == summary["quads"]
+
+
+def test_mixed_multilevel_smoothing_of_a_large_mesh(tmp_path):
+    """Over 20k quads, the blocks scheme smooths level by level: the quad
+    patches' grids are nested as the triangles' blocks are."""
+    from quadmesh.improve.multilevel import smooth_blocks
+    from quadmesh.measure.quality import scaled_jacobian
+
+    path = tmp_path / "mixed.msh"
+    _mixed_plate(path, size=0.15)
+    _, topo, mesh = _convert(path, 12, scheme="blocks")
+    assert mesh.n_quads > 20_000
+    smoothed, report = smooth_blocks(topo, mesh)
+    assert report.levels == (2, 6, 12)
+    check_mesh(smoothed, topo, holes=1, scheme="blocks", patch_areas=False)
+    assert scaled_jacobian(smoothed.points, smoothed.quads).min() >= \
+        scaled_jacobian(mesh.points, mesh.quads).min()
+
+
+def test_bundled_mixed_gmsh_plate():
+    """cases/plate-mixed-gmsh.msh (the combination test's mixed input)."""
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parent.parent / "cases" / "plate-mixed-gmsh.msh"
+    triangles, quads = _cell_counts(path)
+    case, topo, mesh = _convert(path)
+    check_mesh(mesh, topo, holes=1)
+    assert mesh.n_quads == 3 * triangles + 4 * quads
+    assert list(mesh.boundary_sets) == ["outer", "hole-1", "left-edge", "right-edge", "hole"]
+    assert mesh.region_names == ("tri-part", "quad-part")
+
+
+@pytest.mark.parametrize("n, ratio", [(4, 2), (12, 3), (8, 4)])
+def test_quad_patch_grid_is_nested(n, ratio):
+    """A quad patch's fine grid is its coarse grid cut r x r: the prolongation
+    gives every fine node's lattice position from the coarse nodes'."""
+    from quadmesh.refinement import blocks
+
+    fine, coarse = blocks.template(n, 0), blocks.template(n // ratio, 0)
+    nodes, weights = blocks.prolongation(n, 0, ratio)
+    for fine_c, coarse_c in ((fine.k, coarse.k), (fine.j, coarse.j)):
+        np.testing.assert_allclose((weights * coarse_c[nodes]).sum(axis=1) * ratio, fine_c,
+                                   atol=1e-12)
+    assert fine.quads.shape[0] == n * n and list(fine.side_divisions) == [n] * 4
+
+
+def test_cli_convert_bad_mixed_exits_2(tmp_path):
+    points = MIXED_POINTS.copy()
+    points[3] = (0.3, 0.3)                        # the quad is a dart
+    path = _mixed_vtu(tmp_path, points)
+    out = tmp_path / "out.msh"
+    result = _cli("convert", path, "-o", out)
+    assert result.exit_code == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"Error: {path}: quads[0]:")
+    assert "not strictly convex" in lines[0]
+    assert not out.exists() and list(tmp_path.iterdir()) == [path]

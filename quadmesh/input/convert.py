@@ -543,7 +543,8 @@ def _sets(file, blocks, groups, tri_blocks, triangles, used, warnings,
             inner = count == 2
             if inner.any():
                 warnings.append(f"{file}: {label}: {int(inner.sum()):,} of its "
-                                f"{e.shape[0]:,} lines lie between two cells, not on "
+                                f"{e.shape[0]:,} lines lie between two "
+                                f"{'cells' if q_count else 'triangles'}, not on "
                                 f"the boundary; boundary sets hold boundary sides, so they "
                                 f"were left out")
                 e = e[~inner]

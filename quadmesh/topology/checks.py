@@ -178,8 +178,10 @@ class _Checker:
             corner_ids = ids[point_of_corner[p]]
             shown = ", ".join(str(int(i)) for i in
                               (corner_ids if pt.is_ring[p] else corner_ids[:3]))
+            why = "collinear or coincide" if kind != "quad" else \
+                "collinear or coincide, or two of its sides cross"
             raise self.error_at(p, f"{kind} ({shown}) has zero area (its corners are "
-                                   f"collinear or coincide)")
+                                   f"{why})")
         clockwise = area < 0
         del area, tiny
         self.reoriented = clockwise
