@@ -779,3 +779,44 @@ def test_cli_convert_bad_mixed_exits_2(tmp_path):
     assert len(lines) == 1 and lines[0].startswith(f"Error: {path}: quads[0]:")
     assert "not strictly convex" in lines[0]
     assert not out.exists() and list(tmp_path.iterdir()) == [path]
+
+
+def test_cli_convert_mixed_max_quads(mixed_plates, tmp_path):
+    """--max-quads is checked against the closed form, quad patches included."""
+    triangles, quads = _cell_counts(mixed_plates["4.1"])
+    total = 12 * triangles + 16 * quads                  # n = 4
+    out = tmp_path / "m.vtu"
+    result = _cli("convert", mixed_plates["4.1"], "-n", 4, "--max-quads", total - 1, "-o", out)
+    assert result.exit_code == 2 and f"{total:,} quads" in result.stderr
+    assert not out.exists()
+    result = _cli("convert", mixed_plates["4.1"], "-n", 4, "--max-quads", total, "-o", out)
+    assert result.exit_code == 0 and out.exists()
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), rows=st.integers(1, 6), columns=st.integers(1, 6),
+       divisions=st.sampled_from([2, 4]), scheme=st.sampled_from(["paper", "blocks"]),
+       clockwise=st.booleans())
+def test_random_mixed_grids(tmp_path_factory, seed, rows, columns, divisions, scheme,
+                            clockwise):
+    """Jittered grids, each cell a quad or two triangles (either diagonal) at
+    random: every invariant, and n^2 quads per quad, 3 (n/2)^2 per triangle."""
+    rng = np.random.default_rng(seed)
+    ids = np.arange((rows + 1) * (columns + 1)).reshape(rows + 1, columns + 1)
+    y, x = np.meshgrid(np.arange(rows + 1.0), np.arange(columns + 1.0), indexing="ij")
+    points = np.stack([x.ravel(), y.ravel()], axis=1) + rng.uniform(-0.2, 0.2, (ids.size, 2))
+    a, b, c, d = (v.ravel() for v in (ids[:-1, :-1], ids[:-1, 1:], ids[1:, 1:], ids[1:, :-1]))
+    kind = rng.integers(0, 3, a.size)              # 0: quad, 1 and 2: the two diagonals
+    quads = np.stack([a, b, c, d], axis=1)[kind == 0]
+    one, two = kind == 1, kind == 2
+    triangles = np.concatenate([np.stack([a, b, c], axis=1)[one], np.stack([a, c, d], axis=1)[one],
+                                np.stack([a, b, d], axis=1)[two], np.stack([b, c, d], axis=1)[two]])
+    if clockwise:
+        quads, triangles = quads[:, ::-1], triangles[:, ::-1]
+    path = tmp_path_factory.mktemp("mixed-grid") / "g.vtu"
+    cells = [(k, v) for k, v in (("quad", quads), ("triangle", triangles)) if len(v)]
+    meshio.write(path, meshio.Mesh(np.hstack([points, np.zeros((ids.size, 1))]), cells))
+    _, topo, mesh = _convert(path, divisions, scheme=scheme)
+    check_mesh(mesh, topo, holes=0, scheme=scheme)
+    assert mesh.n_quads == divisions**2 * len(quads) + 3 * (divisions // 2) ** 2 * len(triangles)
+    assert topo.reoriented.all() == clockwise
