@@ -820,3 +820,24 @@ def test_random_mixed_grids(tmp_path_factory, seed, rows, columns, divisions, sc
     check_mesh(mesh, topo, holes=0, scheme=scheme)
     assert mesh.n_quads == divisions**2 * len(quads) + 3 * (divisions // 2) ** 2 * len(triangles)
     assert topo.reoriented.all() == clockwise
+
+
+@pytest.mark.parametrize("n", [2, 4])
+def test_mixed_quality_summary_agrees(n):
+    """The summary's exact path covers the triangles only (a quad patch is a
+    grid, not the paper's split): it agrees with the full metrics pass."""
+    from pathlib import Path
+
+    from quadmesh.measure import quality as Q
+
+    path = Path(__file__).resolve().parent.parent / "cases" / "plate-mixed-gmsh.msh"
+    _, topo, mesh = _convert(path, n)
+    assert Q.summary_path(mesh) == "mixed"
+    assert int(mesh.exact.weights.sum()) == 3 * (n // 2) ** 2 * int((~topo.is_quad).sum())
+    got, ref = Q.summary_of_mesh(mesh), Q.summary(Q.metrics(mesh.points, mesh.quads))
+    assert set(got) == set(ref)
+    for key, want in ref.items():
+        if isinstance(want, float):
+            assert abs(got[key] - want) <= 1e-12 * abs(want) + 1e-300, key
+        else:
+            assert got[key] == want, key

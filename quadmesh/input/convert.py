@@ -48,8 +48,8 @@ Groups
 
 Refused, one line each (:class:`~quadmesh.errors.CaseError`, exit 2):
     a file meshio cannot read; no triangles (nor quads); polygon or 3-D
-    cells; quads that are not strictly convex; nodes out of the plane (``z`` not one value); a cell naming a node
-    that does not exist; zero-area triangles; inverted triangles (some turn
+    cells; nodes out of the plane (``z`` not one value); a cell naming a node
+    that does not exist; a quad naming a node twice, or not strictly convex; zero-area triangles; inverted triangles (some turn
     clockwise against the rest -- when all do, the mesh is seen from -z and
     every triangle is turned round, with one warning); a triangle in two
     regions; a line of a set that is no triangle side.
