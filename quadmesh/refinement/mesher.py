@@ -413,11 +413,12 @@ def _check_positive(topo: Topology, mesh: QuadMesh) -> None:
     """A distorted four-corner ring can fold its lattice: refuse, naming it.
 
     Triangles and rings with derived cut vertices are affine images of the
-    paper's lattice and cannot fold; only rings with given cut vertices are
-    checked.
+    paper's lattice and cannot fold, nor can the grid of a strictly convex
+    quad patch; only rings with given cut vertices are checked.
     """
     case = topo.case
-    given = ~topo.is_triangle
+    # (a quad patch was checked strictly convex: its bilinear grid cannot fold)
+    given = ~topo.is_triangle & ~topo.is_quad
     ring = np.flatnonzero(given)
     if not ring.size:                 # only triangles (the many-patch case)
         return
