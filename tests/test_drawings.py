@@ -185,15 +185,15 @@ def test_polyline_and_spline_and_ellipse(tmp_path):
     case = load_case(tmp_path / "p.dxf", size=0.1)
     assert [b.name for b in case.boundaries] == ["poly", "top", "left", "ell"]
     ellipse = [s for s in case.domain.holes[0].segments]
-    assert all(s.kind == "line" for s in ellipse) and len(ellipse) >= 20
+    assert [s.kind for s in ellipse] == ["curve"] and len(ellipse[0].points) >= 20
     t = np.linspace(0, 1, 100_001)[:, None]
     curve = ((1 - t) ** 3 * bezier[0] + 3 * t * (1 - t) ** 2 * bezier[1]
              + 3 * t ** 2 * (1 - t) * bezier[2] + t ** 3 * bezier[3])
     cap = 0.5 * float(np.sum(curve[:-1, 0] * curve[1:, 1] - curve[1:, 0] * curve[:-1, 1])
                       + (curve[-1, 0] * curve[0, 1] - curve[0, 0] * curve[-1, 1]))
     exact = 8 + cap - math.pi * 0.5 * 0.25
-    # chords of ~0.1 on curvature radii >= 0.125: sagittas <= 0.01
-    assert abs(case.domain.area() - exact) < 0.03
+    # fine polylines (sagitta 1e-3 of the size) on a perimeter of about 7
+    assert abs(case.domain.area() - exact) < 1e-3
     mesh_of(case)
 
 
@@ -270,7 +270,10 @@ def test_svg_part(tmp_path):
     kinds = {s.name: {t.kind for t in loop.segments} for loop in case.domain.loops
              for s in loop.segments}
     assert kinds["pin"] == kinds["dot"] == {"arc"} and kinds["slot"] == {"arc", "line"}
-    assert kinds["oval"] == {"line"} and kinds["squashed"] == {"line"}   # flattened
+    # flattened: the four elliptical arcs of each are one closed curve
+    curves = {s.name: s for loop in case.domain.loops for s in loop.segments
+              if s.kind == "curve"}
+    assert set(curves) == {"oval", "squashed"} and all(c.closed for c in curves.values())
     mesh = mesh_of(case)
     # y is negated: the pin at SVG (30, 25) is at (30, -25); the plate spans y in [-45, -5]
     pin = mesh.points[side_nodes(mesh, "pin")]
@@ -287,8 +290,8 @@ def test_svg_part(tmp_path):
         mesh.points[:, 1].min() == pytest.approx(-45)
     exact_holes = math.pi * 25 + (10 * 4 + math.pi * 4) + 0.5 * 10 * 10 \
         + math.pi * 18 + math.pi * 8 + math.pi * 9
-    # flattened ellipses lose at most a chord error each (their chords are ~size)
-    assert abs(case.domain.area() - (3200 - exact_holes)) < 1.0
+    # flattened ellipses: 512 fine points per quarter
+    assert abs(case.domain.area() - (3200 - exact_holes)) < 1e-3
     assert any("one SVG user unit is 1 mm" in w for w in case.warnings)
 
 
@@ -524,3 +527,92 @@ def test_loose_entities_in_any_order_and_direction(sides, jitter, rnd, with_arc)
     assert len(domain.holes) == 1 and len(domain.outer.segments) == sides
     assert {s.name for s in domain.outer.segments} == {"edge"}
     assert domain.holes[0].segments[0].name == "hole"
+
+
+# --------------------------------------------------------------------------
+# flattened curves mesh at the n of their size (issue 14)
+
+ELL_C, ELL_A, ELL_B = (1.2, 1.0), 0.5, 0.25
+TOP = np.array([(4, 2), (3, 2.6), (1, 2.6), (0, 2)], dtype=float)
+
+
+def curved_plate_dxf(path, hole="ellipse"):
+    """A 4 x 2 plate whose top edge is a cubic SPLINE, with an ELLIPSE hole (or
+    a CIRCLE of the same extent)."""
+    doc = ezdxf.new()
+    msp = doc.modelspace()
+    msp.add_line((0, 2), (0, 0))
+    msp.add_line((0, 0), (4, 0))
+    msp.add_line((4, 0), (4, 2))
+    msp.add_open_spline(TOP, degree=3, dxfattribs={"layer": "top"})
+    if hole == "ellipse":
+        msp.add_ellipse(ELL_C, major_axis=(ELL_A, 0), ratio=ELL_B / ELL_A,
+                        dxfattribs={"layer": "ell"})
+    else:
+        msp.add_circle(ELL_C, ELL_A, dxfattribs={"layer": "ell"})
+    doc.saveas(path)
+    return path
+
+
+def _bezier(t):
+    t = np.asarray(t)[:, None]
+    return ((1 - t) ** 3 * TOP[0] + 3 * t * (1 - t) ** 2 * TOP[1]
+            + 3 * t ** 2 * (1 - t) * TOP[2] + t ** 3 * TOP[3])
+
+
+def curved_plate_area() -> float:
+    c = _bezier(np.linspace(0, 1, 200_001))
+    cap = 0.5 * float(np.sum(c[:-1, 0] * c[1:, 1] - c[1:, 0] * c[:-1, 1])
+                      + (c[-1, 0] * c[0, 1] - c[0, 0] * c[-1, 1]))
+    return 8 + cap - math.pi * ELL_A * ELL_B
+
+
+def _sides(mesh, name):
+    sides = mesh.boundary_sets[name]
+    q, s = sides[:, 0], sides[:, 1]
+    return mesh.points[mesh.quads[q, s]], mesh.points[mesh.quads[q, (s + 1) % 4]]
+
+
+def test_flattened_curves_mesh_at_the_n_of_their_size(tmp_path):
+    """An ELLIPSE hole and a SPLINE edge are each one outline segment: the
+    outline gets the n a circle of the same extent gets (not n = 2), its nodes
+    lie on the curves, and the area is within the chord error."""
+    from scipy.spatial import cKDTree
+
+    size = 0.02
+    case = load_case(curved_plate_dxf(tmp_path / "e.dxf"), size=size)
+    circle = load_case(curved_plate_dxf(tmp_path / "c.dxf", hole="circle"), size=size)
+    assert case.divisions == circle.divisions == 8
+    assert [s.kind for s in case.domain.holes[0].segments] == ["curve"]
+    mesh = mesh_of(case)
+    kappa = {"ell": ELL_A / ELL_B ** 2, "top": 3.0}    # largest curvatures (top: < 3)
+    th = np.linspace(0, 2 * np.pi, 400_001)          # points 1e-5 apart: gaps to 1e-10
+    exact = {"ell": np.stack([ELL_C[0] + ELL_A * np.cos(th), ELL_C[1] + ELL_B * np.sin(th)],
+                             axis=1),
+             "top": _bezier(np.linspace(0, 1, 400_001))}
+    bound = 0.0
+    for name in ("ell", "top"):
+        a, b = _sides(mesh, name)
+        chord = np.hypot(*(b - a).T)
+        assert chord.max() < 1.6 * size                 # the sides are the size ...
+        # ... and every node lies on the curve, within a side's sagitta
+        gap, _ = cKDTree(exact[name]).query(np.concatenate([a, b]))
+        assert gap.max() <= size ** 2 * kappa[name] / 8
+        bound += float((chord ** 3 * kappa[name] / 12).sum())
+    assert abs(quad_area(mesh) - curved_plate_area()) <= bound
+
+
+def test_flattened_svg_ellipse_meshes_at_its_n(tmp_path):
+    """An SVG ellipse (four elliptical arcs) is one closed curve; n is not 2."""
+    (tmp_path / "e.svg").write_text(
+        '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 40 20">'
+        '<rect id="plate" x="0" y="0" width="40" height="20"/>'
+        '<ellipse id="oval" cx="12" cy="10" rx="5" ry="2.5"/></svg>')
+    case = load_case(tmp_path / "e.svg", size=0.25)
+    assert case.divisions == 8           # the hole's extent 10 / 4 >= 8 * 0.25
+    mesh = mesh_of(case)
+    a, b = _sides(mesh, "oval")
+    p = np.concatenate([a, b]) - (12, -10)
+    # on the ellipse: the implicit function, scaled to a distance, below a sagitta
+    gap = np.abs(np.hypot(p[:, 0] / 5, p[:, 1] / 2.5) - 1) * 2.5
+    assert gap.max() <= 0.25 ** 2 * (5 / 2.5 ** 2) / 8

@@ -139,6 +139,12 @@ def decompose(domain: Domain, divisions: int, *, error=None) -> Decomposition:
         if k not in circles:
             circles[k] = (segment, [])
         circles[k][1].append(pairs[seg == s])
+    for s, segment in enumerate(bs.segments):        # a handful of segments
+        if segment.kind == "curve":
+            sel = seg == s
+            for circle, edges in _curve_circles(segment, bs.t0[order][sel],
+                                                bs.t1[order][sel], pairs[sel]):
+                circles.setdefault(circle, (segment, []))[1].append(edges)
     for (cx, cy, r), (segment, parts) in circles.items():
         curves.append(Curve(center=np.array([cx, cy]), radius=r,
                             edges=np.concatenate(parts), key=segment.key))
@@ -152,6 +158,28 @@ def decompose(domain: Domain, divisions: int, *, error=None) -> Decomposition:
     return Decomposition(point_ids=ids, point_xy=cm.points, entry=entry,
                          curves=tuple(curves), boundaries=boundaries,
                          triangles=int(tri.shape[0]), segment_edges=segment_edges)
+
+
+def _curve_circles(segment, t0: np.ndarray, t1: np.ndarray, pairs: np.ndarray):
+    """``((cx, cy, r), edges (1, 2))`` for each coarse edge of a curve
+    (parameters ``t0``, ``t1`` (K,)): the circle through its two ends and the
+    curve's point midway, which the mesh nodes of the edge then follow (an
+    edge the curve leaves straight, to 1e-9 of its length, stays a chord)."""
+    p0, pm, p1 = (segment.at(t) for t in (t0, 0.5 * (t0 + t1), t1))
+    u, w = p1 - p0, pm - p0
+    cross = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]
+    chord = np.hypot(u[:, 0], u[:, 1])
+    bent = np.abs(cross) > 1e-9 * chord * chord
+    uu, ww = (u * u).sum(axis=1), (w * w).sum(axis=1)
+    den = np.where(bent, 2.0 * cross, 1.0)
+    # the circumcentre of p0, p1, pm relative to p0
+    cx = (w[:, 1] * uu - u[:, 1] * ww) / den
+    cy = (u[:, 0] * ww - w[:, 0] * uu) / den
+    center = p0 + np.stack([cx, cy], axis=1)
+    radius = np.hypot(cx, cy)
+    for k in np.flatnonzero(bent).tolist():
+        yield ((float(center[k, 0]), float(center[k, 1]), float(radius[k])),
+               pairs[k:k + 1])
 
 
 # --------------------------------------------------------------------------

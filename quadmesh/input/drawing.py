@@ -1,8 +1,9 @@
 """Outlines from drawings: loose curves assembled into a :class:`~quadmesh.outline.Domain`.
 
 The drawing readers (:mod:`quadmesh.dxf`, :mod:`quadmesh.svg`) turn each
-entity or element into :class:`Piece` s -- straight lines, circular arcs and
-closed circles, each labelled with the entity it came from and the boundary
+entity or element into :class:`Piece` s -- straight lines, circular arcs,
+closed circles and flattened curves (ellipses, splines, Bezier curves: one
+piece each, a fine polyline the outline keeps whole), each labelled with the entity it came from and the boundary
 set it belongs to.  This module joins them into loops end to end (ends closer
 than the tolerance are one point), decides which loop is the outer one (the
 largest), and runs the outline checks, so that a drawing yields exactly the
@@ -23,7 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .outline import Domain, Loop, Segment, _fmt, _loop_area, _reversed, first_crossing
+from .outline import (Domain, Loop, Segment, _fmt, _loop_area, _reversed, first_crossing,
+    with_ends)
 
 #: Default end-point tolerance, as a fraction of the drawing's extent.
 DEFAULT_TOLERANCE = 1e-6
@@ -50,9 +52,10 @@ class Piece:
 
     Attributes
     ----------
-    kind : {"line", "arc", "circle"}
+    kind : {"line", "arc", "circle", "curve", "closed curve"}
     start, end : (2,) float64
-        End points (a circle's are its point at ``theta0``).
+        End points (a circle's are its point at ``theta0``, a closed curve's
+        its first point).
     center : (2,) float64 or None
     radius : float
     theta0, theta1 : float
@@ -61,6 +64,8 @@ class Piece:
         The entity it came from, for errors: ``"LINE #2A on layer 'outer'"``.
     name : str or None
         The boundary set it belongs to (a mapped layer name or SVG id).
+    points : (K, 2) float64 or None
+        A curve's fine polyline, ``start`` to ``end``.
     """
 
     kind: str
@@ -72,9 +77,13 @@ class Piece:
     radius: float = 0.0
     theta0: float = 0.0
     theta1: float = 0.0
+    points: np.ndarray | None = None
 
     def segment(self, forward: bool = True) -> Segment:
         key = (self.entity,)
+        if self.kind in ("curve", "closed curve"):
+            pts = self.points if forward else self.points[::-1].copy()
+            return Segment("curve", pts[0], pts[-1], name=self.name, key=key, points=pts)
         if self.kind == "line":
             a, b = (self.start, self.end) if forward else (self.end, self.start)
             return Segment("line", a, b, name=self.name, key=key)
@@ -83,6 +92,8 @@ class Piece:
         return Segment("arc", a, b, self.center, self.radius, t0, t1, self.name, key)
 
     def midpoint(self) -> np.ndarray:
+        if self.kind in ("curve", "closed curve"):
+            return self.segment().at(np.array([0.5]))[0]
         if self.kind == "line":
             return 0.5 * (self.start + self.end)
         t = 0.5 * (self.theta0 + self.theta1)
@@ -151,34 +162,32 @@ def polyline(points, closed: bool, entity: str, name: str | None) -> list[Piece]
     return [line(pts[i], pts[(i + 1) % len(pts)], entity, name) for i in ends]
 
 
-def flatten(curve, length: float, size: float, entity: str, name: str | None,
-            closed: bool = False) -> list[Piece]:
-    """Chords of about ``size`` along a curve: ``curve(t)`` gives points (K, 2) at
-    parameters t (K,) in [0, 1]; ``length`` is (about) its length."""
-    count = max(1 if not closed else 3, math.ceil(length / size - 1e-9))
-    if count > MAX_CHORDS:
+def curve(points, size: float, entity: str, name: str | None,
+          closed: bool = False) -> Piece:
+    """A flattened curve through its fine polyline ``points`` (K, 2) (sagitta far
+    below ``size``): one piece, which the outline cuts into coarse edges and
+    the mesh follows (:class:`quadmesh.input.outline.Segment`).  ``closed``:
+    the curve returns to its start (its last point is made its first).
+
+    Refuses a curve that chords of ``size`` would cut into more than
+    :data:`MAX_CHORDS` (a bound on time and memory).
+    """
+    pts = np.array(points, dtype=np.float64)
+    length = float(np.hypot(*np.diff(pts, axis=0).T).sum()) if len(pts) > 1 else 0.0
+    if length / size > MAX_CHORDS:
         raise DrawingError(f"flattening this curve of length {length:.6g} to the size "
-                           f"{size:g} takes {count:,} chords, more than "
+                           f"{size:g} takes {math.ceil(length / size):,} chords, more than "
                            f"{MAX_CHORDS:,}; give a larger size", entity)
-    t = np.linspace(0.0, 1.0, count + 1)
-    pts = np.asarray(curve(t), float)
+    # fine points closer than rounding to their neighbour are one point
+    keep = np.ones(len(pts), dtype=bool)
+    keep[1:] = np.hypot(*np.diff(pts, axis=0).T) > 1e-12 * max(length, 1e-300)
+    pts = pts[keep] if keep.sum() >= 2 else pts[[0, -1]]
     if closed:
-        pts = pts[:-1]
-    return polyline(pts, closed, entity, name)
-
-
-def even_parameters(points: np.ndarray):
-    """``curve(t)`` for :func:`flatten` along a fine polyline (K, 2), by arc length."""
-    step = np.hypot(*np.diff(points, axis=0).T)
-    s = np.concatenate([[0.0], np.cumsum(step)])
-    total = s[-1]
-
-    def curve(t):
-        at = np.asarray(t) * total
-        return np.stack([np.interp(at, s, points[:, 0]), np.interp(at, s, points[:, 1])],
-                        axis=1)
-
-    return curve, float(total)
+        if len(pts) < 4:
+            raise DrawingError("a closed curve needs more points", entity)
+        pts[-1] = pts[0]
+        return Piece("closed curve", pts[0].copy(), pts[0].copy(), entity, name, points=pts)
+    return Piece("curve", pts[0].copy(), pts[-1].copy(), entity, name, points=pts)
 
 
 # --------------------------------------------------------------------------
@@ -200,6 +209,8 @@ def build_domain(pieces: list[Piece], size: float,
                            f"{MAX_PIECES:,}")
     ends = np.array([[p.start, p.end] for p in pieces])          # (P, 2, 2)
     scale = float(np.ptp(ends.reshape(-1, 2), axis=0).max())
+    scale = max([scale] + [float(np.ptp(p.points, axis=0).max()) for p in pieces
+                           if p.points is not None])
     if scale == 0.0:
         scale = max((p.radius for p in pieces), default=0.0)
     if not scale > 0:
@@ -242,8 +253,9 @@ def _assemble(pieces: list[Piece], ends: np.ndarray, tol: float) -> list[list]:
     """Loops as lists of ``(piece index, forward)``, each in walking order."""
     from scipy.spatial import cKDTree
 
-    closed = [i for i, p in enumerate(pieces) if p.kind == "circle"]
-    open_ = np.array([i for i, p in enumerate(pieces) if p.kind != "circle"], dtype=np.int64)
+    closed = [i for i, p in enumerate(pieces) if p.kind in ("circle", "closed curve")]
+    open_ = np.array([i for i, p in enumerate(pieces)
+                      if p.kind not in ("circle", "closed curve")], dtype=np.int64)
     loops = [[(i, True)] for i in closed]
     if open_.size == 0:
         return loops
@@ -330,11 +342,9 @@ def _joined(segs: tuple[Segment, ...]) -> tuple[Segment, ...]:
     for i in range(m):
         s, t = out[i], out[(i + 1) % m]
         p = s.end if s.kind == "arc" or t.kind != "arc" else t.start
-        out[i] = Segment(s.kind, s.start, p, s.center, s.radius, s.theta0, s.theta1,
-                         s.name, s.key)
+        out[i] = with_ends(s, s.start, p)
         t = out[(i + 1) % m]
-        out[(i + 1) % m] = Segment(t.kind, p, t.end, t.center, t.radius, t.theta0,
-                                   t.theta1, t.name, t.key)
+        out[(i + 1) % m] = with_ends(t, p, t.end)
     return tuple(out)
 
 

@@ -4,7 +4,9 @@ Model-space entities become :class:`~quadmesh.drawing.Piece` s:
 
 - LINE; ARC and CIRCLE (true circular arcs: the mesh nodes lie on them);
 - LWPOLYLINE and 2-D POLYLINE, whose bulges are true arcs; 3-D POLYLINE;
-- SPLINE and ELLIPSE, flattened to chords of about the mesh size.
+- SPLINE and ELLIPSE, flattened finely (a sagitta of :data:`FINE` times the
+  size) into one curve each, which the outline cuts like any segment and the
+  mesh nodes follow.
 
 Each layer is a boundary set named by :func:`quadmesh.names.set_name` (the
 default layer ``0`` is ``layer-0``); ``layers`` keeps only the layers named
@@ -21,7 +23,7 @@ import math
 import numpy as np
 
 from .drawing import (MAX_CHORDS, DrawingError, _check_count, arc, bulge_arc, build_domain,
-    check_file_size, even_parameters, flatten, line, polyline)
+    check_file_size, curve, line, polyline)
 from .names import set_names
 
 SUPPORTED = ("LINE", "ARC", "CIRCLE", "LWPOLYLINE", "POLYLINE", "SPLINE", "ELLIPSE")
@@ -34,7 +36,7 @@ MM_PER_UNIT = {1: 25.4, 2: 304.8, 3: 1_609_344.0, 4: 1.0, 5: 10.0, 6: 1000.0,
                14: 100.0, 15: 1e4, 16: 1e5, 17: 1e12, 18: 1.495978707e14,
                19: 9.4607304725808e18, 20: 3.0856775814913673e19}
 #: Fine flattening of splines and ellipses (their sagitta, as a fraction of the
-#: size) before they are cut into chords of about the size.
+#: size): the polyline the outline's curve follows.
 FINE = 1e-3
 
 
@@ -186,8 +188,7 @@ def _pieces(e, label: str, name: str, size: float) -> list:
         if fine.shape[0] < 2:
             raise DrawingError("has no extent", label)
         closed = bool(np.abs(fine[0] - fine[-1]).max() <= 1e-9 * np.ptp(fine, axis=0).max())
-        curve, length = even_parameters(fine)
-        return flatten(curve, length, size, label, name, closed=closed)
+        return [curve(fine, size, label, name, closed=closed)]
     raise DrawingError(f"{kind} entities are not supported (only "
                        f"{', '.join(SUPPORTED)}); leave its layer out with "
                        f"dxf_layers:", label)

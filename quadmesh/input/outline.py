@@ -42,11 +42,19 @@ _CIRCLE_KEYS = ("center", "radius")
 
 @dataclass(frozen=True, eq=False)
 class Segment:
-    """One piece of a loop: a straight line or a circular arc.
+    """One piece of a loop: a straight line, a circular arc, or a flattened curve.
+
+    A ``"curve"`` is a drawing's ellipse, spline or Bezier curve, kept whole as
+    its fine polyline (``points``, with a sagitta far below the size) so that
+    the outline cuts it into coarse edges of the coarse spacing like any other
+    segment; each coarse edge then follows the circle through its ends and the
+    curve's point midway (:mod:`quadmesh.input.decompose`), so the mesh nodes
+    lie on the curve (to the circle's distance from it, third order in the
+    edge length), not on chords.
 
     Attributes
     ----------
-    kind : {"line", "arc"}
+    kind : {"line", "arc", "curve"}
     start, end : (2,) float64
         End points, in the loop's direction.
     center : (2,) float64 or None
@@ -59,6 +67,9 @@ class Segment:
         Boundary name given in the case (``name:`` on the item or its loop).
     key : tuple
         Key path of the item in the case file, for errors.
+    points : (K, 2) float64 or None
+        A curve's fine polyline from ``start`` to ``end`` (equal for a closed
+        curve); its parameter ``t`` is the fraction of its length.
     """
 
     kind: str
@@ -70,16 +81,45 @@ class Segment:
     theta1: float = 0.0
     name: str | None = None
     key: tuple = ()
+    points: np.ndarray | None = None
 
     @property
     def length(self) -> float:
         if self.kind == "arc":
             return self.radius * abs(self.theta1 - self.theta0)
+        if self.kind == "curve":
+            return float(self.arclength()[-1])
         return float(np.hypot(*(self.end - self.start)))
+
+    @property
+    def closed(self) -> bool:
+        """A curve that ends where it starts (a loop by itself)."""
+        return self.kind == "curve" and bool(np.array_equal(self.start, self.end))
+
+    def arclength(self) -> np.ndarray:
+        """A curve's length (K,) from its start to each of its ``points``."""
+        step = np.hypot(*np.diff(self.points, axis=0).T)
+        return np.concatenate([[0.0], np.cumsum(step)])
+
+    def chords(self, size: float) -> tuple["Segment", ...]:
+        """A curve as straight segments of about ``size`` (equal in length along
+        it, at least 3 for a closed one); a line or arc is itself."""
+        if self.kind != "curve":
+            return (self,)
+        m = max(3 if self.closed else 1, math.ceil(self.length / size - 1e-9))
+        p = self.at(np.arange(m + 1) / m)
+        p[0], p[-1] = self.start, self.end
+        return tuple(Segment("line", p[i], p[i + 1], name=self.name, key=self.key)
+                     for i in range(m))
 
     def at(self, t: np.ndarray) -> np.ndarray:
         """Points (K, 2) at parameters ``t`` (K,) in [0, 1] along the segment."""
         t = np.asarray(t, dtype=np.float64)
+        if self.kind == "curve":
+            s = self.arclength()
+            at = t * s[-1]
+            return np.stack([np.interp(at, s, self.points[:, 0]),
+                             np.interp(at, s, self.points[:, 1])], axis=1)
         if self.kind == "arc":
             th = self.theta0 + (self.theta1 - self.theta0) * t
             return self.center + self.radius * np.stack([np.cos(th), np.sin(th)], axis=1)
@@ -101,6 +141,8 @@ class Loop:
             if s.kind == "arc":
                 m = max(2, math.ceil(chords * abs(s.theta1 - s.theta0) / (2 * math.pi)))
                 parts.append(s.at(np.arange(m) / m))
+            elif s.kind == "curve":
+                parts.append(s.points[:-1])
             else:
                 parts.append(s.start[None])
         return np.concatenate(parts)
@@ -130,6 +172,17 @@ class Domain:
         xy = self.outer.polyline()
         return float(np.ptp(xy, axis=0).max())
 
+    def curves_as_chords(self) -> "Domain":
+        """This domain with every curve cut into straight segments of about the
+        size (for what follows lines and arcs only: boundary layers)."""
+        from dataclasses import replace
+
+        if not any(s.kind == "curve" for loop in self.loops for s in loop.segments):
+            return self
+        loops = [Loop(tuple(c for s in loop.segments for c in s.chords(self.size)),
+                      loop.key, loop.label) for loop in self.loops]
+        return replace(self, outer=loops[0], holes=tuple(loops[1:]))
+
 
 def _loop_area(loop: Loop) -> float:
     """Signed area by Green's theorem, exact for circular arcs."""
@@ -139,6 +192,9 @@ def _loop_area(loop: Loop) -> float:
         x1, y1 = s.end
         if s.kind == "line":
             total += 0.5 * (x0 * y1 - x1 * y0)
+        elif s.kind == "curve":
+            x, y = s.points[:, 0], s.points[:, 1]
+            total += 0.5 * float(np.sum(x[:-1] * y[1:] - x[1:] * y[:-1]))
         else:
             cx, cy = s.center
             r, a, b = s.radius, s.theta0, s.theta1
@@ -385,18 +441,27 @@ def _snap(segs: list[Segment], tol: float) -> list[Segment]:
 
 
 def _with_end(s: Segment, p) -> Segment:
-    return Segment(s.kind, s.start, p, s.center, s.radius, s.theta0, s.theta1, s.name,
-                   s.key)
+    return with_ends(s, s.start, p)
 
 
 def _with_start(s: Segment, p) -> Segment:
-    return Segment(s.kind, p, s.end, s.center, s.radius, s.theta0, s.theta1, s.name,
-                   s.key)
+    return with_ends(s, p, s.end)
+
+
+def with_ends(s: Segment, start, end) -> Segment:
+    """``s`` from ``start`` to ``end`` (a curve's polyline ends move with them)."""
+    points = s.points
+    if points is not None:
+        points = points.copy()
+        points[0], points[-1] = start, end
+    return Segment(s.kind, start, end, s.center, s.radius, s.theta0, s.theta1, s.name,
+                   s.key, points)
 
 
 def _reversed(loop: Loop) -> Loop:
     segs = tuple(Segment(s.kind, s.end, s.start, s.center, s.radius, s.theta1, s.theta0,
-                         s.name, s.key) for s in reversed(loop.segments))
+                         s.name, s.key, None if s.points is None else s.points[::-1].copy())
+                 for s in reversed(loop.segments))
     return Loop(segs, loop.key, loop.label)
 
 
@@ -429,6 +494,8 @@ def _chords(loops: list[Loop]):
                 t = np.arange(m + 1) / m
                 p = s.at(t)
                 p[0], p[-1] = s.start, s.end
+            elif s.kind == "curve":
+                p = s.points
             else:
                 p = np.stack([s.start, s.end])
             a.append(np.stack([p[:-1], p[1:]], axis=1))
@@ -625,7 +692,8 @@ def sample_boundary(domain: Domain, spacing: float, field=None) -> BoundarySampl
 
     A line gets ``max(1, round(length / spacing))`` pieces; an arc at least
     enough that none spans more than :data:`MAX_ARC_STEP` (so a full circle
-    has at least 12).  Pieces are equal in length (equal in angle on arcs).
+    has at least 12); a curve as many that none is longer than the spacing
+    or turns more than :data:`MAX_ARC_STEP` (:func:`_curve_parameters`).  Pieces are equal in length (equal in angle on arcs).
     With a ``field`` (a callable giving the spacing (K,) at points (K, 2),
     e.g. :meth:`quadmesh.sizes.SizeField.coarse`) the pieces follow it
     instead: ``round(integral of ds / field)`` pieces, each spanning an equal
@@ -637,7 +705,9 @@ def sample_boundary(domain: Domain, spacing: float, field=None) -> BoundarySampl
     for li, loop in enumerate(domain.loops):
         loop_pts = []
         for s in loop.segments:
-            if field is not None:
+            if s.kind == "curve":
+                t, m = _curve_parameters(s, spacing, field, domain.size)
+            elif field is not None:
                 t, m = _graded_parameters(s, field)
             else:
                 m = max(1, round(s.length / spacing))
@@ -646,7 +716,7 @@ def sample_boundary(domain: Domain, spacing: float, field=None) -> BoundarySampl
                 if m_arc > m:
                     m = m_arc
                     t = np.arange(m) / m if field is None else _graded_parameters(s, field, m)[0]
-            if field is None:
+            if field is None and s.kind != "curve":
                 t = np.arange(m) / m
             p = s.at(t)
             p[0] = s.start
@@ -686,3 +756,90 @@ def _graded_parameters(s: Segment, field, m: int | None = None):
     if m is None:
         m = max(1, round(total))
     return np.interp(np.arange(m) * (total / m), cum, t), m
+
+
+def _curve_parameters(s: Segment, spacing: float, field=None, size: float | None = None):
+    """Start parameters (m,) of the coarse edges of a curve, and ``m``.
+
+    Each edge is at most the spacing long (the field's, with one) and turns at
+    most :data:`MAX_ARC_STEP`, as an arc's edges do, so that bending the edge
+    onto its circle (through its ends and its middle) cannot fold the triangle
+    behind it: the edges split the measure ``sum over the fine chords of
+    max(length / spacing, turn / MAX_ARC_STEP)`` equally (a chord's turn: half
+    the turn at each of its ends).  Then, with the element ``size``, an edge
+    whose circle strays from the curve's points by more than
+    :data:`CURVE_FIT` of the sagitta of an element side on that circle is
+    halved (a few rounds), so the mesh nodes lie on the curve to well within
+    the chord error of the mesh's own sides.
+    """
+    pts = s.points
+    arc = s.arclength()
+    d = np.diff(pts, axis=0)
+    heading = np.arctan2(d[:, 1], d[:, 0])
+    turn = np.abs(np.angle(np.exp(1j * np.diff(heading))))      # at inner vertices
+    chord_turn = np.zeros(d.shape[0])
+    chord_turn[:-1] += 0.5 * turn
+    chord_turn[1:] += 0.5 * turn
+    if s.closed:                                                # the joint at the start
+        wrap = abs(float(np.angle(np.exp(1j * (heading[0] - heading[-1])))))
+        chord_turn[[0, -1]] += 0.5 * wrap
+    h = spacing if field is None else field(0.5 * (pts[1:] + pts[:-1]))
+    weight = np.maximum(np.diff(arc) / h, chord_turn / MAX_ARC_STEP)
+    cum = np.concatenate([[0.0], np.cumsum(weight)])
+    m = max(3 if s.closed else 1, math.ceil(cum[-1] - 1e-9))
+    bounds = np.append(np.interp(np.arange(m) * (cum[-1] / m), cum, arc), arc[-1])
+    # the fine polyline's own distance from the curve (a chord turning by
+    # phi strays by about its length times phi / 8): no circle can do better
+    fine_sagitta = np.diff(arc) * chord_turn / 8.0
+    if size is not None:
+        for _ in range(CURVE_FIT_ROUNDS):
+            loose = _loose_fits(s, arc, bounds, size, spacing, field, fine_sagitta)
+            if not loose.any():
+                break
+            mids = 0.5 * (bounds[:-1] + bounds[1:])[loose]
+            bounds = np.sort(np.concatenate([bounds, mids]))
+    t = bounds[:-1] / arc[-1]
+    return t, t.size
+
+
+#: A curve's coarse edge follows the circle through its ends and its middle;
+#: the curve's points must lie within this fraction of the sagitta of an
+#: element side (``size`` long) on that circle of it ...
+CURVE_FIT = 0.5
+#: ... after at most this many rounds of halving the edges that do not.
+CURVE_FIT_ROUNDS = 6
+
+
+def _loose_fits(s: Segment, arc: np.ndarray, bounds: np.ndarray, size: float,
+                spacing: float, field, fine_sagitta: np.ndarray) -> np.ndarray:
+    """Which coarse edges (M,) of curve ``s`` (arc-length ``bounds`` (M+1,))
+    have a circle straying from the curve's fine points by more than
+    :data:`CURVE_FIT` of an element side's sagitta on it (the side: ``size``,
+    or with a ``field`` its coarse spacing there times ``size / spacing``), or
+    by more than twice the fine polyline's own sagitta ``fine_sagitta`` (K-1,)
+    there."""
+    total = arc[-1]
+    p0, pm, p1 = (s.at(b / total) for b in (bounds[:-1], 0.5 * (bounds[:-1] + bounds[1:]),
+                                             bounds[1:]))
+    u, w = p1 - p0, pm - p0
+    cross = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]
+    chord = np.hypot(u[:, 0], u[:, 1])
+    uu, ww = (u * u).sum(axis=1), (w * w).sum(axis=1)
+    bent = np.abs(cross) > 1e-9 * chord * chord
+    den = np.where(bent, 2.0 * cross, 1.0)
+    center = p0 + np.stack([(w[:, 1] * uu - u[:, 1] * ww) / den,
+                            (u[:, 0] * ww - w[:, 0] * uu) / den], axis=1)
+    radius = np.where(bent, np.hypot(*(center - p0).T), np.inf)
+    piece = np.clip(np.searchsorted(bounds, arc, side="right") - 1, 0, bounds.size - 2)
+    q = s.points - p0[piece]
+    line_gap = np.abs(u[piece, 0] * q[:, 1] - u[piece, 1] * q[:, 0]) / \
+        np.maximum(chord[piece], np.finfo(float).tiny)
+    circle_gap = np.abs(np.hypot(*(s.points - center[piece]).T) - radius[piece])
+    gap = np.zeros(bounds.size - 1)
+    np.maximum.at(gap, piece, np.where(bent[piece], circle_gap, line_gap))
+    floor = np.zeros(bounds.size - 1)
+    np.maximum.at(floor, piece[:-1], 2.0 * fine_sagitta)
+    np.maximum.at(floor, piece[1:], 2.0 * fine_sagitta)
+    element = size if field is None else field(pm) * (size / spacing)
+    sagitta = np.where(bent, element * element / (8.0 * np.where(bent, radius, 1.0)), 0.0)
+    return gap > np.maximum(np.maximum(CURVE_FIT * sagitta, floor), 1e-9 * chord)

@@ -287,12 +287,15 @@ def loop_names(domain) -> dict:
 
 def _geometry(segments) -> dict:
     lines = [np.stack([s.start, s.end]) for s in segments if s.kind == "line"]
+    lines += [np.stack([s.points[:-1], s.points[1:]], axis=1)    # a curve's fine chords
+              for s in segments if s.kind == "curve"]
+    lines = [np.reshape(x, (-1, 2, 2)) for x in lines]
     arcs = []
     for s in segments:
         if s.kind == "arc":
             t0, t1 = (s.theta0, s.theta1) if s.theta1 >= s.theta0 else (s.theta1, s.theta0)
             arcs.append([s.center[0], s.center[1], s.radius, t0, t1 - t0])
-    return {"lines": np.array(lines).reshape(-1, 2, 2), "arcs": np.array(arcs).reshape(-1, 5)}
+    return {"lines": np.concatenate(lines) if lines else np.zeros((0, 2, 2)), "arcs": np.array(arcs).reshape(-1, 5)}
 
 
 def parse_sizes(v, value, domain, key=("sizes",)) -> tuple[SizeField, list]:

@@ -8,7 +8,9 @@ an elliptical arc an arc (centre, radii, rotation) through any transform.  So:
 - a circle, or an arc whose radii stay equal under its transforms, stays a
   true circular arc: the mesh nodes lie on it;
 - an ellipse, an elliptical arc, a circle under an uneven scale and Bezier
-  curves are flattened to chords of about the mesh size;
+  curves are flattened finely into curves (consecutive ones that join
+  without a corner as one), which the outline cuts like any segment and the
+  mesh nodes follow;
 - coordinates are the root's user units (the ``viewBox`` 's), with y negated
   (SVG's y points down), so the mesh is the drawing, not its mirror image;
 - an element's ``id`` names its boundary set (:func:`quadmesh.names.set_name`,
@@ -22,13 +24,16 @@ import math
 import numpy as np
 
 from .drawing import (DrawingError, _check_count, arc, build_domain, check_file_size,
-    even_parameters, flatten, line)
+    curve, line)
 from .names import set_names
 
 #: SVG's CSS pixel, in millimetres.
 MM_PER_PX = 25.4 / 96
-#: Fine samples per curve before it is cut into chords of about the size.
+#: Fine samples per curve: the polyline the outline's curve follows.
 FINE_SAMPLES = 512
+#: Consecutive curves of one element that turn less than this at their joint
+#: (radians) are one curve (a circle under an uneven scale is four arcs).
+SMOOTH_JOINT = math.radians(1.0)
 
 
 def read_svg(path, size: float, *, units: str | None = None,
@@ -151,14 +156,37 @@ def _pieces(path, label: str, name, size: float, se) -> list:
             t = np.linspace(0.0, 1.0, FINE_SAMPLES + 1)
             fine = np.array(seg.npoint(t), dtype=np.float64)
             fine[:, 1] = 0.0 - fine[:, 1]               # y up (and no -0)
-            curve, length = even_parameters(fine)
-            if length == 0.0:
+            fine[0], fine[-1] = _xy(seg.start), _xy(seg.end)
+            if not np.hypot(*np.diff(fine, axis=0).T).sum() > 0.0:
                 raise DrawingError(f"has a curve of zero length at {tuple(_xy(seg.start))}",
                                    label)
-            chords = flatten(curve, length, size, label, name)
-            chords[0].start, chords[-1].end = _xy(seg.start), _xy(seg.end)
-            out += chords
-    return _merged_arcs(out)
+            out.append(curve(fine, size, label, name))
+    return _merged_curves(_merged_arcs(out), size)
+
+
+def _merged_curves(pieces: list, size: float) -> list:
+    """Consecutive curves that join without a corner as one curve (closed
+    when it returns to its start)."""
+    out = []
+    for p in pieces:
+        q = out[-1] if out else None
+        if q is not None and p.kind == q.kind == "curve" and \
+                np.array_equal(q.end, p.start) and _smooth(q.points, p.points):
+            out[-1] = curve(np.concatenate([q.points, p.points[1:]]), size, q.entity, q.name)
+            continue
+        out.append(p)
+    for i, q in enumerate(out):
+        if q.kind == "curve" and np.abs(q.start - q.end).max() <= \
+                1e-9 * float(np.ptp(q.points, axis=0).max()):
+            out[i] = curve(q.points, size, q.entity, q.name, closed=True)
+    return out
+
+
+def _smooth(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether the polyline ``a`` runs on into ``b`` without a corner."""
+    u, w = a[-1] - a[-2], b[1] - b[0]
+    turn = math.atan2(u[0] * w[1] - u[1] * w[0], u[0] * w[0] + u[1] * w[1])
+    return abs(turn) <= SMOOTH_JOINT
 
 
 def _merged_arcs(pieces: list) -> list:
