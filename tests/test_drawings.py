@@ -306,7 +306,7 @@ def square(msp, layer="0", x=0.0):
 
 
 def write_dxf(path, draw):
-    doc = ezdxf.new()
+    doc = ezdxf.new(getattr(draw, "dxfversion", "R2013"))
     draw(doc.modelspace())
     doc.saveas(path)
     return path
@@ -332,9 +332,27 @@ def _overlap(msp):
     msp.add_lwpolyline([(1, 0.2), (2, 0.2), (2, 0.8), (1, 0.8)], close=True)
 
 
-def _text(msp):
+def _face(msp):
     square(msp)
-    msp.add_text("notes", dxfattribs={"layer": "notes"})
+    msp.add_3dface([(0.2, 0.2), (0.5, 0.2), (0.5, 0.5)], dxfattribs={"layer": "faces"})
+
+
+def _mesh(msp):
+    square(msp)
+    mesh = msp.add_mesh(dxfattribs={"layer": "parts"})
+    with mesh.edit_data() as data:                  # (an empty MESH is not saved)
+        data.vertices = [(0.2, 0.2, 0), (0.5, 0.2, 0), (0.5, 0.5, 0)]
+        data.faces = [(0, 1, 2)]
+
+
+def _region(msp):
+    square(msp)
+    region = msp.add_region(dxfattribs={"layer": "solids"})
+    region.sat = ["400 0 1 0", "16 Autodesk AutoCAD 19 ASM 221.0.0.1871 NT 0",
+                  "1 9.9999999999999995e-07 1e-10", "End-of-ACIS-data"]   # (saved only with data)
+
+
+_region.dxfversion = "R2000"          # where ezdxf writes a REGION's text ACIS data
 
 
 def _empty(msp):
@@ -358,7 +376,9 @@ BAD_DXF = {
     "self-crossing": (_bow_tie, ["crosses itself", "(0.5, 0.5)", "LINE #"]),
     "duplicate": (_duplicate, ["duplicates LINE #", "the same curve drawn twice"]),
     "overlap": (_overlap, ["LWPOLYLINE #", "crosses or overlaps LINE #"]),
-    "unsupported": (_text, ["TEXT #", "on layer 'notes'", "not supported"]),
+    "3DFACE": (_face, ["3DFACE #", "on layer 'faces'", "not supported"]),
+    "MESH": (_mesh, ["MESH #", "on layer 'parts'", "not supported"]),
+    "REGION": (_region, ["REGION #", "on layer 'solids'", "not supported"]),
     "empty": (_empty, ["no lines, arcs or curves"]),
     "branching": (_branch, ["3 curves meet at (1, 0)"]),
 }
@@ -616,3 +636,87 @@ def test_flattened_svg_ellipse_meshes_at_its_n(tmp_path):
     # on the ellipse: the implicit function, scaled to a distance, below a sagitta
     gap = np.abs(np.hypot(p[:, 0] / 5, p[:, 1] / 2.5) - 1) * 2.5
     assert gap.max() <= 0.25 ** 2 * (5 / 2.5 ** 2) / 8
+
+
+# --------------------------------------------------------------------------
+# block references and annotation (issue 14)
+
+SLOT_HALF, SLOT_RAD = 1.0, 0.5           # the block: a slot 2 x 1 around its origin
+
+
+def blocks_dxf(path):
+    """A 10 x 5 plate with two slot holes from one block: one INSERT rotated by 30
+    degrees inside another block (nested) on layer 'holes', one scaled by 1.5 and
+    rotated by 90 on layer 'slots'; plus annotation everywhere."""
+    doc = ezdxf.new(units=4)
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(0, 0), (10, 0), (10, 5), (0, 5)], close=True,
+                       dxfattribs={"layer": "plate"})
+    slot = doc.blocks.new("SLOT")                    # on layer 0: takes the INSERT's
+    slot.add_line((-SLOT_HALF, -SLOT_RAD), (SLOT_HALF, -SLOT_RAD))
+    slot.add_line((SLOT_HALF, SLOT_RAD), (-SLOT_HALF, SLOT_RAD))
+    slot.add_arc((SLOT_HALF, 0), SLOT_RAD, -90, 90)
+    slot.add_arc((-SLOT_HALF, 0), SLOT_RAD, 90, 270)
+    slot.add_text("S", dxfattribs={"layer": "notes"})
+    pair = doc.blocks.new("NEST")
+    pair.add_blockref("SLOT", (0, 0), dxfattribs={"rotation": 30})
+    msp.add_blockref("NEST", (3, 2.5), dxfattribs={"layer": "holes"})
+    msp.add_blockref("SLOT", (7, 2.5), dxfattribs={"layer": "slots", "rotation": 90,
+                                                   "xscale": 1.5, "yscale": 1.5})
+    msp.add_text("plate", dxfattribs={"layer": "notes"})
+    msp.add_mtext("a note", dxfattribs={"layer": "notes"})
+    msp.add_point((0.5, 0.5))
+    msp.add_linear_dim(base=(0, -1), p1=(0, 0), p2=(10, 0)).render()
+    hatch = msp.add_hatch()
+    hatch.paths.add_polyline_path([(0, 0), (1, 0), (1, 1)], is_closed=True)
+    doc.saveas(path)
+    return path
+
+
+def test_block_inserted_twice_makes_two_holes(tmp_path):
+    case = load_case(blocks_dxf(tmp_path / "b.dxf"), size=0.1)
+    assert len(case.domain.holes) == 2
+    assert [b.name for b in case.boundaries] == ["plate", "holes", "slots"]
+    slot_area = 4 * SLOT_HALF * SLOT_RAD + math.pi * SLOT_RAD ** 2
+    exact = 50 - slot_area - 1.5 ** 2 * slot_area
+    assert case.domain.area() == pytest.approx(exact, rel=1e-12)
+    mesh = mesh_of(case)
+    # the caps' centres where the inserts put them, the radii scaled
+    c30, s30 = math.cos(math.radians(30)), math.sin(math.radians(30))
+    caps = {"holes": ([(3 + SLOT_HALF * c30, 2.5 + SLOT_HALF * s30),
+                       (3 - SLOT_HALF * c30, 2.5 - SLOT_HALF * s30)], SLOT_RAD),
+            "slots": ([(7, 2.5 + 1.5 * SLOT_HALF), (7, 2.5 - 1.5 * SLOT_HALF)],
+                      1.5 * SLOT_RAD)}
+    bound = 0.0
+    for name, (centres, r) in caps.items():
+        nodes = mesh.points[side_nodes(mesh, name)]
+        for c in centres:
+            gap = np.abs(np.hypot(*(nodes - c).T) - r)
+            assert (gap < 1e-9).sum() >= 8          # the cap's nodes on its true arc
+        bound += chord_bound(mesh, {name: (centres[0], r)})
+    assert abs(quad_area(mesh) - exact) <= 2 * bound
+
+
+def test_annotation_is_left_out_with_one_warning(tmp_path):
+    part = blocks_dxf(tmp_path / "b.dxf")
+    result = invoke("build", part, "--size", "0.2", "-o", tmp_path / "b.inp")
+    assert result.exit_code == 0, result.stderr
+    notes = [line for line in result.stderr.splitlines() if "left out" in line]
+    # TEXT: one in model space and one in each of the two placed slots
+    assert notes == [f"Warning: {part}: left out 7 annotation entities, not geometry: "
+                     f"DIMENSION 1, HATCH 1, MTEXT 1, POINT 1, TEXT 3"]
+    assert "Error" not in result.stderr
+
+
+def test_a_block_that_inserts_itself_is_an_error(tmp_path):
+    doc = ezdxf.new()
+    msp = doc.modelspace()
+    square(msp)
+    loop = doc.blocks.new("LOOP")
+    loop.add_circle((0.5, 0.5), 0.1)
+    loop.add_blockref("LOOP", (0, 0))
+    msp.add_blockref("LOOP", (0, 0), dxfattribs={"layer": "holes"})
+    doc.saveas(tmp_path / "loop.dxf")
+    out = tmp_path / "out.inp"
+    assert_one_error(invoke("build", tmp_path / "loop.dxf", "--size", "0.1", "-o", out), out,
+                     "INSERT #", "on layer 'holes'", "nests block references more than 32")

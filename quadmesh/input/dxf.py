@@ -8,12 +8,20 @@ Model-space entities become :class:`~quadmesh.drawing.Piece` s:
   size) into one curve each, which the outline cuts like any segment and the
   mesh nodes follow.
 
+Block references (INSERT, MINSERT) are expanded as ezdxf's
+``virtual_entities`` places them (the insert's position, rotation, scales and
+mirroring; nested blocks too; an arc under an uneven scale becomes an
+ellipse), and an entity on layer ``0`` inside a block takes the layer of the
+INSERT that places it, as AutoCAD draws it.
+
 Each layer is a boundary set named by :func:`quadmesh.names.set_name` (the
 default layer ``0`` is ``layer-0``); ``layers`` keeps only the layers named
-(case-insensitively, as CAD programs compare them).  Any other entity kind on a
-kept layer is an error naming it (``TEXT #2C on layer 'notes'``): leave its
-layer out.  ``$INSUNITS`` is reported, and with ``units`` the drawing is
-scaled from its units into those.
+(case-insensitively, as CAD programs compare them).  Annotation
+(:data:`ANNOTATION`: dimensions, text, hatches, points, leaders, ...) is not
+geometry: it is left out, with one note counting it by kind.  Any other
+entity kind on a kept layer (3DFACE, MESH, REGION, ...) is an error naming
+it (``MESH #2C on layer 'parts'``): leave its layer out.  ``$INSUNITS`` is
+reported, and with ``units`` the drawing is scaled from its units into those.
 """
 
 from __future__ import annotations
@@ -27,6 +35,16 @@ from .drawing import (MAX_CHORDS, DrawingError, _check_count, arc, bulge_arc, bu
 from .names import set_names
 
 SUPPORTED = ("LINE", "ARC", "CIRCLE", "LWPOLYLINE", "POLYLINE", "SPLINE", "ELLIPSE")
+#: Entity kinds that annotate a drawing rather than bound its part: left out,
+#: counted in one note.  (XLINE and RAY are infinite construction lines.)
+ANNOTATION = frozenset({
+    "DIMENSION", "ARC_DIMENSION", "LARGE_RADIAL_DIMENSION", "LEADER", "MULTILEADER",
+    "MLEADER", "TOLERANCE", "TEXT", "MTEXT", "ATTRIB", "ATTDEF", "SHAPE", "ACAD_TABLE",
+    "HATCH", "MPOLYGON", "WIPEOUT", "POINT", "IMAGE", "PDFUNDERLAY", "DWFUNDERLAY",
+    "DGNUNDERLAY", "OLE2FRAME", "VIEWPORT", "XLINE", "RAY"})
+#: Deepest nesting of block references expanded (a bound, and a guard against
+#: a block that inserts itself).
+MAX_BLOCK_DEPTH = 32
 #: Length units by the name a case gives (``units:``), as $INSUNITS codes.
 UNIT_CODES = {"mm": 4, "cm": 5, "dm": 14, "m": 6, "km": 7, "um": 13, "in": 1, "ft": 2,
               "yd": 10, "mi": 3}
@@ -81,9 +99,9 @@ def read_dxf(path, size: float, *, layers=None, units: str | None = None,
     code = int(doc.header.get("$INSUNITS", 0) or 0)
     factor, note = unit_scale(code, units, file)
     table = {layer.dxf.name.casefold(): layer.dxf.name for layer in doc.layers}
-    msp = doc.modelspace()
-    for e in msp:   # entities on layers missing from the table are still on a layer
-        table.setdefault(e.dxf.layer.casefold(), e.dxf.layer)
+    drawn = _expanded(doc.modelspace())       # (entity, layer, where)
+    for _, layer, _ in drawn:   # entities on layers missing from the table are still on one
+        table.setdefault(layer.casefold(), layer)
     keep = None
     if layers is not None:
         keep = set()
@@ -94,17 +112,32 @@ def read_dxf(path, size: float, *, layers=None, units: str | None = None,
                 err.item = i
                 raise err
             keep.add(str(name).casefold())
-    entities = [e for e in msp if keep is None or e.dxf.layer.casefold() in keep]
+    kept = [d for d in drawn if keep is None or d[1].casefold() in keep]
+    ignored: dict = {}
+    entities = []
+    for d in kept:
+        kind = d[0].dxftype()
+        if kind in ANNOTATION:
+            ignored[kind] = ignored.get(kind, 0) + 1
+        else:
+            entities.append(d)
+    notes = [note]
+    if ignored:
+        count = sum(ignored.values())
+        notes.append(f"{file}: left out {count} annotation entit"
+                     f"{'y' if count == 1 else 'ies'}, not geometry: "
+                     + ", ".join(f"{k} {ignored[k]}" for k in sorted(ignored)))
     try:
-        names = set_names(sorted({table[e.dxf.layer.casefold()] for e in entities}),
+        names = set_names(sorted({table[layer.casefold()] for _, layer, _ in entities}),
                           "layer", what="layer")
     except Exception as exc:                                # CaseError: two layers clash
         raise DrawingError(getattr(exc, "message", str(exc))) from None
     local = size / factor
     pieces = []
-    for e in entities:
-        layer = table[e.dxf.layer.casefold()]
-        label = f"{e.dxftype()} #{e.dxf.handle} on layer {layer!r}"
+    for e, layer, where in entities:
+        layer = table[layer.casefold()]
+        label = f"{e.dxftype()} #{e.dxf.handle} on layer {layer!r}" if where is None else \
+            f"{e.dxftype()} on layer {layer!r} {where}"
         pieces += _pieces(e, label, names[layer], local)
         _check_count(pieces, label)
     if not pieces:
@@ -115,7 +148,59 @@ def read_dxf(path, size: float, *, layers=None, units: str | None = None,
             p.start, p.end = p.start * factor, p.end * factor
             if p.center is not None:
                 p.center, p.radius = p.center * factor, p.radius * factor
-    return build_domain(pieces, size, tolerance), [note]
+    return build_domain(pieces, size, tolerance), notes
+
+
+def _expanded(msp) -> list:
+    """Model-space entities with block references replaced by what they place:
+    ``(entity, layer, where)``, ``where`` None for a model-space entity, else
+    ``"in block 'B' (INSERT #2A)"`` (the block it is drawn in, the model-space
+    INSERT that places it).  Layer ``0`` in a block is the INSERT's layer."""
+    from .drawing import MAX_PIECES
+
+    out = []
+
+    def walk(entities, parent_layer, anchor, depth):
+        for e in entities:
+            layer = e.dxf.layer
+            if parent_layer is not None and layer == "0":
+                layer = parent_layer
+            if e.dxftype() != "INSERT":
+                where = None if anchor is None else f"in block {anchor[1]!r} (INSERT #{anchor[0]})"
+                out.append((e, layer, where))
+                if len(out) > MAX_PIECES:
+                    raise DrawingError(f"the drawing places more than {MAX_PIECES:,} "
+                                       f"entities (block references expanded)")
+                continue
+            top = anchor[0] if anchor is not None else e.dxf.handle
+            label = f"INSERT #{top} on layer {layer!r}"
+            if depth >= MAX_BLOCK_DEPTH:
+                raise DrawingError(f"nests block references more than {MAX_BLOCK_DEPTH} "
+                                   f"deep (does block {e.dxf.name!r} insert itself?)", label)
+            for placed in (e.multi_insert() if e.mcount > 1 else (e,)):
+                walk(_placed(placed, label), layer, (top, e.dxf.name), depth + 1)
+
+    walk(msp, None, None, 0)
+    return out
+
+
+def _placed(insert, label: str) -> list:
+    """The entities an INSERT places (ezdxf's virtual entities); an entity
+    ezdxf cannot place is an error naming the INSERT."""
+    import ezdxf
+
+    skipped = []
+    try:
+        placed = list(insert.virtual_entities(
+            skipped_entity_callback=lambda e, why: skipped.append((e.dxftype(), why))))
+        skipped = [(kind, why) for kind, why in skipped if kind not in ANNOTATION]
+    except ezdxf.DXFError as exc:
+        raise DrawingError(f"block {insert.dxf.name!r}: {_one_line(exc)}", label) from None
+    if skipped:
+        kind, why = skipped[0]
+        raise DrawingError(f"cannot place the {kind} of block {insert.dxf.name!r} "
+                           f"({why})", label)
+    return placed
 
 
 def _one_line(exc) -> str:
