@@ -55,6 +55,9 @@ divisions_option = click.option(
          "(per-entry divisions, layers) scales by N/n, keeping the geometry.")
 json_option = click.option("--json", "as_json", is_flag=True,
                            help="Print one JSON object on stdout.")
+size_option = click.option(
+    "--size", type=float, default=None, metavar="H",
+    help="Element edge length for a drawing given as CASE (.dxf, .svg).")
 scheme_option = click.option(
     "--scheme", type=click.Choice(SCHEMES), default=None,
     help="Refinement of each coarse patch: the paper's six-node-triangle split, or "
@@ -128,8 +131,7 @@ def main() -> None:
               help="Move the nodes around the worst quads to improve them, never "
                    "lowering the minimum scaled Jacobian.  [default: the case's "
                    "'smooth:' setting, else off; on for outline input]", show_default=False)
-@click.option("--size", type=float, default=None, metavar="H",
-              help="Element edge length for a drawing given as CASE (.dxf, .svg).")
+@size_option
 @click.option("--quality-fields", is_flag=True,
               help="Add the per-element quality metrics (scaled_jacobian, "
                    "min_angle, ...) as cell data to .vtu .vtk .msh outputs.")
@@ -255,9 +257,10 @@ def quality(mesh_file, histogram, bins, as_json) -> None:
 @click.argument("case_file", metavar="CASE")  # load_case reports a bad path
 @divisions_option
 @scheme_option
+@size_option
 @json_option
 @_report_errors
-def check(case_file, divisions, scheme, as_json) -> None:
+def check(case_file, divisions, scheme, size, as_json) -> None:
     """Validate CASE and print the counts its mesh would have.
 
     \b
@@ -266,7 +269,7 @@ def check(case_file, divisions, scheme, as_json) -> None:
     """
     from .pipeline import check as check_case
 
-    summary = check_case(case_file, divisions=divisions, scheme=scheme,
+    summary = check_case(case_file, divisions=divisions, scheme=scheme, size=size,
                          on_warning=lambda message: _warn([message]))
     if as_json:
         click.echo(json.dumps(summary))
@@ -283,9 +286,10 @@ def check(case_file, divisions, scheme, as_json) -> None:
 @click.argument("case_file", metavar="CASE", type=click.Path(dir_okay=False))
 @click.option("--output", "-o", "output", required=True, metavar="OUT",
               help="Write the explicit case (YAML) here.")
+@size_option
 @json_option
 @_report_errors
-def decompose(case_file, output, as_json) -> None:
+def decompose(case_file, output, size, as_json) -> None:
     """Write the coarse decomposition of an outline CASE as an explicit case.
 
     OUT lists the coarse triangles in the paper's n1/n2/n3 form, with the
@@ -300,7 +304,8 @@ def decompose(case_file, output, as_json) -> None:
     """
     from .pipeline import decompose as decompose_case
 
-    summary = decompose_case(case_file, output, on_warning=lambda message: _warn([message]))
+    summary = decompose_case(case_file, output, size=size,
+                             on_warning=lambda message: _warn([message]))
     if as_json:
         click.echo(json.dumps(summary))
     else:
@@ -354,8 +359,9 @@ def _human_summary(s: dict) -> str:
 @click.option("--color", type=click.Choice(["none", "quality", "patch"]), default="none",
               help="Fill elements by scaled Jacobian or by source patch.")
 @click.option("--coarse", is_flag=True, help="Overlay the coarse patches and their labels.")
+@size_option
 @_report_errors
-def plot(source, output, divisions, numbers, color, coarse) -> None:
+def plot(source, output, divisions, numbers, color, coarse, size) -> None:
     """Draw a case's mesh, or any quad mesh file meshio reads, to a picture.
 
     \b
@@ -368,14 +374,17 @@ def plot(source, output, divisions, numbers, color, coarse) -> None:
 
     check_plot_path(output)
     options = {"numbers": numbers, "color": color, "coarse": coarse}
-    if Path(source).suffix.lower() in (".yaml", ".yml"):
+    from .input.drawings import DRAWING_SUFFIXES
+
+    if Path(source).suffix.lower() in (".yaml", ".yml") + DRAWING_SUFFIXES:
         from .pipeline import pipeline
         result = pipeline(source, divisions=divisions, quality=False,   # build's mesh
-                          on_warning=lambda message: _warn([message]))
+                          size=size, on_warning=lambda message: _warn([message]))
         path = plot_mesh(result.mesh, output, **options)
     else:
-        if divisions is not None or coarse:
-            raise UsageError("--divisions and --coarse need a case file, not a mesh file")
+        if divisions is not None or coarse or size is not None:
+            raise UsageError("--divisions, --coarse and --size need a case file or a "
+                             "drawing, not a mesh file")
         path = plot_file(source, output, **options)
     click.echo(f"wrote {path}", err=True)
 
@@ -412,6 +421,7 @@ def _int_list(ctx, param, value):
               help="Refuse any level with more quads than this.")
 @order_options
 @scheme_option
+@size_option
 @click.option("--smooth/--no-smooth", default=None,
               help="Smooth every level as 'build' does.  [default: the case's "
                    "'smooth:' setting, else off; on for outline input]", show_default=False)
@@ -419,7 +429,7 @@ def _int_list(ctx, param, value):
 @json_option
 @_report_errors
 def sweep(case_file, divisions, refine, patterns, table_path, jobs, element_type,
-          msh_version, max_quads, order, quad9, renumber, scheme, smooth, quiet,
+          msh_version, max_quads, order, quad9, renumber, scheme, size, smooth, quiet,
           as_json) -> None:
     """Mesh CASE at several refinements and write every level.
 
@@ -434,7 +444,7 @@ def sweep(case_file, divisions, refine, patterns, table_path, jobs, element_type
     """
     from . import sweep as sweeps
 
-    case = load_case(case_file)
+    case = load_case(case_file, size=size)
     levels = sweeps.levels_from(case, divisions, refine)
     options = {"element_type": element_type, "msh_version": msh_version,
                "max_quads": max_quads, "scheme": scheme, "smooth": smooth,

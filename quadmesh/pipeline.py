@@ -382,9 +382,11 @@ def _layered_area(topo: Topology, scheme: str) -> float:
 
 
 def decompose(case: Case | str | os.PathLike, output: str | os.PathLike, *,
+              size: float | None = None,
               on_warning: Callable[[str], None] | None = None) -> dict:
-    """Write the explicit case (paper form) of an outline case to ``output``
-    (atomically); return what ``quadmesh decompose --json`` prints."""
+    """Write the explicit case (paper form) of an outline case (or of a drawing
+    meshed at ``size``) to ``output`` (atomically); return what
+    ``quadmesh decompose --json`` prints."""
     from .input.case import MAX_FILE_BYTES
     from .input.decompose import describe, dump_case
     from .io import atomic_output
@@ -392,7 +394,7 @@ def decompose(case: Case | str | os.PathLike, output: str | os.PathLike, *,
 
     file = None if isinstance(case, Case) else str(case)
     if not isinstance(case, Case):
-        case = load_case(case)
+        case = load_case(case, size=size)
     if case.domain is None:
         raise QuadmeshError("has no domain: outline; it is already explicit "
                             "(points and fans/rings)", file=file or case.file)

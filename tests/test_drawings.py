@@ -720,3 +720,54 @@ def test_a_block_that_inserts_itself_is_an_error(tmp_path):
     out = tmp_path / "out.inp"
     assert_one_error(invoke("build", tmp_path / "loop.dxf", "--size", "0.1", "-o", out), out,
                      "INSERT #", "on layer 'holes'", "nests block references more than 32")
+
+
+# --------------------------------------------------------------------------
+# every command takes a drawing with --size (issue 14)
+
+
+def test_commands_take_a_drawing_with_size(tmp_path):
+    part = plate_dxf(tmp_path / "part.dxf")
+    check = invoke("check", part, "--size", "0.05", "--json")
+    assert check.exit_code == 0, check.stderr
+    import json
+    counts = json.loads(check.stdout)
+    built = invoke("build", part, "--size", "0.05", "--json")
+    assert built.exit_code == 0, built.stderr
+    assert counts["quads"] == json.loads(built.stdout)["quads"] > 0
+    picture = tmp_path / "part.png"
+    drawn = invoke("plot", part, "--size", "0.05", "-o", picture, "--coarse")
+    assert drawn.exit_code == 0, drawn.stderr
+    assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    explicit = tmp_path / "coarse.yaml"
+    split = invoke("decompose", part, "--size", "0.05", "-o", explicit, "--json")
+    assert split.exit_code == 0, split.stderr
+    again = invoke("check", explicit, "--json")      # the explicit case: the same mesh
+    assert again.exit_code == 0, again.stderr
+    assert json.loads(again.stdout)["quads"] == counts["quads"]
+    levels = invoke("sweep", part, "--size", "0.1", "-r", "1,2", "-q", "--json",
+                    "-o", tmp_path / "p{refine}.vtu")
+    assert levels.exit_code == 0, levels.stderr
+    rows = json.loads(levels.stdout)["levels"]
+    assert [r["quads"] for r in rows][1] == 4 * rows[0]["quads"]
+    assert (tmp_path / "p1.vtu").exists() and (tmp_path / "p2.vtu").exists()
+
+
+@pytest.mark.parametrize("command", ["build", "check", "plot", "sweep", "decompose"])
+def test_a_drawing_without_size_on_every_command(tmp_path, command):
+    part = plate_dxf(tmp_path / "part.dxf")
+    out = tmp_path / "out.inp"
+    args = {"build": ["-o", out], "check": [], "plot": ["-o", tmp_path / "p.png"],
+            "sweep": ["-n", "2,4", "-o", tmp_path / "s{divisions}.inp"],
+            "decompose": ["-o", tmp_path / "c.yaml"]}[command]
+    line = assert_one_error(invoke(command, part, *args), out, "give --size")
+    assert line.startswith(f"Error: {part}: a drawing needs the mesh size")
+    assert [p.name for p in tmp_path.iterdir()] == ["part.dxf"]    # nothing written
+
+
+def test_size_on_a_mesh_file_to_plot_is_a_usage_error(tmp_path):
+    mesh = tmp_path / "m.vtu"
+    assert invoke("build", plate_dxf(tmp_path / "part.dxf"), "--size", "0.1",
+                  "-o", mesh).exit_code == 0
+    result = invoke("plot", mesh, "--size", "0.1", "-o", tmp_path / "m.png")
+    assert result.exit_code == 2 and "--size need a case file or a drawing" in result.stderr

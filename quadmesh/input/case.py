@@ -111,7 +111,7 @@ def drawing_case(path, size):
     file = str(path)
     if size is None:
         raise CaseError("a drawing needs the mesh size: give --size (the element edge "
-                        "length, in the drawing's units) to build, or a case file with "
+                        "length, in the drawing's units), or a case file with "
                         "domain: {file: ...} and size:", file=file)
     v = _Validator(file, {})
 
