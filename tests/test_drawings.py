@@ -771,3 +771,36 @@ def test_size_on_a_mesh_file_to_plot_is_a_usage_error(tmp_path):
                   "-o", mesh).exit_code == 0
     result = invoke("plot", mesh, "--size", "0.1", "-o", tmp_path / "m.png")
     assert result.exit_code == 2 and "--size need a case file or a drawing" in result.stderr
+
+
+@settings(max_examples=6, deadline=None)
+@given(a=st.floats(0.3, 0.8), ratio=st.floats(0.25, 0.95), turn=st.floats(0, 180),
+       dx=st.floats(-0.5, 0.5))
+def test_random_ellipse_holes_mesh_at_their_n_on_the_curve(a, ratio, turn, dx):
+    """Any ELLIPSE hole (axes, rotation, place): n is that of its size (>= 4 here,
+    not 2), the mesh passes every invariant, its hole nodes lie on the ellipse
+    within a side's sagitta and the area is within the chord error."""
+    from scipy.spatial import cKDTree
+
+    size, b, centre = 0.03, a * ratio, np.array([2.0 + dx, 1.0])
+    phi = math.radians(turn)
+    axis = a * np.array([math.cos(phi), math.sin(phi)])
+    with tempfile.TemporaryDirectory() as tmp:
+        doc = ezdxf.new()
+        msp = doc.modelspace()
+        msp.add_lwpolyline([(0, 0), (4, 0), (4, 2), (0, 2)], close=True)
+        msp.add_ellipse(centre, major_axis=axis, ratio=ratio, dxfattribs={"layer": "ell"})
+        doc.saveas(Path(tmp) / "e.dxf")
+        case = load_case(Path(tmp) / "e.dxf", size=size)
+    assert case.divisions >= 4
+    mesh = mesh_of(case)
+    p, q = _sides(mesh, "ell")
+    th = np.linspace(0, 2 * np.pi, 400_001)
+    rot = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
+    exact = centre + np.stack([a * np.cos(th), b * np.sin(th)], axis=1) @ rot.T
+    gap, _ = cKDTree(exact).query(np.concatenate([p, q]))
+    kappa = a / b ** 2
+    assert gap.max() <= size ** 2 * kappa / 8
+    chord = np.hypot(*(q - p).T)
+    bound = float((chord ** 3 * kappa / 12).sum())
+    assert abs(quad_area(mesh) - (8 - math.pi * a * b)) <= bound
