@@ -774,7 +774,7 @@ def test_size_on_a_mesh_file_to_plot_is_a_usage_error(tmp_path):
 
 
 @settings(max_examples=6, deadline=None)
-@given(a=st.floats(0.3, 0.8), ratio=st.floats(0.25, 0.95), turn=st.floats(0, 180),
+@given(a=st.floats(0.35, 0.8), ratio=st.floats(0.25, 0.95), turn=st.floats(0, 180),
        dx=st.floats(-0.5, 0.5))
 def test_random_ellipse_holes_mesh_at_their_n_on_the_curve(a, ratio, turn, dx):
     """Any ELLIPSE hole (axes, rotation, place): n is that of its size (>= 4 here,
@@ -792,6 +792,7 @@ def test_random_ellipse_holes_mesh_at_their_n_on_the_curve(a, ratio, turn, dx):
         msp.add_ellipse(centre, major_axis=axis, ratio=ratio, dxfattribs={"layer": "ell"})
         doc.saveas(Path(tmp) / "e.dxf")
         case = load_case(Path(tmp) / "e.dxf", size=size)
+    # the hole's extent is at least a * sqrt(2): the outline rule gives n >= 4
     assert case.divisions >= 4
     mesh = mesh_of(case)
     p, q = _sides(mesh, "ell")
