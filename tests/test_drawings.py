@@ -185,15 +185,15 @@ def test_polyline_and_spline_and_ellipse(tmp_path):
     case = load_case(tmp_path / "p.dxf", size=0.1)
     assert [b.name for b in case.boundaries] == ["poly", "top", "left", "ell"]
     ellipse = [s for s in case.domain.holes[0].segments]
-    assert all(s.kind == "line" for s in ellipse) and len(ellipse) >= 20
+    assert [s.kind for s in ellipse] == ["curve"] and len(ellipse[0].points) >= 20
     t = np.linspace(0, 1, 100_001)[:, None]
     curve = ((1 - t) ** 3 * bezier[0] + 3 * t * (1 - t) ** 2 * bezier[1]
              + 3 * t ** 2 * (1 - t) * bezier[2] + t ** 3 * bezier[3])
     cap = 0.5 * float(np.sum(curve[:-1, 0] * curve[1:, 1] - curve[1:, 0] * curve[:-1, 1])
                       + (curve[-1, 0] * curve[0, 1] - curve[0, 0] * curve[-1, 1]))
     exact = 8 + cap - math.pi * 0.5 * 0.25
-    # chords of ~0.1 on curvature radii >= 0.125: sagittas <= 0.01
-    assert abs(case.domain.area() - exact) < 0.03
+    # fine polylines (sagitta 1e-3 of the size) on a perimeter of about 7
+    assert abs(case.domain.area() - exact) < 1e-3
     mesh_of(case)
 
 
@@ -270,7 +270,10 @@ def test_svg_part(tmp_path):
     kinds = {s.name: {t.kind for t in loop.segments} for loop in case.domain.loops
              for s in loop.segments}
     assert kinds["pin"] == kinds["dot"] == {"arc"} and kinds["slot"] == {"arc", "line"}
-    assert kinds["oval"] == {"line"} and kinds["squashed"] == {"line"}   # flattened
+    # flattened: the four elliptical arcs of each are one closed curve
+    curves = {s.name: s for loop in case.domain.loops for s in loop.segments
+              if s.kind == "curve"}
+    assert set(curves) == {"oval", "squashed"} and all(c.closed for c in curves.values())
     mesh = mesh_of(case)
     # y is negated: the pin at SVG (30, 25) is at (30, -25); the plate spans y in [-45, -5]
     pin = mesh.points[side_nodes(mesh, "pin")]
@@ -287,8 +290,8 @@ def test_svg_part(tmp_path):
         mesh.points[:, 1].min() == pytest.approx(-45)
     exact_holes = math.pi * 25 + (10 * 4 + math.pi * 4) + 0.5 * 10 * 10 \
         + math.pi * 18 + math.pi * 8 + math.pi * 9
-    # flattened ellipses lose at most a chord error each (their chords are ~size)
-    assert abs(case.domain.area() - (3200 - exact_holes)) < 1.0
+    # flattened ellipses: 512 fine points per quarter
+    assert abs(case.domain.area() - (3200 - exact_holes)) < 1e-3
     assert any("one SVG user unit is 1 mm" in w for w in case.warnings)
 
 
@@ -303,7 +306,7 @@ def square(msp, layer="0", x=0.0):
 
 
 def write_dxf(path, draw):
-    doc = ezdxf.new()
+    doc = ezdxf.new(getattr(draw, "dxfversion", "R2013"))
     draw(doc.modelspace())
     doc.saveas(path)
     return path
@@ -329,9 +332,27 @@ def _overlap(msp):
     msp.add_lwpolyline([(1, 0.2), (2, 0.2), (2, 0.8), (1, 0.8)], close=True)
 
 
-def _text(msp):
+def _face(msp):
     square(msp)
-    msp.add_text("notes", dxfattribs={"layer": "notes"})
+    msp.add_3dface([(0.2, 0.2), (0.5, 0.2), (0.5, 0.5)], dxfattribs={"layer": "faces"})
+
+
+def _mesh(msp):
+    square(msp)
+    mesh = msp.add_mesh(dxfattribs={"layer": "parts"})
+    with mesh.edit_data() as data:                  # (an empty MESH is not saved)
+        data.vertices = [(0.2, 0.2, 0), (0.5, 0.2, 0), (0.5, 0.5, 0)]
+        data.faces = [(0, 1, 2)]
+
+
+def _region(msp):
+    square(msp)
+    region = msp.add_region(dxfattribs={"layer": "solids"})
+    region.sat = ["400 0 1 0", "16 Autodesk AutoCAD 19 ASM 221.0.0.1871 NT 0",
+                  "1 9.9999999999999995e-07 1e-10", "End-of-ACIS-data"]   # (saved only with data)
+
+
+_region.dxfversion = "R2000"          # where ezdxf writes a REGION's text ACIS data
 
 
 def _empty(msp):
@@ -355,7 +376,9 @@ BAD_DXF = {
     "self-crossing": (_bow_tie, ["crosses itself", "(0.5, 0.5)", "LINE #"]),
     "duplicate": (_duplicate, ["duplicates LINE #", "the same curve drawn twice"]),
     "overlap": (_overlap, ["LWPOLYLINE #", "crosses or overlaps LINE #"]),
-    "unsupported": (_text, ["TEXT #", "on layer 'notes'", "not supported"]),
+    "3DFACE": (_face, ["3DFACE #", "on layer 'faces'", "not supported"]),
+    "MESH": (_mesh, ["MESH #", "on layer 'parts'", "not supported"]),
+    "REGION": (_region, ["REGION #", "on layer 'solids'", "not supported"]),
     "empty": (_empty, ["no lines, arcs or curves"]),
     "branching": (_branch, ["3 curves meet at (1, 0)"]),
 }
@@ -524,3 +547,261 @@ def test_loose_entities_in_any_order_and_direction(sides, jitter, rnd, with_arc)
     assert len(domain.holes) == 1 and len(domain.outer.segments) == sides
     assert {s.name for s in domain.outer.segments} == {"edge"}
     assert domain.holes[0].segments[0].name == "hole"
+
+
+# --------------------------------------------------------------------------
+# flattened curves mesh at the n of their size (issue 14)
+
+ELL_C, ELL_A, ELL_B = (1.2, 1.0), 0.5, 0.25
+TOP = np.array([(4, 2), (3, 2.6), (1, 2.6), (0, 2)], dtype=float)
+
+
+def curved_plate_dxf(path, hole="ellipse"):
+    """A 4 x 2 plate whose top edge is a cubic SPLINE, with an ELLIPSE hole (or
+    a CIRCLE of the same extent)."""
+    doc = ezdxf.new()
+    msp = doc.modelspace()
+    msp.add_line((0, 2), (0, 0))
+    msp.add_line((0, 0), (4, 0))
+    msp.add_line((4, 0), (4, 2))
+    msp.add_open_spline(TOP, degree=3, dxfattribs={"layer": "top"})
+    if hole == "ellipse":
+        msp.add_ellipse(ELL_C, major_axis=(ELL_A, 0), ratio=ELL_B / ELL_A,
+                        dxfattribs={"layer": "ell"})
+    else:
+        msp.add_circle(ELL_C, ELL_A, dxfattribs={"layer": "ell"})
+    doc.saveas(path)
+    return path
+
+
+def _bezier(t):
+    t = np.asarray(t)[:, None]
+    return ((1 - t) ** 3 * TOP[0] + 3 * t * (1 - t) ** 2 * TOP[1]
+            + 3 * t ** 2 * (1 - t) * TOP[2] + t ** 3 * TOP[3])
+
+
+def curved_plate_area() -> float:
+    c = _bezier(np.linspace(0, 1, 200_001))
+    cap = 0.5 * float(np.sum(c[:-1, 0] * c[1:, 1] - c[1:, 0] * c[:-1, 1])
+                      + (c[-1, 0] * c[0, 1] - c[0, 0] * c[-1, 1]))
+    return 8 + cap - math.pi * ELL_A * ELL_B
+
+
+def _sides(mesh, name):
+    sides = mesh.boundary_sets[name]
+    q, s = sides[:, 0], sides[:, 1]
+    return mesh.points[mesh.quads[q, s]], mesh.points[mesh.quads[q, (s + 1) % 4]]
+
+
+def test_flattened_curves_mesh_at_the_n_of_their_size(tmp_path):
+    """An ELLIPSE hole and a SPLINE edge are each one outline segment: the
+    outline gets the n a circle of the same extent gets (not n = 2), its nodes
+    lie on the curves, and the area is within the chord error."""
+    from scipy.spatial import cKDTree
+
+    size = 0.02
+    case = load_case(curved_plate_dxf(tmp_path / "e.dxf"), size=size)
+    circle = load_case(curved_plate_dxf(tmp_path / "c.dxf", hole="circle"), size=size)
+    assert case.divisions == circle.divisions == 8
+    assert [s.kind for s in case.domain.holes[0].segments] == ["curve"]
+    mesh = mesh_of(case)
+    kappa = {"ell": ELL_A / ELL_B ** 2, "top": 3.0}    # largest curvatures (top: < 3)
+    th = np.linspace(0, 2 * np.pi, 400_001)          # points 1e-5 apart: gaps to 1e-10
+    exact = {"ell": np.stack([ELL_C[0] + ELL_A * np.cos(th), ELL_C[1] + ELL_B * np.sin(th)],
+                             axis=1),
+             "top": _bezier(np.linspace(0, 1, 400_001))}
+    bound = 0.0
+    for name in ("ell", "top"):
+        a, b = _sides(mesh, name)
+        chord = np.hypot(*(b - a).T)
+        assert chord.max() < 1.6 * size                 # the sides are the size ...
+        # ... and every node lies on the curve, within a side's sagitta
+        gap, _ = cKDTree(exact[name]).query(np.concatenate([a, b]))
+        assert gap.max() <= size ** 2 * kappa[name] / 8
+        bound += float((chord ** 3 * kappa[name] / 12).sum())
+    assert abs(quad_area(mesh) - curved_plate_area()) <= bound
+
+
+def test_flattened_svg_ellipse_meshes_at_its_n(tmp_path):
+    """An SVG ellipse (four elliptical arcs) is one closed curve; n is not 2."""
+    (tmp_path / "e.svg").write_text(
+        '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 40 20">'
+        '<rect id="plate" x="0" y="0" width="40" height="20"/>'
+        '<ellipse id="oval" cx="12" cy="10" rx="5" ry="2.5"/></svg>')
+    case = load_case(tmp_path / "e.svg", size=0.25)
+    assert case.divisions == 8           # the hole's extent 10 / 4 >= 8 * 0.25
+    mesh = mesh_of(case)
+    a, b = _sides(mesh, "oval")
+    p = np.concatenate([a, b]) - (12, -10)
+    # on the ellipse: the implicit function, scaled to a distance, below a sagitta
+    gap = np.abs(np.hypot(p[:, 0] / 5, p[:, 1] / 2.5) - 1) * 2.5
+    assert gap.max() <= 0.25 ** 2 * (5 / 2.5 ** 2) / 8
+
+
+# --------------------------------------------------------------------------
+# block references and annotation (issue 14)
+
+SLOT_HALF, SLOT_RAD = 1.0, 0.5           # the block: a slot 2 x 1 around its origin
+
+
+def blocks_dxf(path):
+    """A 10 x 5 plate with two slot holes from one block: one INSERT rotated by 30
+    degrees inside another block (nested) on layer 'holes', one scaled by 1.5 and
+    rotated by 90 on layer 'slots'; plus annotation everywhere."""
+    doc = ezdxf.new(units=4)
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(0, 0), (10, 0), (10, 5), (0, 5)], close=True,
+                       dxfattribs={"layer": "plate"})
+    slot = doc.blocks.new("SLOT")                    # on layer 0: takes the INSERT's
+    slot.add_line((-SLOT_HALF, -SLOT_RAD), (SLOT_HALF, -SLOT_RAD))
+    slot.add_line((SLOT_HALF, SLOT_RAD), (-SLOT_HALF, SLOT_RAD))
+    slot.add_arc((SLOT_HALF, 0), SLOT_RAD, -90, 90)
+    slot.add_arc((-SLOT_HALF, 0), SLOT_RAD, 90, 270)
+    slot.add_text("S", dxfattribs={"layer": "notes"})
+    pair = doc.blocks.new("NEST")
+    pair.add_blockref("SLOT", (0, 0), dxfattribs={"rotation": 30})
+    msp.add_blockref("NEST", (3, 2.5), dxfattribs={"layer": "holes"})
+    msp.add_blockref("SLOT", (7, 2.5), dxfattribs={"layer": "slots", "rotation": 90,
+                                                   "xscale": 1.5, "yscale": 1.5})
+    msp.add_text("plate", dxfattribs={"layer": "notes"})
+    msp.add_mtext("a note", dxfattribs={"layer": "notes"})
+    msp.add_point((0.5, 0.5))
+    msp.add_linear_dim(base=(0, -1), p1=(0, 0), p2=(10, 0)).render()
+    hatch = msp.add_hatch()
+    hatch.paths.add_polyline_path([(0, 0), (1, 0), (1, 1)], is_closed=True)
+    doc.saveas(path)
+    return path
+
+
+def test_block_inserted_twice_makes_two_holes(tmp_path):
+    case = load_case(blocks_dxf(tmp_path / "b.dxf"), size=0.1)
+    assert len(case.domain.holes) == 2
+    assert [b.name for b in case.boundaries] == ["plate", "holes", "slots"]
+    slot_area = 4 * SLOT_HALF * SLOT_RAD + math.pi * SLOT_RAD ** 2
+    exact = 50 - slot_area - 1.5 ** 2 * slot_area
+    assert case.domain.area() == pytest.approx(exact, rel=1e-12)
+    mesh = mesh_of(case)
+    # the caps' centres where the inserts put them, the radii scaled
+    c30, s30 = math.cos(math.radians(30)), math.sin(math.radians(30))
+    caps = {"holes": ([(3 + SLOT_HALF * c30, 2.5 + SLOT_HALF * s30),
+                       (3 - SLOT_HALF * c30, 2.5 - SLOT_HALF * s30)], SLOT_RAD),
+            "slots": ([(7, 2.5 + 1.5 * SLOT_HALF), (7, 2.5 - 1.5 * SLOT_HALF)],
+                      1.5 * SLOT_RAD)}
+    bound = 0.0
+    for name, (centres, r) in caps.items():
+        nodes = mesh.points[side_nodes(mesh, name)]
+        for c in centres:
+            gap = np.abs(np.hypot(*(nodes - c).T) - r)
+            assert (gap < 1e-9).sum() >= 8          # the cap's nodes on its true arc
+        bound += chord_bound(mesh, {name: (centres[0], r)})
+    assert abs(quad_area(mesh) - exact) <= 2 * bound
+
+
+def test_annotation_is_left_out_with_one_warning(tmp_path):
+    part = blocks_dxf(tmp_path / "b.dxf")
+    result = invoke("build", part, "--size", "0.2", "-o", tmp_path / "b.inp")
+    assert result.exit_code == 0, result.stderr
+    notes = [line for line in result.stderr.splitlines() if "left out" in line]
+    # TEXT: one in model space and one in each of the two placed slots
+    assert notes == [f"Warning: {part}: left out 7 annotation entities, not geometry: "
+                     f"DIMENSION 1, HATCH 1, MTEXT 1, POINT 1, TEXT 3"]
+    assert "Error" not in result.stderr
+
+
+def test_a_block_that_inserts_itself_is_an_error(tmp_path):
+    doc = ezdxf.new()
+    msp = doc.modelspace()
+    square(msp)
+    loop = doc.blocks.new("LOOP")
+    loop.add_circle((0.5, 0.5), 0.1)
+    loop.add_blockref("LOOP", (0, 0))
+    msp.add_blockref("LOOP", (0, 0), dxfattribs={"layer": "holes"})
+    doc.saveas(tmp_path / "loop.dxf")
+    out = tmp_path / "out.inp"
+    assert_one_error(invoke("build", tmp_path / "loop.dxf", "--size", "0.1", "-o", out), out,
+                     "INSERT #", "on layer 'holes'", "nests block references more than 32")
+
+
+# --------------------------------------------------------------------------
+# every command takes a drawing with --size (issue 14)
+
+
+def test_commands_take_a_drawing_with_size(tmp_path):
+    part = plate_dxf(tmp_path / "part.dxf")
+    check = invoke("check", part, "--size", "0.05", "--json")
+    assert check.exit_code == 0, check.stderr
+    import json
+    counts = json.loads(check.stdout)
+    built = invoke("build", part, "--size", "0.05", "--json")
+    assert built.exit_code == 0, built.stderr
+    assert counts["quads"] == json.loads(built.stdout)["quads"] > 0
+    picture = tmp_path / "part.png"
+    drawn = invoke("plot", part, "--size", "0.05", "-o", picture, "--coarse")
+    assert drawn.exit_code == 0, drawn.stderr
+    assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    explicit = tmp_path / "coarse.yaml"
+    split = invoke("decompose", part, "--size", "0.05", "-o", explicit, "--json")
+    assert split.exit_code == 0, split.stderr
+    again = invoke("check", explicit, "--json")      # the explicit case: the same mesh
+    assert again.exit_code == 0, again.stderr
+    assert json.loads(again.stdout)["quads"] == counts["quads"]
+    levels = invoke("sweep", part, "--size", "0.1", "-r", "1,2", "-q", "--json",
+                    "-o", tmp_path / "p{refine}.vtu")
+    assert levels.exit_code == 0, levels.stderr
+    rows = json.loads(levels.stdout)["levels"]
+    assert [r["quads"] for r in rows][1] == 4 * rows[0]["quads"]
+    assert (tmp_path / "p1.vtu").exists() and (tmp_path / "p2.vtu").exists()
+
+
+@pytest.mark.parametrize("command", ["build", "check", "plot", "sweep", "decompose"])
+def test_a_drawing_without_size_on_every_command(tmp_path, command):
+    part = plate_dxf(tmp_path / "part.dxf")
+    out = tmp_path / "out.inp"
+    args = {"build": ["-o", out], "check": [], "plot": ["-o", tmp_path / "p.png"],
+            "sweep": ["-n", "2,4", "-o", tmp_path / "s{divisions}.inp"],
+            "decompose": ["-o", tmp_path / "c.yaml"]}[command]
+    line = assert_one_error(invoke(command, part, *args), out, "give --size")
+    assert line.startswith(f"Error: {part}: a drawing needs the mesh size")
+    assert [p.name for p in tmp_path.iterdir()] == ["part.dxf"]    # nothing written
+
+
+def test_size_on_a_mesh_file_to_plot_is_a_usage_error(tmp_path):
+    mesh = tmp_path / "m.vtu"
+    assert invoke("build", plate_dxf(tmp_path / "part.dxf"), "--size", "0.1",
+                  "-o", mesh).exit_code == 0
+    result = invoke("plot", mesh, "--size", "0.1", "-o", tmp_path / "m.png")
+    assert result.exit_code == 2 and "--size need a case file or a drawing" in result.stderr
+
+
+@settings(max_examples=6, deadline=None)
+@given(a=st.floats(0.35, 0.8), ratio=st.floats(0.25, 0.95), turn=st.floats(0, 180),
+       dx=st.floats(-0.5, 0.5))
+def test_random_ellipse_holes_mesh_at_their_n_on_the_curve(a, ratio, turn, dx):
+    """Any ELLIPSE hole (axes, rotation, place): n is that of its size (>= 4 here,
+    not 2), the mesh passes every invariant, its hole nodes lie on the ellipse
+    within a side's sagitta and the area is within the chord error."""
+    from scipy.spatial import cKDTree
+
+    size, b, centre = 0.03, a * ratio, np.array([2.0 + dx, 1.0])
+    phi = math.radians(turn)
+    axis = a * np.array([math.cos(phi), math.sin(phi)])
+    with tempfile.TemporaryDirectory() as tmp:
+        doc = ezdxf.new()
+        msp = doc.modelspace()
+        msp.add_lwpolyline([(0, 0), (4, 0), (4, 2), (0, 2)], close=True)
+        msp.add_ellipse(centre, major_axis=axis, ratio=ratio, dxfattribs={"layer": "ell"})
+        doc.saveas(Path(tmp) / "e.dxf")
+        case = load_case(Path(tmp) / "e.dxf", size=size)
+    # the hole's extent is at least a * sqrt(2): the outline rule gives n >= 4
+    assert case.divisions >= 4
+    mesh = mesh_of(case)
+    p, q = _sides(mesh, "ell")
+    th = np.linspace(0, 2 * np.pi, 400_001)
+    rot = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
+    exact = centre + np.stack([a * np.cos(th), b * np.sin(th)], axis=1) @ rot.T
+    gap, _ = cKDTree(exact).query(np.concatenate([p, q]))
+    kappa = a / b ** 2
+    assert gap.max() <= size ** 2 * kappa / 8
+    chord = np.hypot(*(q - p).T)
+    bound = float((chord ** 3 * kappa / 12).sum())
+    assert abs(quad_area(mesh) - (8 - math.pi * a * b)) <= bound
