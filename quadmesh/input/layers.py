@@ -234,27 +234,8 @@ def offset_domain(v, domain, layers):
             p = a.end
             if ka < 0 and kb < 0:
                 continue
-            if ka >= 0 and kb >= 0 and ka != kb:
-                raise v.error(f"this layer meets {_label(layers[ka].key)} at "
-                              f"{_fmt(p)}; layers that meet at a corner must be one "
-                              f"entry (along: [NAME, NAME])", layers[kb].key + ("along",))
             if ka >= 0 and kb >= 0:
-                n1, n2 = _inward(a, True), _inward(b, False)
-                if abs(_cross(n1, n2)) < 1e-9 and n1 @ n2 > 0:
-                    q = p + T[ka] * n1
-                elif 1 + n1 @ n2 < 1e-3:
-                    raise v.error(f"the boundary turns back at {_fmt(p)}; a layer "
-                                  f"cannot follow it round", layers[ka].key)
-                elif a.kind == "line" and b.kind == "line":
-                    q = p + T[ka] * (n1 + n2) / (1 + n1 @ n2)
-                else:
-                    # where the two moved curves meet (near the miter point)
-                    guess = p + T[ka] * (n1 + n2) / (1 + n1 @ n2)
-                    q = _meet(_moved(a, p, True, T[ka]), _moved(b, p, False, T[ka]), guess)
-                    if q is None or np.hypot(*(q - guess)) > 2 * T[ka]:
-                        raise v.error(f"the layer cannot turn the corner at {_fmt(p)}: "
-                                      f"its moved sides do not meet there",
-                                      layers[ka].key)
+                q = _joint(v, a, b, p, layers, ka, kb, T)
                 ends[i], starts[(i + 1) % m] = q, q.copy()
                 continue
             # the layer ends here on a segment it does not follow
@@ -330,6 +311,85 @@ def offset_domain(v, domain, layers):
     _check_offsets(v, domain, new_loops, owner, layers, _check_crossings, _check_nesting)
     offset = Domain(outer=new_loops[0], holes=tuple(new_loops[1:]), size=domain.size)
     return offset, chosen
+
+
+#: A convex corner of the domain sharper than this (degrees) gets a corner
+#: block (:func:`corner_block`); a wider one, or a concave one, a miter.
+BLOCK_BELOW = 120.0
+
+
+def corner_block(t_in, t_out):
+    """Whether a corner turning from unit tangent ``t_in`` to ``t_out`` (the
+    domain on the left; arrays (..., 2) or single vectors) gets a corner block:
+    convex (a left turn) and of angle below :data:`BLOCK_BELOW`.
+
+    A block puts one quad at the corner, a parallelogram of the corner's angle
+    ``a`` (scaled Jacobian ``sin a``); the miter splits the corner between two
+    quads of angle ``a / 2`` (``sin(a / 2)``), better only above 120 degrees.
+    The small margin keeps a corner of exactly 120 degrees a miter however it
+    was rounded.
+    """
+    t_in, t_out = np.asarray(t_in, float), np.asarray(t_out, float)
+    cross = t_in[..., 0] * t_out[..., 1] - t_in[..., 1] * t_out[..., 0]
+    dot = (t_in * t_out).sum(axis=-1)
+    return (cross > 0) & (dot < math.cos(math.radians(180 - BLOCK_BELOW)) - 1e-6)
+
+
+def _tangent_at(s, q) -> np.ndarray:
+    """Unit tangent (in the segment's direction) at ``q`` of segment ``s`` or of
+    ``s`` moved in (a concentric arc)."""
+    if s.kind == "line":
+        return _tangent(s, False)
+    r = np.asarray(q, float) - s.center
+    r = r / np.hypot(*r)
+    sgn = 1.0 if s.theta1 > s.theta0 else -1.0
+    return sgn * np.array([-r[1], r[0]])
+
+
+def _joint(v, a, b, p, layers, ka, kb, T):
+    """The corner where layered segments ``a`` (layer ``ka``) and ``b`` (layer
+    ``kb``, maybe the same) meet at ``p``, moved in: where the two moved curves
+    meet.  Two different layers meet at any convex corner below
+    :data:`BLOCK_BELOW` (a corner block joins any two layers); elsewhere their
+    rows share one miter column, so they need the same ``count``, and where
+    the boundary runs straight on, the same rows."""
+    n1, n2 = _inward(a, True), _inward(b, False)
+    Ta, Tb = T[ka], T[kb]
+    same = ka == kb
+    if abs(_cross(n1, n2)) < 1e-9 and n1 @ n2 > 0:
+        if not same and not np.allclose(layers[ka].offsets(), layers[kb].offsets(),
+                                        rtol=1e-12, atol=0):
+            raise v.error(f"this layer meets {_label(layers[ka].key)} at {_fmt(p)}, where "
+                          f"the boundary runs straight on: there their rows must line "
+                          f"up, so give both the same first, ratio and count (or make "
+                          f"them one entry, along: [NAME, NAME])",
+                          layers[kb].key + ("along",))
+        return p + Ta * n1
+    if 1 + n1 @ n2 < 1e-3:
+        raise v.error(f"the boundary turns back at {_fmt(p)}; a layer "
+                      f"cannot follow it round", layers[ka].key)
+    if same and a.kind == "line" and b.kind == "line":
+        q = p + Ta * (n1 + n2) / (1 + n1 @ n2)
+    else:
+        guess = p + np.linalg.solve(np.stack([n1, n2]), np.array([Ta, Tb]))
+        q = guess
+        if a.kind != "line" or b.kind != "line":
+            # where the two moved curves meet (near the miter point)
+            q = _meet(_moved(a, p, True, Ta), _moved(b, p, False, Tb), guess)
+            if q is None or np.hypot(*(q - guess)) > 2 * max(Ta, Tb):
+                raise v.error(f"the layer cannot turn the corner at {_fmt(p)}: "
+                              f"its moved sides do not meet there", layers[ka].key)
+    if not same and layers[ka].count != layers[kb].count and \
+            not corner_block(_tangent_at(a, q), _tangent_at(b, q)):
+        t1, t2 = _tangent_at(a, q), _tangent_at(b, q)
+        angle = 180 - math.degrees(math.atan2(_cross(t1, t2), float(t1 @ t2)))
+        raise v.error(f"this layer ({layers[kb].count} rows) meets "
+                      f"{_label(layers[ka].key)} ({layers[ka].count} rows) at {_fmt(p)}, "
+                      f"a corner of {angle:.4g} degrees, where their rows share one "
+                      f"miter column: give both the same count (only a convex corner "
+                      f"below {BLOCK_BELOW:g} degrees, which gets a corner block, joins "
+                      f"different counts)", layers[kb].key + ("count",))
+    return q
 
 
 def _moved(s, p, at_end: bool, T: float):
