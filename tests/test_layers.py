@@ -353,12 +353,21 @@ def test_corners_with_arcs_and_ends_on_arcs(along):
     bottom = mesh.side_nodes(mesh.boundary_sets["bottom"])[:, :2]
     assert np.abs(p[bottom, 1]).max() == 0
     assert np.isclose(p[bottom, 0].min(), 0.3) and np.isclose(p[bottom, 0].max(), 1.0)
-    q = mesh.quads[interior:]
+    q = mesh.quads[interior:interior + _column_quads(topo)]   # not the corner blocks
     wall = (p[q[:, 0], 1] == 0) & (p[q[:, 1], 1] == 0)
     expect = np.concatenate([[0], np.cumsum(first * ratio ** np.arange(count))])
     assert wall.sum() > 10
     rows = p[q[np.flatnonzero(wall)[:, None] + np.arange(count)][:, :, 3], 1]
     np.testing.assert_allclose(rows, np.broadcast_to(expect[1:], rows.shape), rtol=1e-9)
+
+
+def _column_quads(topo) -> int:
+    """How many layer quads are in columns (the rest, after them, in corner blocks)."""
+    from quadmesh.improve.layers import _plan
+
+    groups, _ = _plan(topo)
+    layers = topo.case.boundary_layers
+    return sum(g.keys.shape[0] * layers[g.layers[0]].count for g in groups)
 
 
 def replace_higher(mesh):
@@ -393,3 +402,172 @@ def test_the_layers_phase_is_timed_in_order():
     assert list(result.seconds) == [p for p in PHASES if p in result.seconds]
     assert {"smooth", "layers", "elevate"} <= set(result.seconds)
     assert result.summary()["quads"] == result.mesh.n_quads
+
+
+# --------------------------------------------------------------------------
+# layers that meet at corners, and sharp corners (corner blocks)
+
+
+def _round_trip_same(case, mesh, **options):
+    """``quadmesh decompose``'s explicit case meshes to the same mesh and sets."""
+    import yaml
+
+    again = case_from_data(yaml.safe_load(dump_case(case)))
+    mesh2 = pipeline(again, quality=False, **options).mesh
+    assert np.array_equal(mesh.points, mesh2.points)
+    assert np.array_equal(mesh.quads, mesh2.quads)
+    assert {k: v.tolist() for k, v in mesh.boundary_sets.items()} == \
+        {k: v.tolist() for k, v in mesh2.boundary_sets.items()}
+
+
+def _has_points(points, want, tol=1e-12):
+    d = np.hypot(*(points[None, :, :] - want[:, None, :]).transpose(2, 0, 1))
+    return d.min(axis=1) <= tol
+
+
+def test_two_layers_meet_at_a_convex_corner_in_a_block():
+    """``along: wall-a`` and ``along: wall-b`` with different first, ratio and
+    count meet at a right angle: a corner block of count_a x count_b
+    rectangles on the grid of both layers' row lines."""
+    a = {"first": 0.002, "ratio": 1.2, "count": 6}
+    b = {"first": 0.003, "ratio": 1.1, "count": 4}
+    data = {"domain": {"outer": [{"line": [[0, 0], [1, 0]], "name": "wall-a"},
+                                 {"line": [[1, 0], [1, 1]], "name": "wall-b"},
+                                 [1, 1], [0, 1]]},
+            "size": 0.05,
+            "boundary_layers": [{"along": "wall-a"} | a, {"along": "wall-b"} | b]}
+    case, topo, mesh = built(data)
+    check_layered_mesh(mesh, topo, 1.0)
+    interior = counts(topo).quads
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    assert sj[interior:].min() >= 0.5
+    la, lb = case.boundary_layers
+    p = mesh.points
+    # the block: the last count_a * count_b quads, rectangles on the grid
+    # x = 1 - D_b[i], y = D_a[j]
+    block = mesh.quads[-a["count"] * b["count"]:]
+    assert sj[-block.shape[0]:].min() > 1 - 1e-9
+    gx, gy = np.meshgrid(1 - lb.offsets(), la.offsets())
+    grid = np.stack([gx.ravel(), gy.ravel()], axis=1)
+    assert _has_points(p[np.unique(block)], grid).all()
+    assert _has_points(grid, p[np.unique(block)]).all()
+    # one quad at the wall corner (1, 0)
+    corner = np.flatnonzero(np.hypot(p[:, 0] - 1, p[:, 1]) == 0)
+    assert corner.size == 1 and np.isin(mesh.quads, corner).any(axis=1).sum() == 1
+    # rows on each wall away from the corner: the layer's own thicknesses
+    for name, layer, axis, wall in (("wall-a", la, 1, 0.0), ("wall-b", lb, 0, 1.0)):
+        ends = mesh.side_nodes(mesh.boundary_sets[name])[:, :2]
+        xy = p[ends]
+        np.testing.assert_array_equal(xy[..., axis], wall)
+        assert np.array_equal(ends[1:, 0], ends[:-1, 1])         # one unbroken run
+        lines = np.unique(np.round(np.abs(p[:, axis] - wall), 12))
+        for d in layer.offsets()[1:]:
+            assert np.isclose(lines, d, rtol=1e-9, atol=0).any()
+    np.testing.assert_allclose(p[mesh.side_nodes(mesh.boundary_sets["wall-a"])[[0, -1]],
+                                 0][[0, 1], [0, 1]], [0, 1])
+    _round_trip_same(case, mesh)
+
+
+L_SHAPE = [[0, 0], [2, 0], {"line": [[2, 1], [1, 1]], "name": "step"},
+           {"line": [[1, 1], [1, 2]], "name": "riser"}, [0, 2]]
+
+
+def test_two_layers_meet_at_a_concave_corner_in_one_miter_column():
+    """At the L's inner corner (270 degrees) two layers of one count and
+    different first and ratio share the miter column: its row ``j`` node is
+    where their row lines ``j`` cross."""
+    data = {"domain": {"outer": L_SHAPE}, "size": 0.05,
+            "boundary_layers": [{"along": "step", "first": 0.002, "ratio": 1.2, "count": 6},
+                                {"along": "riser", "first": 0.003, "ratio": 1.1, "count": 6}]}
+    case, topo, mesh = built(data)
+    check_layered_mesh(mesh, topo, 3.0)
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    assert sj[counts(topo).quads:].min() >= 0.5
+    la, lb = case.boundary_layers
+    column = np.stack([1 - lb.offsets(), 1 - la.offsets()], axis=1)
+    assert _has_points(mesh.points, column).all()
+    assert mesh.n_quads - counts(topo).quads == layer_counts(topo)[1]
+    _round_trip_same(case, mesh)
+
+
+def test_a_layer_turning_corners_meets_another_in_a_block():
+    """One entry along the L's step and riser (a miter at 270 degrees) meets
+    the layer along its bottom and end (a block at the right angle (2, 1));
+    the same segment in two entries stays an error."""
+    outer = copy.deepcopy(L_SHAPE)
+    data = {"domain": {"outer": outer}, "size": 0.05,
+            "boundary_layers": [{"along": ["step", "riser"], "first": 0.002, "ratio": 1.2,
+                                 "count": 6},
+                                {"along": "outer", "first": 0.003, "ratio": 1.1,
+                                 "count": 4}]}
+    with pytest.raises(CaseError, match="overlaps"):
+        built(data)
+    outer[0] = {"line": [[0, 0], [2, 0]], "name": "bottom"}
+    outer[1] = {"line": [[2, 0], [2, 1]], "name": "end"}
+    data["boundary_layers"][1]["along"] = ["bottom", "end"]
+    case, topo, mesh = built(data)
+    check_layered_mesh(mesh, topo, 3.0)
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    assert sj[counts(topo).quads:].min() >= 0.7        # right angles: blocks; 270: miter
+    _round_trip_same(case, mesh)
+
+
+def _sharp_triangle():
+    """A triangle with corners of 45 (at the origin), 60 (at (1, 0)) and 75 degrees."""
+    x = math.sqrt(3) / (1 + math.sqrt(3))
+    return [[0, 0], [1, 0], [x, x]]
+
+
+@pytest.mark.parametrize("size", [0.04, 0.02])
+def test_sharp_corners_get_blocks_not_miters(size, monkeypatch):
+    """A miter splits a corner of angle a between two quads of angle a / 2
+    (scaled Jacobian sin(a / 2): 0.38 at 45 degrees); a corner block leaves
+    one parallelogram of angle a there (sin a: 0.71)."""
+    import quadmesh.input.layers as input_layers
+
+    data = {"domain": {"outer": _sharp_triangle()}, "size": size,
+            "boundary_layers": [{"along": "outer", "first": size / 20, "ratio": 1.2,
+                                 "count": 8}]}
+    case, topo, mesh = built(data)
+    area = 0.5 * _sharp_triangle()[2][1]
+    check_layered_mesh(mesh, topo, area)
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    layer = sj[counts(topo).quads:]
+    assert layer.min() >= math.sin(math.radians(45)) - 1e-9
+    # three blocks of 8 x 8 quads, the sharpest a parallelogram grid of 45 degrees
+    assert mesh.n_quads - counts(topo).quads - _column_quads(topo) == 3 * 64
+    # one quad at each wall corner
+    for xy in _sharp_triangle():
+        at = np.flatnonzero(np.hypot(*(mesh.points - xy).T) < 1e-12)
+        assert at.size == 1 and np.isin(mesh.quads, at).any(axis=1).sum() == 1
+    _round_trip_same(case, mesh)
+    # the same layer with miters everywhere: sin(22.5 degrees) at the 45
+    monkeypatch.setattr(input_layers, "BLOCK_BELOW", 0.0)
+    case, topo, mesh = built(data)
+    check_layered_mesh(mesh, topo, area)
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    assert sj[counts(topo).quads:].min() < math.sin(math.radians(22.5)) + 1e-3
+
+
+def test_blocks_on_arcs_keep_the_rows_on_the_circles():
+    """The quarter plate's hole and bottom layers meet at (0.3, 0), a right
+    angle between an arc and a line: the block's sides along the hole's rows
+    are on their circles, second-order mid-side nodes too."""
+    data = {"domain": QUARTER_PLATE, "size": 0.04,
+            "boundary_layers": [{"along": "hole", "first": 0.002, "ratio": 1.2, "count": 8},
+                                {"along": "bottom", "first": 0.001, "ratio": 1.3,
+                                 "count": 5}]}
+    case, topo, mesh = built(data, order=2)
+    check_layered_mesh(replace_higher(mesh), topo, case.domain.area(), area_rtol=2e-3)
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    assert sj[counts(topo).quads:].min() >= 0.9
+    hole = case.boundary_layers[0]
+    block = mesh.quads[-40:]
+    r = np.hypot(*mesh.points[np.unique(block)].T)
+    radii = 0.3 + hole.offsets()
+    assert np.isclose(r[:, None], radii[None, :], rtol=1e-12, atol=0).any(axis=1).all()
+    sides = mesh.boundary_sets["hole"]
+    on_hole = np.concatenate([mesh.side_nodes(sides)[:, :2].ravel(),
+                              mesh.higher[sides[:, 0], sides[:, 1]]])
+    np.testing.assert_allclose(np.hypot(*mesh.points[on_hole].T), 0.3, rtol=1e-12)
+    _round_trip_same(case, mesh, order=2)
