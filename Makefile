@@ -43,6 +43,7 @@ bench-summary: $(VENV)/.installed-test
 bench-outline: $(VENV)/.installed-test
 	$(PY) bench/bench_outline.py
 	$(PY) bench/bench_outline.py --graded
+	$(PY) bench/bench_outline.py --layers
 # Needs the gmsh package (a test extra); prints a Markdown table and the goals.
 bench-quality: $(VENV)/.installed-test
 	$(PY) bench/bench_quality.py --json $(OUT)/bench-quality.json

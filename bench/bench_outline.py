@@ -22,7 +22,7 @@ data to the smoothed mesh (decomposition included), Gmsh its
     python bench/bench_outline.py                  # ~100k quads, every domain
     python bench/bench_outline.py --quads 1000000 --json out.json
     python bench/bench_outline.py --big            # 1M coarse triangles, n = 2
-    python bench/bench_outline.py --layers         # a boundary layer on each hole
+    python bench/bench_outline.py --layers         # a boundary layer on each hole, vs Gmsh
     python bench/bench_outline.py --graded         # sizes at each hole, vs Gmsh
     python bench/bench_outline.py --speed          # graded 1M quads vs uniform
 
@@ -33,6 +33,16 @@ same field (a Distance field on the hole's curves, a Threshold from size/10
 at distance 0 to size at distance 0.9 size / 0.2, linear, as background
 field).  ``--speed``: a graded mesh of about 1M quads against a uniform one
 with the same quad count, CPU seconds of the whole pipeline, min of 3.
+
+``--layers``: a boundary layer on each hole (first = size / 20, ratio 1.2,
+8 rows) at the size of the ~QUADS uniform run, against Gmsh's Blossom
+pipeline with a ``BoundaryLayer`` field on the hole's curves (``Size`` =
+first, ``Ratio``, ``NbLayers`` = 8, ``Thickness`` their sum, ``Quads`` = 1,
+the element size calibrated to about the same quad count).  quadmesh's layer
+is its layer quads; Gmsh's, the quads whose centroid lies within the layer's
+thickness of the hole.  Gmsh's quads are measured counter-clockwise (its
+boundary-layer quads come in either orientation); quadmesh's seconds are the
+whole pipeline from the outline data, Gmsh's its ``generate(2)``.
 
 ``run_quadmesh(name, quads)`` and ``run_gmsh(name, quads, pipeline)`` are
 importable (bench_quality.py can call them).
@@ -156,8 +166,8 @@ def layered_domain(name: str, size: float) -> dict:
         dom["outer"][3] = {"arc": dom["outer"][3]["arc"], "name": "hole"}
         along = "hole"
     return {"domain": dom, "size": size,
-            "boundary_layers": [{"along": along, "first": size / 20, "ratio": 1.2,
-                                 "count": 8}]}
+            "boundary_layers": [{"along": along, "first": size / LAYER_FIRST,
+                                 "ratio": LAYER_RATIO, "count": LAYER_COUNT}]}
 
 
 def run_layers(name: str, quads: int) -> dict:
@@ -243,7 +253,22 @@ def _gmsh_size_field(gmsh, hole: list, size: float) -> None:
     f.setAsBackgroundMesh(thr)
 
 
-def _gmsh_mesh(name: str, size: float, pipeline: str, graded: bool = False):
+def _gmsh_boundary_layer(gmsh, hole: list, first: float, ratio: float, count: int) -> None:
+    """Gmsh's BoundaryLayer field on the hole's curves: ``count`` quad rows from
+    ``first`` growing by ``ratio`` (Thickness: their sum, so Gmsh stops there)."""
+    f = gmsh.model.mesh.field
+    bl = f.add("BoundaryLayer")
+    f.setNumbers(bl, "CurvesList", hole)
+    f.setNumber(bl, "Size", first)
+    f.setNumber(bl, "Ratio", ratio)
+    f.setNumber(bl, "NbLayers", count)
+    f.setNumber(bl, "Thickness", first * sum(ratio ** i for i in range(count)))
+    f.setNumber(bl, "Quads", 1)
+    f.setAsBoundaryLayer(bl)
+
+
+def _gmsh_mesh(name: str, size: float, pipeline: str, graded: bool = False,
+               layer: tuple | None = None):
     import gmsh
 
     gmsh.initialize(interruptible=False)
@@ -252,6 +277,8 @@ def _gmsh_mesh(name: str, size: float, pipeline: str, graded: bool = False):
         gmsh.option.setNumber("General.NumThreads", 1)
         gmsh.model.add(name)
         hole = _gmsh_geometry(gmsh, name)
+        if layer is not None:
+            _gmsh_boundary_layer(gmsh, hole, *layer)
         if graded:
             _gmsh_size_field(gmsh, hole, size)
             gmsh.option.setNumber("Mesh.MeshSizeMax", size)
@@ -277,6 +304,12 @@ def _gmsh_mesh(name: str, size: float, pipeline: str, graded: bool = False):
             np.zeros((0, 4), dtype=np.int64)
     finally:
         gmsh.finalize()
+    if layer is not None:
+        # Gmsh writes its boundary-layer quads in either orientation: measure
+        # them counter-clockwise
+        from quadmesh.mesh import signed_areas
+        cw = signed_areas(points, quads) < 0
+        quads[cw] = quads[cw][:, ::-1]
     return points, quads, (seconds, wall), others
 
 
@@ -285,6 +318,59 @@ def run_gmsh_graded(name: str, size: float, pipeline: str = "blossom") -> dict:
     points, q, (seconds, wall), others = _gmsh_mesh(name, size, pipeline, graded=True)
     out = {"tool": f"gmsh-{pipeline}+field", "domain": name, "size": size,
            "seconds": seconds, "wall": wall, "non_quads": int(others)}
+    out.update(_quality(points, q))
+    return out
+
+
+#: The layer runs' rows: first = size / LAYER_FIRST, ratio, count.
+LAYER_FIRST, LAYER_RATIO, LAYER_COUNT = 20.0, 1.2, 8
+
+
+def distance_to_hole(name: str, xy: np.ndarray) -> np.ndarray:
+    """(K,) distance of points ``xy`` (K, 2) from domain ``name``'s hole
+    (:data:`HOLE`; arcs as a polyline of 0.1-degree pieces)."""
+    walls = []
+    for li, loop in enumerate(domain_from_data(DOMAINS[name], 1.0).loops):
+        for s in loop.segments:
+            if HOLE[name] in (s.name, f"hole-{li}"):
+                k = 2 if s.kind == "line" else \
+                    max(2, int(math.degrees(abs(s.theta1 - s.theta0)) * 10))
+                walls.append(s.at(np.linspace(0, 1, k)))
+    d = np.full(xy.shape[0], np.inf)
+    for w in walls:                                   # a handful of walls
+        a, b = w[:-1], w[1:]
+        for lo in range(0, xy.shape[0], 2000):        # chunks of points
+            p = xy[lo:lo + 2000, None, :]
+            ab = b - a
+            t = np.clip(((p - a) * ab).sum(-1) / (ab * ab).sum(-1), 0, 1)
+            near = a + t[..., None] * ab
+            d[lo:lo + 2000] = np.minimum(d[lo:lo + 2000],
+                                         np.hypot(*(p - near).transpose(2, 0, 1)).min(1))
+    return d
+
+
+def run_gmsh_layers(name: str, quads: int) -> dict:
+    """Gmsh's Blossom pipeline with a BoundaryLayer field on the hole, the rows
+    of :func:`layered_domain` (first = size / 20, ratio 1.2, 8 rows) at the
+    quadmesh run's ``size``, the element size calibrated to about ``quads``
+    quads.  Its layer: the quads whose centroid is within the layer's
+    thickness of the hole."""
+    size = uniform_size(name, quads)
+    layer = (size / LAYER_FIRST, LAYER_RATIO, LAYER_COUNT)
+    guess = math.sqrt(_area(name) / quads) * 1.3
+    trial = guess * math.sqrt(max(1.0, quads / 20_000))
+    _, q, _, _ = _gmsh_mesh(name, trial, "blossom", layer=layer)
+    h = trial * math.sqrt(q.shape[0] / quads)
+    points, q, (seconds, wall), others = _gmsh_mesh(name, h, "blossom", layer=layer)
+    T = layer[0] * sum(layer[1] ** i for i in range(layer[2]))
+    inside = distance_to_hole(name, points[q].mean(axis=1)) < T
+    from quadmesh.measure.quality import scaled_jacobian
+    sj = scaled_jacobian(points, q)
+    out = {"tool": "gmsh-blossom+BoundaryLayer", "domain": name, "size": h,
+           "first": layer[0], "seconds": seconds, "wall": wall, "non_quads": int(others),
+           "layer_quads": int(inside.sum()),
+           "layer_min_sj": float(sj[inside].min()) if inside.any() else float("nan"),
+           "layer_mean_sj": float(sj[inside].mean()) if inside.any() else float("nan")}
     out.update(_quality(points, q))
     return out
 
@@ -367,8 +453,9 @@ def main(argv=None) -> int:
     parser.add_argument("--big", action="store_true",
                         help="only time 1M coarse triangles at n = 2")
     parser.add_argument("--layers", action="store_true",
-                        help="only quadmesh with a boundary layer on each hole "
-                             "(first = size/20, ratio 1.2, 8 rows)")
+                        help="a boundary layer on each hole (first = size/20, ratio "
+                             "1.2, 8 rows), against Gmsh Blossom with a BoundaryLayer "
+                             "field of the same rows")
     parser.add_argument("--graded", action="store_true",
                         help="a sizes entry at each hole (size/10, grow 1.2), against "
                              "Gmsh Blossom with the same size field")
@@ -377,13 +464,22 @@ def main(argv=None) -> int:
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
     if args.layers:
-        print(f"{'domain':22s} {'quads':>9s} {'layer':>7s} {'minSJ':>7s} "
-              f"{'layer minSJ':>11s} {'layer mean':>10s} {'seconds':>8s} {'layers s':>8s}")
-        rows = [run_layers(name, args.quads) for name in args.domains]
-        for r in rows:
-            print(f"{r['domain']:22s} {r['quads']:9,d} {r['layer_quads']:7,d} "
-                  f"{r['min_sj']:7.3f} {r['layer_min_sj']:11.3f} {r['layer_mean_sj']:10.3f} "
-                  f"{r['seconds']:8.2f} {r['seconds_layers']:8.3f}")
+        print(f"{'domain':22s} {'tool':28s} {'quads':>9s} {'layer':>7s} {'minSJ':>7s} "
+              f"{'meanSJ':>7s} {'layer minSJ':>11s} {'layer mean':>10s} {'seconds':>8s} "
+              f"{'non-quads':>9s} {'inverted':>8s}")
+        rows = []
+        for name in args.domains:
+            runs = [lambda: run_layers(name, args.quads)]
+            if not args.no_gmsh:
+                runs.append(lambda: run_gmsh_layers(name, args.quads))
+            for run in runs:
+                r = run()
+                rows.append(r)
+                print(f"{r['domain']:22s} {r['tool']:28s} {r['quads']:9,d} "
+                      f"{r['layer_quads']:7,d} {r['min_sj']:7.3f} {r['mean_sj']:7.3f} "
+                      f"{r['layer_min_sj']:11.3f} {r['layer_mean_sj']:10.3f} "
+                      f"{r['seconds']:8.2f} {r.get('non_quads', 0):9,d} "
+                      f"{r['inverted']:8,d}", flush=True)
         if args.json:
             args.json.write_text(json.dumps(rows, indent=1))
         return 0
