@@ -30,6 +30,13 @@ Design (docs/case-format.md, "Boundary layers"):
   layer lies to the right of the boundary direction).  Boundary sets on the
   layer's coarse edges move to the wall; a layer's end columns join the sets
   of the boundary edge the layer ends on.
+- **Corners** (:func:`_plan`): where two layered sides meet at a convex
+  corner below 120 degrees, a *corner block*: each side's rows end on a
+  column along the other side's moved edge, and ``count_a x count_b`` quads
+  on the grid of both layers' row lines fill the corner (:func:`_attach_blocks`;
+  scaled Jacobian ``sin a`` against the miter's ``sin(a / 2)``).  Elsewhere a
+  *miter column* shared by both sides; two entries sharing one form a group
+  (one ``count``) attached together (:func:`_attach_group`).
 
 The kernel is array code over the layer's mesh sides and nodes; the only
 Python loops run over layer entries and division counts (a handful).
@@ -464,8 +471,9 @@ def _attach_blocks(mesh, topo, blocks, columns):
     corner) crosses row ``i`` of layer ``b`` (leaving it): ``(count_b, j)`` is
     ``a``'s end column, ``(i, count_a)`` ``b``'s, ``(0, 0)`` the wall corner.
     The new nodes (``i < count_b``, ``j < count_a``, by ``i`` then ``j``) and
-    quads (cells ``(i, j)``, the same order) follow block by block, in the
-    order of the corners' nodes... see docs/case-format.md.
+    quads (cells ``(i, j)``, the same order, counter-clockwise) follow block
+    by block, in the order of ``blocks`` (docs/case-format.md, "Numbering").
+    The block's wall sides join the sets of the walls' sides next to them.
     """
     from ..mesh import CurvedSides, signed_areas
     from ..measure.quality import scaled_jacobian
