@@ -36,7 +36,9 @@ with the same quad count, CPU seconds of the whole pipeline, min of 3.
 
 ``--layers``: a boundary layer on each hole (first = size / 20, ratio 1.2,
 8 rows) at the size of the ~QUADS uniform run, against Gmsh's Blossom
-pipeline with a ``BoundaryLayer`` field on the hole's curves (``Size`` =
+recombination (``Mesh.RecombinationAlgorithm = 1``: the full-quad variant
+of the other runs would split every row in two) with a ``BoundaryLayer``
+field on the hole's curves (``Size`` =
 first, ``Ratio``, ``NbLayers`` = 8, ``Thickness`` their sum, ``Quads`` = 1,
 the element size calibrated to about the same quad count).  quadmesh's layer
 is its layer quads; Gmsh's, the quads whose centroid lies within the layer's
@@ -289,6 +291,10 @@ def _gmsh_mesh(name: str, size: float, pipeline: str, graded: bool = False,
         gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
         gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
         set_pipeline(gmsh, pipeline)
+        if layer is not None and pipeline == "blossom":
+            # Blossom without the full-quad subdivision: the layer's rows as
+            # the field gives them (full-quad would split every row in two)
+            gmsh.option.setNumber("Mesh.RecombinationAlgorithm", 1)
         w0, t0 = time.perf_counter(), time.process_time()
         gmsh.model.mesh.generate(2)
         seconds, wall = time.process_time() - t0, time.perf_counter() - w0

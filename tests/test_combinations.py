@@ -48,6 +48,8 @@ SAMPLES = {
     "outline-quarter-plate": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
     "outline-plate-two-holes": ((), "outer, 1, 2", "hole-1, P, 1.\nhole-2, P, 1."),
     "outline-quarter-plate-layers": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
+    # two layers meeting in a corner block (hole arc and bottom)
+    "outline-quarter-plate-two-layers": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
     # another tool's triangle mesh, through 'quadmesh convert' (Gmsh groups as sets)
     "plate-gmsh.msh": ((), "left-edge, 1, 2", "hole, P, 1."),
     "plate-hole-circle-graded": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
