@@ -1,7 +1,8 @@
 # Quarter of a square plate with a central circular hole, from its outline,
 # with two boundary layers that meet: 4 rows on the hole's arc and 3 on the
-# bottom symmetry line, joined at (0.3, 0) by a corner block of 4 x 3 quads
-# (docs/case-format.md, "Boundary layers", "Corners").
+# bottom symmetry line, joined at (0.3, 0) by a corner block of 4 x 3 quads.
+# Outline input with boundary_layers (docs/case-format.md, "Boundary layers",
+# "Corners").
 # expect: holes=0 area=1-pi*0.3**2/4 area_rtol=1e-3
 name: outline-quarter-plate-two-layers
 domain:

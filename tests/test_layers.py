@@ -571,3 +571,59 @@ def test_blocks_on_arcs_keep_the_rows_on_the_circles():
                               mesh.higher[sides[:, 0], sides[:, 1]]])
     np.testing.assert_allclose(np.hypot(*mesh.points[on_hole].T), 0.3, rtol=1e-12)
     _round_trip_same(case, mesh, order=2)
+
+
+@st.composite
+def layered_convex_polygons(draw):
+    """A convex polygon (corners spread round a circle, jittered; none below
+    25 degrees, no side shorter than 0.3) with one layer along its boundary or
+    two that alternate side by side (every corner a joint of both)."""
+    k = draw(st.integers(3, 6))
+    jitter = np.array(draw(st.lists(st.floats(0, 0.5), min_size=k, max_size=k)))
+    a = np.linspace(0, 2 * np.pi, k, endpoint=False) + jitter * 2 * np.pi / k
+    p = np.stack([np.cos(a), np.sin(a)], axis=1)
+    size = draw(st.floats(0.03, 0.08))
+
+    def layer(along):
+        return {"along": along, "first": size * draw(st.floats(0.02, 0.1)),
+                "ratio": draw(st.floats(1.0, 1.3)), "count": draw(st.integers(1, 8))}
+
+    outer = [{"line": [p[i].tolist(), p[(i + 1) % k].tolist()], "name": f"side-{i}"}
+             for i in range(k)]
+    if k % 2 == 0 and draw(st.booleans()):
+        layers = [layer([f"side-{i}" for i in range(0, k, 2)]),
+                  layer([f"side-{i}" for i in range(1, k, 2)])]
+    else:
+        layers = [layer("outer")]
+    return {"domain": {"outer": outer}, "size": size, "boundary_layers": layers}
+
+
+def _corner_angles(outer) -> np.ndarray:
+    p = np.array([s["line"][0] for s in outer])
+    u, w = np.roll(p, 1, axis=0) - p, np.roll(p, -1, axis=0) - p
+    return np.degrees(np.arccos(np.clip((u * w).sum(1) / np.hypot(*u.T) / np.hypot(*w.T),
+                                        -1, 1)))
+
+
+@settings(max_examples=10, deadline=None, phases=[Phase.explicit, Phase.generate],
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(layered_convex_polygons())
+def test_random_convex_polygons_reach_the_corner_bound(data):
+    """Every corner of angle a gives the layer sin(a) below 120 degrees (a
+    block) and sin(a / 2) above (a miter); the layer's minimum is the
+    smallest of those, or the input is refused for a stated reason."""
+    angles = _corner_angles(data["domain"]["outer"])
+    p = np.array([s["line"][0] for s in data["domain"]["outer"]])
+    from hypothesis import assume
+    assume(angles.min() >= 25)
+    assume(np.hypot(*(np.roll(p, -1, axis=0) - p).T).min() >= 0.3)
+    try:
+        case, topo, mesh = built(data)
+    except CaseError as exc:
+        assert any(w in str(exc) for w in ("thicker", "folds", "the same count")), str(exc)
+        return
+    check_layered_mesh(mesh, topo, abs(case.domain.area()))
+    a = np.radians(angles)
+    bound = np.where(angles < 120, np.sin(a), np.sin(a / 2)).min()
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    assert sj[counts(topo).quads:].min() >= bound - 1e-6
