@@ -27,7 +27,9 @@ data to the smoothed mesh (decomposition included), Gmsh its
     python bench/bench_outline.py --speed          # graded 1M quads vs uniform
 
 ``--graded`` (issue 13): the same domains with a ``sizes`` entry at each hole
-(``near: hole-1``; on the quarter plate the arc, ``near: hole``), size/10 and
+(``near: hole-1``; on the quarter plate the arc, ``near: hole``: the issue's
+``near: [0, 0]``, the hole's centre, asks for size/10 + 0.2 * 0.3 on the arc,
+above ``size``, and refines nothing; README), size/10 and
 grow 1.2 at the size of the uniform run; Gmsh's Blossom pipeline gets the
 same field (a Distance field on the hole's curves, a Threshold from size/10
 at distance 0 to size at distance 0.9 size / 0.2, linear, as background
