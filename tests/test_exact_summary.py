@@ -5,12 +5,16 @@ its quads take three shapes up to rigid motion and the summary evaluates
 three quads per patch.  It must give ``summary(metrics(points, quads))``:
 every float to 1e-12 relative, the counts exactly; and any stage that moves
 nodes (or a mesh refine did not lay out affinely) must fall back to the
-fused pass and still agree.
+fused pass and still agree.  Where the representatives would stand for
+too few quads each (``Q.EXACT_MIN_WEIGHT``: at n = 2 every quad is one) the
+fused pass runs instead; the tests of the exact path force it
+(:func:`forced_exact`) so that it is checked at every size.
 """
 
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +34,14 @@ FLOATS = ("scaled_jacobian_min", "scaled_jacobian_p01", "scaled_jacobian_mean",
           "min_angle", "max_angle", "max_aspect_ratio", "poor_threshold")
 PROPERTY = settings(max_examples=150, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+
+
+@contextmanager
+def forced_exact():
+    """The exact path whenever refine made exact patches (any weight)."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(Q, "EXACT_MIN_WEIGHT", 1)
+        yield
 
 
 def assert_same(got: dict, mesh) -> None:
@@ -53,9 +65,11 @@ def paper_mesh(case, divisions: int):
 def test_every_case_at_two_divisions(path, scale):
     case = load_case(path)
     topo, mesh = paper_mesh(case, case.divisions * scale)
-    got = Q.summary_of_mesh(mesh)
+    assert_same(Q.summary_of_mesh(mesh), mesh)
+    with forced_exact():
+        got = Q.summary_of_mesh(mesh)
+        which = Q.summary_path(mesh)
     assert_same(got, mesh)
-    which = Q.summary_path(mesh)
     if topo.curved is not None:
         assert mesh.exact is None and which == "fused"      # bent patches are not affine
     else:
@@ -67,13 +81,36 @@ def test_every_case_at_two_divisions(path, scale):
 def test_lattice_cases_take_the_exact_path(name):
     case = load_case(CASES / f"{name}.yaml")
     _, mesh = paper_mesh(case, 2 * case.divisions)
-    assert Q.summary_path(mesh) == "exact"
     assert mesh.exact.representatives.size == 3 * mesh.coarse.n_patches
     assert int(mesh.exact.weights.sum()) == mesh.n_quads
-    # and the pipeline's quality phase is the exact one
-    res = pipeline(case, divisions=2 * case.divisions, smooth=False)
-    assert Q.summary_path(res.mesh) == "exact"
+    with forced_exact():
+        assert Q.summary_path(mesh) == "exact"
+        # and the pipeline's quality phase is the exact one
+        res = pipeline(case, divisions=2 * case.divisions, smooth=False)
+        assert Q.summary_path(res.mesh) == "exact"
     assert_same(res.quality, res.mesh)
+
+
+def test_few_quads_per_representative_take_the_fused_pass():
+    """At n = 2 a triangle's three quads are its three representatives: the
+    exact path would evaluate every quad with the slower reference kernel,
+    so the fused pass runs, and agrees with the exact path."""
+    data = {"divisions": 2, "points": _star([0.1, -0.3, 0.5, 0.0, 0.2], [1, 2, 1.5, 1, 2.5],
+                                            (0.5, -1.0)),
+            "fans": [{"n1": [1, 2, 3, 4, 5], "n2": [2, 3, 4, 5, 1], "n3": [6] * 5}]}
+    mesh = refine(coarse_topology(case_from_data(data)), scheme="paper")
+    assert mesh.exact.representatives.size == mesh.n_quads
+    assert Q.summary_path(mesh) == "fused"
+    fused = Q.summary_of_mesh(mesh)
+    assert_same(fused, mesh)
+    with forced_exact():
+        assert Q.summary_path(mesh) == "exact"
+        assert_same(Q.summary_of_mesh(mesh), mesh)
+    # four quads per representative (n = 4): still the fused pass; 16 (n = 8): exact
+    for n, which in ((4, "fused"), (8, "exact")):
+        mesh = refine(coarse_topology(case_from_data({**data, "divisions": n})), scheme="paper")
+        assert Q.summary_path(mesh) == which
+        assert_same(Q.summary_of_mesh(mesh), mesh)
 
 
 def test_the_exact_path_reads_only_the_representatives():
@@ -135,7 +172,9 @@ def test_random_fans_and_rings(data_kind):
     topo = coarse_topology(case_from_data(data))
     mesh = refine(topo, scheme="paper")
     assert_same(Q.summary_of_mesh(mesh), mesh)
-    which = Q.summary_path(mesh)
+    with forced_exact():
+        assert_same(Q.summary_of_mesh(mesh), mesh)
+        which = Q.summary_path(mesh)
     if kind in ("fan", "derived"):
         assert which == "exact"
     elif kind == "perturbed":

@@ -1062,12 +1062,26 @@ def _fused_part(pts: np.ndarray, q: np.ndarray, k: int, thr: float, chunk_size: 
             "low": (smallest, np.ones(smallest.size, dtype=np.int64))}
 
 
+#: The exact path evaluates each representative with the reference kernel
+#: (:func:`_block`, unchunked) and keeps it as a 1st-percentile candidate, at
+#: about seven times the CPU time the fused pass spends on one quad (0.7M
+#: representatives: 1.0 us against 0.14 us).  It pays only when the
+#: representatives stand for at least this many quads each on average: not
+#: at ``n = 2``, where a triangle's three quads are its three representatives
+#: and the fused pass is six times faster (``make bench`` converts at n = 2).
+EXACT_MIN_WEIGHT = 8
+
+
 def summary_path(mesh) -> str:
     """Which path :func:`summary_of_mesh` takes for ``mesh``: ``"exact"``
     (every quad is covered by refine's exact patches), ``"mixed"`` (some
-    are) or ``"fused"`` (none, or the mesh's arrays are no longer refine's)."""
+    are) or ``"fused"`` (none, the mesh's arrays are no longer refine's, or
+    the exact patches' representatives stand for fewer than
+    :data:`EXACT_MIN_WEIGHT` quads each)."""
     ex = getattr(mesh, "exact", None)
     if ex is None or not ex.valid_for(mesh) or ex.representatives.size == 0:
+        return "fused"
+    if int(ex.weights.sum()) < EXACT_MIN_WEIGHT * ex.representatives.size:
         return "fused"
     return "mixed" if ex.rest.size else "exact"
 
