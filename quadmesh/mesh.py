@@ -162,7 +162,8 @@ class ExactPatches:
         Quad indices: the first three quads of every exact patch.
     weights : (R,) int64
         How many quads of the mesh each representative stands for (the
-        patch's six-node triangle count).
+        patch's six-node triangle count); a read-only broadcast when every patch has
+        one shape).
     rest : (K, 2) int64
         ``[start, stop)`` ranges of the quads not covered (other patches).
 

@@ -185,19 +185,29 @@ def _exact_patches(topo: Topology, quad_start: np.ndarray, patch_quads: np.ndarr
     Derived cut vertices satisfy it to rounding; given ones are tested.
     Only straight-sided meshes come here (bent patches are not affine).
     """
-    xy = topo.vertex_xy[topo.corners].astype(np.float64)       # (P, 4, 2)
-    n = topo.divisions.astype(np.float64)
-    L = topo.layers.astype(np.float64)
-    base = xy[:, 1] - xy[:, 0]
-    gap = (xy[:, 2] - xy[:, 3]) - base * ((n - L) / n)[:, None]
-    size = np.maximum(np.abs(base).max(axis=1), np.abs(xy[:, 3] - xy[:, 0]).max(axis=1))
-    exact = np.abs(gap).max(axis=1) <= _AFFINE_TOL * size
-    exact &= patch_quads > 0
+    if bool((topo.layers == topo.divisions).all()):
+        # only triangles (a converted mesh, fans): each is affine, N3 = N4
+        # and L = n make the gap below exactly 0 -- no (P, 4, 2) gather
+        exact = patch_quads > 0
+    else:
+        xy = topo.vertex_xy[topo.corners].astype(np.float64)       # (P, 4, 2)
+        n = topo.divisions.astype(np.float64)
+        L = topo.layers.astype(np.float64)
+        base = xy[:, 1] - xy[:, 0]
+        gap = (xy[:, 2] - xy[:, 3]) - base * ((n - L) / n)[:, None]
+        size = np.maximum(np.abs(base).max(axis=1), np.abs(xy[:, 3] - xy[:, 0]).max(axis=1))
+        exact = np.abs(gap).max(axis=1) <= _AFFINE_TOL * size
+        del xy, base, gap, size
+        exact &= patch_quads > 0
     ids = np.flatnonzero(exact)
     start = quad_start.astype(np.int64)
     stop = start + patch_quads.astype(np.int64)
     reps = (start[ids][:, None] + np.arange(3)).ravel()
-    weights = np.repeat(patch_quads[ids].astype(np.int64) // 3, 3)
+    if patch_quads.strides == (0,):             # one shape: one weight, broadcast
+        weights = np.broadcast_to(np.int64(patch_quads[0] // 3) if patch_quads.size
+                                  else np.int64(0), reps.shape)
+    else:
+        weights = np.repeat(patch_quads[ids].astype(np.int64) // 3, 3)
     # uncovered quads as ranges (consecutive non-exact patches merged)
     other = np.flatnonzero(~exact)
     if other.size:
