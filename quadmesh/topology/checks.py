@@ -402,7 +402,8 @@ class _Checker:
         loop = (np.cumsum(heads) - 1)[label]
         return boundary, loop, int(heads.sum()), np.stack([patch, side], axis=1)
 
-    def check_angle_sums(self, corners, vertex_xy, boundary, vertex_ids, geometry) -> None:
+    def check_angle_sums(self, corners, vertex_xy, boundary, vertex_ids, geometry,
+                         covered_once: bool = False) -> None:
         """Patches around an interior vertex must turn exactly once around it.
 
         With every patch counter-clockwise and every edge shared at most twice
@@ -412,7 +413,11 @@ class _Checker:
         The angles are added up (arctan2) only around boundary vertices and
         the few interior ones :func:`_wraps` cannot settle; around the others
         the sum is 360 degrees times an exact integer count, see there.
+        ``covered_once`` (:meth:`covers_once`) implies every verdict: nothing
+        to add up.
         """
+        if covered_once:
+            return
         n_v = vertex_ids.size
         inner = np.ones(n_v, dtype=bool)
         inner[boundary.ravel()] = False
@@ -438,7 +443,7 @@ class _Checker:
                    f"({'at most ' if not inner[v] else ''}360 expected)")
 
     def check_overlaps(self, corners, vertex_xy, boundary, owner, vertex_ids,
-                       geometry) -> None:
+                       geometry, covered_once: bool = False) -> None:
         """No two patches overlap; no boundary crosses or touches itself.
 
         The checks above see ids only; these look at coordinates, so that
@@ -457,7 +462,8 @@ class _Checker:
         ``owner`` (B,) is the patch of each boundary edge.  Candidate pairs
         come from a uniform grid of bounding boxes, so the work grows linearly
         with the boundary for evenly spread geometry.  ``geometry`` holds the
-        patches' corner coordinates (:class:`_Geometry`).
+        patches' corner coordinates (:class:`_Geometry`).  ``covered_once``
+        (:meth:`covers_once`) skips step 2, which it implies.
         """
         tol = COINCIDENT * _domain_size(vertex_xy)
         short = geometry.first_short_side(corners, tol)
@@ -469,13 +475,18 @@ class _Checker:
                    f"{length:.3g} long, less than {COINCIDENT:g} of the domain: "
                    f"its two points are one place (give them one id, or move one)")
         geometry.release_sides()        # their last use: not alive next to the boxes
-        box_lo, box_hi = geometry.boxes()
-        geometry.release()              # the coordinates' last use: free them now
+        if covered_once:
+            geometry.release()
+        else:
+            box_lo, box_hi = geometry.boxes()
+            geometry.release()          # the coordinates' last use: free them now
         a, b = vertex_xy[boundary[:, 0]], vertex_xy[boundary[:, 1]]
-        first, second = _box_pairs(np.minimum(a, b) - tol, np.maximum(a, b) + tol)
+        first, second = self._boundary_pairs(vertex_xy, boundary, tol)
         for lo in range(0, first.size, PAIR_CHUNK):
             self._segment_pairs(first[lo:lo + PAIR_CHUNK], second[lo:lo + PAIR_CHUNK],
                                 boundary, owner, vertex_xy, vertex_ids, tol)
+        if covered_once:
+            return
 
         # Corners, centroids and side lines only of the patches that matter: the
         # boundary edges' owners here, the candidate coverers below (millions
@@ -509,8 +520,65 @@ class _Checker:
                     f"boundary edge ({ids[0]}, {ids[1]}); patches may meet only "
                     f"along their edges")
 
-    def _segment_pairs(self, i, j, boundary, owner, vertex_xy, vertex_ids, tol) -> None:
-        """Refuse crossing, touching or same-way coincident boundary edges i, j."""
+    def _boundary_pairs(self, vertex_xy, boundary, tol):
+        """Candidate pairs (i < j) of boundary edges whose boxes, widened by
+        ``tol``, share a grid cell; made once for :meth:`covers_once` and
+        :meth:`check_overlaps`."""
+        if getattr(self, "_pairs", None) is None:
+            a, b = vertex_xy[boundary[:, 0]], vertex_xy[boundary[:, 1]]
+            self._pairs = _box_pairs(np.minimum(a, b) - tol, np.maximum(a, b) + tol)
+        return self._pairs
+
+    def covers_once(self, vertex_xy, boundary, loop, n_loops, vertex_ids) -> bool:
+        """Whether the boundary alone proves that no point is covered twice.
+
+        True when the boundary loops are pairwise disjoint simple polygons
+        (no crossing, no point inside another edge, no two distinct
+        boundary points at one place: no crack, no touching loops) and
+        exactly one of them turns counter-clockwise.  Then, with every patch
+        counter-clockwise (``orient``) and every interior edge in two
+        patches the opposite ways round (``unique_edges``), the number of
+        patches covering a point off the boundary is the sum of the loops'
+        winding numbers around it (the patches' boundaries cancel on the
+        interior edges), +1 inside the counter-clockwise loop and -1 inside
+        each clockwise one: at most 1.  That is what the angle sums and the
+        coverage probe of :meth:`check_overlaps` test for (a fold or an
+        overlap covers some point twice), so both can be skipped.  A single
+        domain with holes -- a converted mesh, an outline's triangles --
+        passes; anything else (several components, cracks, any doubt about
+        the loops' orientation) goes through the full checks, which also
+        name what is wrong.  Never raises.
+        """
+        if n_loops < 1 or boundary.shape[0] < 3:
+            return False
+        tol = COINCIDENT * _domain_size(vertex_xy)
+        a, b = vertex_xy[boundary[:, 0]], vertex_xy[boundary[:, 1]]
+        # twice the signed area of each loop, about the loops' first point
+        origin = a[0]
+        ax, ay = a[:, 0] - origin[0], a[:, 1] - origin[1]
+        bx, by = b[:, 0] - origin[0], b[:, 1] - origin[1]
+        twice = np.bincount(loop, weights=ax * by - ay * bx, minlength=n_loops)
+        reach = float(np.abs(ax).max() + np.abs(ay).max() + np.abs(bx).max()
+                      + np.abs(by).max())
+        # rounding of the shoelace sums is below B eps reach^2: far more is sure
+        sure = 1e-9 * boundary.shape[0] * reach * reach
+        if not (np.abs(twice) > sure).all() or int(np.count_nonzero(twice > 0)) != 1:
+            return False
+        first, second = self._boundary_pairs(vertex_xy, boundary, tol)
+        for lo in range(0, first.size, PAIR_CHUNK):
+            if self._segment_pairs(first[lo:lo + PAIR_CHUNK], second[lo:lo + PAIR_CHUNK],
+                                   boundary, None, vertex_xy, vertex_ids, tol,
+                                   verdict=True):
+                return False
+        return True
+
+    def _segment_pairs(self, i, j, boundary, owner, vertex_xy, vertex_ids, tol,
+                       verdict: bool = False):
+        """Refuse crossing, touching or same-way coincident boundary edges i, j.
+
+        With ``verdict``, raise nothing: return whether any pair crosses,
+        touches or coincides, or has two distinct end points at one place.
+        """
         p0, p1 = vertex_xy[boundary[i, 0]], vertex_xy[boundary[i, 1]]
         q0, q1 = vertex_xy[boundary[j, 0]], vertex_xy[boundary[j, 1]]
         dp, dq = p1 - p0, q1 - q0
@@ -532,6 +600,17 @@ class _Checker:
         touch = np.stack([inside(p0, dp, lp, q0), inside(p0, dp, lp, q1),
                           inside(q0, dq, lq, p0), inside(q0, dq, lq, p1)], axis=1)
         same_way = (np.hypot(*(q0 - p0).T) <= tol) & (np.hypot(*(q1 - p1).T) <= tol)
+        if verdict:
+            if (cross | touch.any(axis=1) | same_way).any():
+                return True
+            # distinct ids at one place (a crack's mouth, loops that touch)
+            ends = boundary[i], boundary[j]
+            for u, pu in ((0, p0), (1, p1)):
+                for v, qv in ((0, q0), (1, q1)):
+                    near = np.hypot(*(qv - pu).T) <= tol
+                    if (near & (ends[0][:, u] != ends[1][:, v])).any():
+                        return True
+            return False
         bad = np.flatnonzero(cross | touch.any(axis=1) | same_way)
         if not bad.size:
             return

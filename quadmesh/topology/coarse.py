@@ -244,9 +244,12 @@ def coarse_topology(case: Case) -> Topology:
         corners, vertex_ids)
     boundary, loop, n_loops, boundary_sides = checker.boundary_loops(
         corners, single, vertex_ids)
-    checker.check_angle_sums(corners, vertex_xy, boundary, vertex_ids, geometry)
+    # one counter-clockwise loop, all loops simple and apart: no fold, no overlap
+    once = checker.covers_once(vertex_xy, boundary, loop, n_loops, vertex_ids)
+    checker.check_angle_sums(corners, vertex_xy, boundary, vertex_ids, geometry,
+                             covered_once=once)
     checker.check_overlaps(corners, vertex_xy, boundary, boundary_sides[:, 0], vertex_ids,
-                           geometry)
+                           geometry, covered_once=once)
     del geometry
 
     curved = None
