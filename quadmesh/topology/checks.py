@@ -262,9 +262,12 @@ class _Checker:
             else:
                 a, b = a[r], b[r]
                 side[at] = 4 * r + k
-                collapsed = np.ones(n_p, dtype=bool)
-                collapsed[r] = False
-                patch_edges[collapsed, k] = -1
+                if not r.size:                       # every triangle's top
+                    patch_edges[:, k] = -1
+                else:
+                    collapsed = np.ones(n_p, dtype=bool)
+                    collapsed[r] = False
+                    patch_edges[collapsed, k] = -1
             key = keys[at]
             np.minimum(a, b, out=key)
             key <<= bits
@@ -330,10 +333,11 @@ class _Checker:
         first, last = side[first_mask], side[last_mask]
         del side, first_mask, last_mask
         shared = first != last
-        first, last = np.minimum(first, last).astype(np.int64), np.maximum(first, last)
+        # (in the index dtype of ``side``: int32 up to 2^29 patches)
+        first, last = np.minimum(first, last), np.maximum(first, last)
         counts = shared.astype(np.int8)
         counts += 1
-        index = np.arange(counts.size)
+        index = np.arange(counts.size, dtype=patch_edges.dtype)
         flat = patch_edges.ravel()
         flat[first] = index
         flat[last] = index
@@ -363,7 +367,7 @@ class _Checker:
                     f"{self.label(p)} but {self.side_divisions(last[e:e + 1])[0]} in "
                     f"{self.label(q)}; a shared edge needs the same count from both sides",
                     "divisions" if own else None)
-        single = np.sort(first[~shared])
+        single = np.sort(first[~shared]).astype(np.int64)
         return edges, first_div, patch_edges, forward, counts, single
 
     def boundary_loops(self, corners, single, vertex_ids):

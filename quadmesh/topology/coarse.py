@@ -193,6 +193,14 @@ class _IdLookup:
 
     def __call__(self, values: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """Indices (``self.dtype``, shaped like ``values``), into ``out`` if given."""
+        if self.table is not None and self.span == self.ids.size and np.size(values) \
+                and self.low <= int(values.min()) and int(values.max()) < self.low + self.span:
+            # consecutive ids (a mesh file's 1..N) and every value one of them:
+            # the index is the offset, no table to gather from
+            if out is None:
+                out = np.empty(np.shape(values), dtype=self.dtype)
+            np.subtract(values, self.low, out=out, casting="unsafe")
+            return out
         if self.table is not None:
             offset = np.subtract(values, self.low, dtype=np.int64)
             np.clip(offset, -1, self.span, out=offset)        # -1: the last entry too
