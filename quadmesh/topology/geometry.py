@@ -38,8 +38,13 @@ class _Geometry:
         self.all_triangles = bool(self.triangle.all())
         # a triangle's N3 is its N4: only triangles, and the column is shared
         used = 3 if self.all_triangles else 4
-        self.x = [x[corners[:, k]] for k in range(used)]
-        self.y = [y[corners[:, k]] for k in range(used)]
+        self.x, self.y = [], []
+        for k in range(used):
+            # one intp copy of the (strided, int32) column serves both gathers
+            index = corners[:, k].astype(np.intp)
+            self.x.append(x.take(index))
+            self.y.append(y.take(index))
+        del index
         if self.all_triangles:
             self.x.append(self.x[2])
             self.y.append(self.y[2])
