@@ -17,6 +17,9 @@ is shared, wall time is noise), the minimum of ``--repeat`` runs, quadmesh
 and meshio interleaved in one process.  Memory is the peak RSS above the
 baseline of a fresh process that converts once, against the output arrays
 (points, quads, patch).  A cProfile (CPU timer) of one conversion follows.
+The quality summary that ``quadmesh convert`` adds by default (without
+``--no-quality``) is timed on its own, and so is the start-up of a fresh
+interpreter importing ``quadmesh.cli`` (and, for scale, ``meshio``).
 
     python bench/bench_convert.py                  # ~1M triangles, both inputs
     python bench/bench_convert.py --input random --triangles 2e5 --repeat 3 --json c.json
@@ -124,6 +127,33 @@ def _convert(source: Path, out: Path):
             "total": t3 - t0}, result
 
 
+def _quality_seconds(mesh) -> float:
+    """CPU seconds of the quality summary the default ``quadmesh convert``
+    (without ``--no-quality``) adds to the conversion."""
+    from quadmesh.measure.quality import summary_of_mesh
+
+    t = CPU()
+    summary_of_mesh(mesh)
+    return CPU() - t
+
+
+def run_startup(repeat: int) -> dict:
+    """CPU seconds (user + system, min of ``repeat``) of fresh interpreters
+    that only import: nothing, meshio, and quadmesh's command line."""
+    import resource
+
+    best = {}
+    for what, code in (("python", "pass"), ("meshio", "import meshio"),
+                       ("quadmesh.cli", "import quadmesh.cli")):
+        for _ in range(repeat):
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+            best[what] = min(best.get(what, math.inf), cpu)
+    return best
+
+
 def run_times(source: Path, repeat: int, folder: Path) -> dict:
     """Min CPU seconds of quadmesh's conversion and of meshio's read and write."""
     import meshio
@@ -143,6 +173,7 @@ def run_times(source: Path, repeat: int, folder: Path) -> dict:
         for key, value in seconds.items():
             keep(key, value)
         mesh = result.mesh
+        keep("quality", _quality_seconds(mesh))
         quads_out = meshio.Mesh(mesh.points, [("quad", mesh.quads)])
         t = CPU()
         meshio.write(folder / "meshio.msh", quads_out, file_format="gmsh", binary=True)
@@ -153,6 +184,7 @@ def run_times(source: Path, repeat: int, folder: Path) -> dict:
         del result, mesh, quads_out
     best["meshio"] = best["meshio_read"] + best["meshio_write"]
     best["ratio"] = best["total"] / best["meshio"]
+    best["ratio_with_quality"] = (best["total"] + best["quality"]) / best["meshio"]
     return {**facts, "cpu": best}
 
 
@@ -264,6 +296,7 @@ def main(argv=None) -> int:
             print(f"making {source.name} ...", flush=True)
             (make_input if kind == "plate" else make_random_input)(source, args.triangles)
         report[kind] = _report(source, args, gmsh=kind == "plate" and not args.no_gmsh)
+    report["startup"] = _report_startup(args.repeat)
     if args.json:
         args.json.write_text(json.dumps(report, indent=1))
     return 0
@@ -283,6 +316,8 @@ def _report(source: Path, args, gmsh: bool) -> dict:
     print(f"    meshio    read {c['meshio_read']:.3f}  write {c['meshio_write']:.3f}  "
           f"= {c['meshio']:.3f} s")
     print(f"    quadmesh / meshio = {c['ratio']:.2f}  (goal <= 2)")
+    print(f"    + quality summary {c['quality']:.3f} s (the default; --no-quality skips it): "
+          f"{c['total'] + c['quality']:.3f} s = {c['ratio_with_quality']:.2f}x meshio")
     print(f"  peak memory {memory['peak_gb']:.3f} GB = {memory['peak_over_output']:.2f}x the "
           f"output arrays ({memory['output_gb']:.3f} GB; goal <= 3)")
     gmsh_row = _child("gmsh", source, max(1, min(3, args.repeat))) if gmsh else None
@@ -297,6 +332,16 @@ def _report(source: Path, args, gmsh: bool) -> dict:
     print("  cProfile of one conversion (CPU timer, by own time):")
     print("\n".join("    " + line for line in profile.splitlines()))
     return {"times": times, "memory": memory, "gmsh": gmsh_row, "profile": profile}
+
+
+def _report_startup(repeat: int) -> dict:
+    """Start-up of the whole command, apart from the pipeline's phases."""
+    s = run_startup(repeat)
+    print(f"start-up, CPU seconds of a fresh interpreter (user + system, min of {repeat}): "
+          f"python {s['python']:.3f}, import meshio {s['meshio']:.3f}, "
+          f"import quadmesh.cli {s['quadmesh.cli']:.3f} (the command pays this once, "
+          f"on top of the conversion above)")
+    return s
 
 
 if __name__ == "__main__":

@@ -68,6 +68,8 @@ class _Checker:
         pt, case = self.pt, self.case
         ids, xy = case.point_ids, case.point_xy
         ring = np.flatnonzero(pt.is_ring)
+        if not ring.size:            # fans only (a converted mesh): nothing to derive
+            return ids, xy, np.zeros(0, dtype=np.int64)
         frac = pt.layers[ring] / pt.divisions[ring]
         derived_all = []
         pending = np.ones(ring.size, dtype=bool)
