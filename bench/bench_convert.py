@@ -19,7 +19,9 @@ baseline of a fresh process that converts once, against the output arrays
 (points, quads, patch).  A cProfile (CPU timer) of one conversion follows.
 The quality summary that ``quadmesh convert`` adds by default (without
 ``--no-quality``) is timed on its own, and so is the start-up of a fresh
-interpreter importing ``quadmesh.cli`` (and, for scale, ``meshio``).
+interpreter importing ``quadmesh.cli`` (and, for scale, ``meshio``), and
+the topology's numpy bound (one sort of the packed side keys and the
+gathers after it, :func:`run_bound`) on the same triangles.
 
     python bench/bench_convert.py                  # ~1M triangles, both inputs
     python bench/bench_convert.py --input random --triangles 2e5 --repeat 3 --json c.json
@@ -215,6 +217,62 @@ def run_profile(source: Path, folder: Path, top: int = 14) -> str:
     return "\n".join(line.replace(str(ROOT) + "/", "") for line in lines[start - 2:])
 
 
+def run_bound(source: Path, repeat: int, folder: Path) -> dict:
+    """The numpy bound of the topology, measured alone on the same triangles
+    (CPU seconds, min of ``repeat``): the side keys packed with their payload
+    and sorted once, the edge starts read off, the first and last side of
+    every edge gathered and scattered into the patches' edge table, and the
+    corner coordinates gathered for the areas -- what any many-patch topology
+    must do, with nothing checked."""
+    import numpy as np
+    from quadmesh.input.convert import load_mesh_case
+    from quadmesh.topology.convert import mesh_topology
+
+    topo = mesh_topology(load_mesh_case(source))
+    corners = np.ascontiguousarray(topo.corners[:, :3])
+    x, y = (np.ascontiguousarray(topo.vertex_xy[:, c]) for c in (0, 1))
+    n_p, n_v = corners.shape[0], topo.vertex_ids.size
+    bits, side_bits = int(n_v - 1).bit_length(), int(4 * n_p - 1).bit_length()
+    del topo
+    best: dict[str, float] = {}
+    for _ in range(repeat):
+        t0 = CPU()
+        keys = np.empty(3 * n_p, dtype=np.int64)
+        for j, k in enumerate((0, 1, 3)):                # a triangle's real sides
+            a, b = corners[:, j], corners[:, (j + 1) % 3]
+            key = keys[j * n_p:(j + 1) * n_p]
+            np.minimum(a, b, out=key)
+            key <<= bits
+            key |= np.maximum(a, b)
+            key <<= side_bits
+            key |= np.arange(k, 4 * n_p, 4)
+        t1 = CPU()
+        keys.sort()
+        t2 = CPU()
+        side = (keys & ((1 << side_bits) - 1)).astype(np.int32)
+        keys >>= side_bits
+        first = np.empty(keys.size, dtype=bool)
+        first[0] = True
+        np.not_equal(keys[1:], keys[:-1], out=first[1:])
+        last = np.empty_like(first)
+        last[:-1], last[-1] = first[1:], True
+        f, l = side[first], side[last]
+        table = np.empty(4 * n_p, dtype=np.int32)
+        index = np.arange(f.size, dtype=np.int32)
+        table[f] = index
+        table[l] = index
+        t3 = CPU()
+        for k in range(3):
+            i = corners[:, k].astype(np.intp)
+            x.take(i), y.take(i)
+        t4 = CPU()
+        for key, value in (("keys", t1 - t0), ("sort", t2 - t1), ("edges", t3 - t2),
+                           ("area_gathers", t4 - t3), ("total", t4 - t0)):
+            best[key] = min(best.get(key, math.inf), value)
+        del keys, side, first, last, f, l, table, index
+    return best
+
+
 def run_gmsh(source: Path, repeat: int, folder: Path) -> dict | None:
     """Gmsh's subdivision of the same triangles: open, refine, binary write."""
     try:
@@ -279,7 +337,7 @@ def main(argv=None) -> int:
 
         prefer_small_pages()                 # as the CLI does
         with tempfile.TemporaryDirectory(dir=ROOT) as folder:
-            run = {"times": run_times, "gmsh": run_gmsh}.get(what)
+            run = {"times": run_times, "gmsh": run_gmsh, "bound": run_bound}.get(what)
             if run is not None:
                 out = run(Path(source), int(repeat), Path(folder))
             elif what == "memory":
@@ -320,6 +378,12 @@ def _report(source: Path, args, gmsh: bool) -> dict:
           f"{c['total'] + c['quality']:.3f} s = {c['ratio_with_quality']:.2f}x meshio")
     print(f"  peak memory {memory['peak_gb']:.3f} GB = {memory['peak_over_output']:.2f}x the "
           f"output arrays ({memory['output_gb']:.3f} GB; goal <= 3)")
+    bound = _child("bound", source, args.repeat)
+    print(f"  topology's numpy bound, alone (CPU, min of {args.repeat}): side keys "
+          f"{bound['keys']:.3f} + one sort {bound['sort']:.3f} + edges and their "
+          f"gathers {bound['edges']:.3f} + area gathers {bound['area_gathers']:.3f} = "
+          f"{bound['total']:.3f} s (topology {c['topology']:.3f} s = "
+          f"{c['topology'] / bound['total']:.1f}x it)")
     gmsh_row = _child("gmsh", source, max(1, min(3, args.repeat))) if gmsh else None
     if gmsh_row:
         g = gmsh_row["cpu"]
@@ -331,7 +395,8 @@ def _report(source: Path, args, gmsh: bool) -> dict:
     profile = _child("profile", source, 1)
     print("  cProfile of one conversion (CPU timer, by own time):")
     print("\n".join("    " + line for line in profile.splitlines()))
-    return {"times": times, "memory": memory, "gmsh": gmsh_row, "profile": profile}
+    return {"times": times, "memory": memory, "bound": bound, "gmsh": gmsh_row,
+            "profile": profile}
 
 
 def _report_startup(repeat: int) -> dict:
