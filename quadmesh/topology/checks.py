@@ -559,6 +559,9 @@ class _Checker:
             return False
         tol = COINCIDENT * _domain_size(vertex_xy)
         a, b = vertex_xy[boundary[:, 0]], vertex_xy[boundary[:, 1]]
+        # a boundary edge too short to test (check_overlaps refuses it, naming it)
+        if not (np.hypot(b[:, 0] - a[:, 0], b[:, 1] - a[:, 1]) > tol).all():
+            return False
         # twice the signed area of each loop, about the loops' first point
         origin = a[0]
         ax, ay = a[:, 0] - origin[0], a[:, 1] - origin[1]
@@ -567,7 +570,7 @@ class _Checker:
         reach = float(np.abs(ax).max() + np.abs(ay).max() + np.abs(bx).max()
                       + np.abs(by).max())
         # rounding of the shoelace sums is below B eps reach^2: far more is sure
-        sure = 1e-9 * boundary.shape[0] * reach * reach
+        sure = 1e-12 * boundary.shape[0] * reach * reach
         if not (np.abs(twice) > sure).all() or int(np.count_nonzero(twice > 0)) != 1:
             return False
         first, second = self._boundary_pairs(vertex_xy, boundary, tol)
