@@ -70,6 +70,8 @@ class _Checker:
         pt, case = self.pt, self.case
         ids, xy = case.point_ids, case.point_xy
         ring = np.flatnonzero(pt.is_ring)
+        if not ring.size:            # fans only (a converted mesh): nothing to derive
+            return ids, xy, np.zeros(0, dtype=np.int64)
         frac = pt.layers[ring] / pt.divisions[ring]
         derived_all = []
         pending = np.ones(ring.size, dtype=bool)
@@ -277,9 +279,12 @@ class _Checker:
             else:
                 a, b = a[r], b[r]
                 side[at] = 4 * r + k
-                collapsed = np.ones(n_p, dtype=bool)
-                collapsed[r] = False
-                patch_edges[collapsed, k] = -1
+                if not r.size:                       # every triangle's top
+                    patch_edges[:, k] = -1
+                else:
+                    collapsed = np.ones(n_p, dtype=bool)
+                    collapsed[r] = False
+                    patch_edges[collapsed, k] = -1
             key = keys[at]
             np.minimum(a, b, out=key)
             key <<= bits
@@ -345,10 +350,11 @@ class _Checker:
         first, last = side[first_mask], side[last_mask]
         del side, first_mask, last_mask
         shared = first != last
-        first, last = np.minimum(first, last).astype(np.int64), np.maximum(first, last)
+        # (in the index dtype of ``side``: int32 up to 2^29 patches)
+        first, last = np.minimum(first, last), np.maximum(first, last)
         counts = shared.astype(np.int8)
         counts += 1
-        index = np.arange(counts.size)
+        index = np.arange(counts.size, dtype=patch_edges.dtype)
         flat = patch_edges.ravel()
         flat[first] = index
         flat[last] = index
@@ -378,7 +384,7 @@ class _Checker:
                     f"{self.label(p)} but {self.side_divisions(last[e:e + 1])[0]} in "
                     f"{self.label(q)}; a shared edge needs the same count from both sides",
                     "divisions" if own else None)
-        single = np.sort(first[~shared])
+        single = np.sort(first[~shared]).astype(np.int64)
         return edges, first_div, patch_edges, forward, counts, single
 
     def boundary_loops(self, corners, single, vertex_ids):
@@ -417,7 +423,8 @@ class _Checker:
         loop = (np.cumsum(heads) - 1)[label]
         return boundary, loop, int(heads.sum()), np.stack([patch, side], axis=1)
 
-    def check_angle_sums(self, corners, vertex_xy, boundary, vertex_ids, geometry) -> None:
+    def check_angle_sums(self, corners, vertex_xy, boundary, vertex_ids, geometry,
+                         covered_once: bool = False) -> None:
         """Patches around an interior vertex must turn exactly once around it.
 
         With every patch counter-clockwise and every edge shared at most twice
@@ -427,7 +434,11 @@ class _Checker:
         The angles are added up (arctan2) only around boundary vertices and
         the few interior ones :func:`_wraps` cannot settle; around the others
         the sum is 360 degrees times an exact integer count, see there.
+        ``covered_once`` (:meth:`covers_once`) implies every verdict: nothing
+        to add up.
         """
+        if covered_once:
+            return
         n_v = vertex_ids.size
         inner = np.ones(n_v, dtype=bool)
         inner[boundary.ravel()] = False
@@ -453,7 +464,7 @@ class _Checker:
                    f"({'at most ' if not inner[v] else ''}360 expected)")
 
     def check_overlaps(self, corners, vertex_xy, boundary, owner, vertex_ids,
-                       geometry) -> None:
+                       geometry, covered_once: bool = False) -> None:
         """No two patches overlap; no boundary crosses or touches itself.
 
         The checks above see ids only; these look at coordinates, so that
@@ -472,7 +483,8 @@ class _Checker:
         ``owner`` (B,) is the patch of each boundary edge.  Candidate pairs
         come from a uniform grid of bounding boxes, so the work grows linearly
         with the boundary for evenly spread geometry.  ``geometry`` holds the
-        patches' corner coordinates (:class:`_Geometry`).
+        patches' corner coordinates (:class:`_Geometry`).  ``covered_once``
+        (:meth:`covers_once`) skips step 2, which it implies.
         """
         tol = COINCIDENT * _domain_size(vertex_xy)
         short = geometry.first_short_side(corners, tol)
@@ -484,13 +496,18 @@ class _Checker:
                    f"{length:.3g} long, less than {COINCIDENT:g} of the domain: "
                    f"its two points are one place (give them one id, or move one)")
         geometry.release_sides()        # their last use: not alive next to the boxes
-        box_lo, box_hi = geometry.boxes()
-        geometry.release()              # the coordinates' last use: free them now
+        if covered_once:
+            geometry.release()
+        else:
+            box_lo, box_hi = geometry.boxes()
+            geometry.release()          # the coordinates' last use: free them now
         a, b = vertex_xy[boundary[:, 0]], vertex_xy[boundary[:, 1]]
-        first, second = _box_pairs(np.minimum(a, b) - tol, np.maximum(a, b) + tol)
+        first, second = self._boundary_pairs(vertex_xy, boundary, tol)
         for lo in range(0, first.size, PAIR_CHUNK):
             self._segment_pairs(first[lo:lo + PAIR_CHUNK], second[lo:lo + PAIR_CHUNK],
                                 boundary, owner, vertex_xy, vertex_ids, tol)
+        if covered_once:
+            return
 
         # Corners, centroids and side lines only of the patches that matter: the
         # boundary edges' owners here, the candidate coverers below (millions
@@ -524,8 +541,68 @@ class _Checker:
                     f"boundary edge ({ids[0]}, {ids[1]}); patches may meet only "
                     f"along their edges")
 
-    def _segment_pairs(self, i, j, boundary, owner, vertex_xy, vertex_ids, tol) -> None:
-        """Refuse crossing, touching or same-way coincident boundary edges i, j."""
+    def _boundary_pairs(self, vertex_xy, boundary, tol):
+        """Candidate pairs (i < j) of boundary edges whose boxes, widened by
+        ``tol``, share a grid cell; made once for :meth:`covers_once` and
+        :meth:`check_overlaps`."""
+        if getattr(self, "_pairs", None) is None:
+            a, b = vertex_xy[boundary[:, 0]], vertex_xy[boundary[:, 1]]
+            self._pairs = _box_pairs(np.minimum(a, b) - tol, np.maximum(a, b) + tol)
+        return self._pairs
+
+    def covers_once(self, vertex_xy, boundary, loop, n_loops, vertex_ids) -> bool:
+        """Whether the boundary alone proves that no point is covered twice.
+
+        True when the boundary loops are pairwise disjoint simple polygons
+        (no crossing, no point inside another edge, no two distinct
+        boundary points at one place: no crack, no touching loops) and
+        exactly one of them turns counter-clockwise.  Then, with every patch
+        counter-clockwise (``orient``) and every interior edge in two
+        patches the opposite ways round (``unique_edges``), the number of
+        patches covering a point off the boundary is the sum of the loops'
+        winding numbers around it (the patches' boundaries cancel on the
+        interior edges), +1 inside the counter-clockwise loop and -1 inside
+        each clockwise one: at most 1.  That is what the angle sums and the
+        coverage probe of :meth:`check_overlaps` test for (a fold or an
+        overlap covers some point twice), so both can be skipped.  A single
+        domain with holes -- a converted mesh, an outline's triangles --
+        passes; anything else (several components, cracks, any doubt about
+        the loops' orientation) goes through the full checks, which also
+        name what is wrong.  Never raises.
+        """
+        if n_loops < 1 or boundary.shape[0] < 3:
+            return False
+        tol = COINCIDENT * _domain_size(vertex_xy)
+        a, b = vertex_xy[boundary[:, 0]], vertex_xy[boundary[:, 1]]
+        # a boundary edge too short to test (check_overlaps refuses it, naming it)
+        if not (np.hypot(b[:, 0] - a[:, 0], b[:, 1] - a[:, 1]) > tol).all():
+            return False
+        # twice the signed area of each loop, about the loops' first point
+        origin = a[0]
+        ax, ay = a[:, 0] - origin[0], a[:, 1] - origin[1]
+        bx, by = b[:, 0] - origin[0], b[:, 1] - origin[1]
+        twice = np.bincount(loop, weights=ax * by - ay * bx, minlength=n_loops)
+        reach = float(np.abs(ax).max() + np.abs(ay).max() + np.abs(bx).max()
+                      + np.abs(by).max())
+        # rounding of the shoelace sums is below B eps reach^2: far more is sure
+        sure = 1e-12 * boundary.shape[0] * reach * reach
+        if not (np.abs(twice) > sure).all() or int(np.count_nonzero(twice > 0)) != 1:
+            return False
+        first, second = self._boundary_pairs(vertex_xy, boundary, tol)
+        for lo in range(0, first.size, PAIR_CHUNK):
+            if self._segment_pairs(first[lo:lo + PAIR_CHUNK], second[lo:lo + PAIR_CHUNK],
+                                   boundary, None, vertex_xy, vertex_ids, tol,
+                                   verdict=True):
+                return False
+        return True
+
+    def _segment_pairs(self, i, j, boundary, owner, vertex_xy, vertex_ids, tol,
+                       verdict: bool = False):
+        """Refuse crossing, touching or same-way coincident boundary edges i, j.
+
+        With ``verdict``, raise nothing: return whether any pair crosses,
+        touches or coincides, or has two distinct end points at one place.
+        """
         p0, p1 = vertex_xy[boundary[i, 0]], vertex_xy[boundary[i, 1]]
         q0, q1 = vertex_xy[boundary[j, 0]], vertex_xy[boundary[j, 1]]
         dp, dq = p1 - p0, q1 - q0
@@ -547,6 +624,17 @@ class _Checker:
         touch = np.stack([inside(p0, dp, lp, q0), inside(p0, dp, lp, q1),
                           inside(q0, dq, lq, p0), inside(q0, dq, lq, p1)], axis=1)
         same_way = (np.hypot(*(q0 - p0).T) <= tol) & (np.hypot(*(q1 - p1).T) <= tol)
+        if verdict:
+            if (cross | touch.any(axis=1) | same_way).any():
+                return True
+            # distinct ids at one place (a crack's mouth, loops that touch)
+            ends = boundary[i], boundary[j]
+            for u, pu in ((0, p0), (1, p1)):
+                for v, qv in ((0, q0), (1, q1)):
+                    near = np.hypot(*(qv - pu).T) <= tol
+                    if (near & (ends[0][:, u] != ends[1][:, v])).any():
+                        return True
+            return False
         bad = np.flatnonzero(cross | touch.any(axis=1) | same_way)
         if not bad.size:
             return
