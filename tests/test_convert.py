@@ -832,9 +832,15 @@ def test_mixed_quality_summary_agrees(n):
 
     path = Path(__file__).resolve().parent.parent / "cases" / "plate-mixed-gmsh.msh"
     _, topo, mesh = _convert(path, n)
-    assert Q.summary_path(mesh) == "mixed"
     assert int(mesh.exact.weights.sum()) == 3 * (n // 2) ** 2 * int((~topo.is_quad).sum())
-    got, ref = Q.summary_of_mesh(mesh), Q.summary(Q.metrics(mesh.points, mesh.quads))
+    # the exact path is taken from EXACT_MIN_WEIGHT quads a representative on;
+    # forced here so that it is checked at these small n
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(Q, "EXACT_MIN_WEIGHT", 1)
+        assert Q.summary_path(mesh) == "mixed"
+        got = Q.summary_of_mesh(mesh)
+    assert Q.summary_path(mesh) == "fused"
+    ref = Q.summary(Q.metrics(mesh.points, mesh.quads))
     assert set(got) == set(ref)
     for key, want in ref.items():
         if isinstance(want, float):
