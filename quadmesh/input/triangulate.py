@@ -83,6 +83,9 @@ GUARD = 1.15
 REPAIR_SCORE = math.sin(math.radians(50.0))
 REPAIR_DEPTH = 3
 REPAIR_ROUNDS = 3
+#: Batches of chains in one repair: defects whose regions overlap an earlier
+#: defect's chain are searched again after it.
+REPAIR_BATCHES = 8
 #: Smallest angle (degrees) a repair flip may create (the relaxing repairs it;
 #: at 8 a straight-edge point three spacings from a corner kept four triangles,
 #: its one flip inwards making 7.9 degrees).
@@ -897,156 +900,261 @@ def _repair_valence(points: np.ndarray, tri: np.ndarray, theta: np.ndarray):
     :func:`_flip_for_corners` spreads surpluses with flips that keep every
     angle above a bound; the few vertices it leaves (typically a straight
     boundary point beside a corner's lone triangle, with four triangles:
-    45 degrees) are searched here one by one: every chain of up to
-    ``REPAIR_DEPTH`` flips, each at the vertex the previous one burdened,
-    scored by the worst vertex score it touches, then its smallest triangle
-    angle.  A chain is taken if it raises the worst score and keeps every
-    new triangle's angles above ``REPAIR_MIN_ANGLE``: the smoothing that
+    45 degrees) are searched here: every chain of up to ``REPAIR_DEPTH``
+    flips, each at a vertex the previous ones left worst, scored by the
+    worst vertex score it touches, then its smallest triangle angle.  A
+    chain is taken if it raises the worst score and keeps every new
+    triangle's angles above ``REPAIR_MIN_ANGLE``: the smoothing that
     follows (here with the connectivity fixed, then on the refined mesh)
-    evens out shapes, not valences.  The loop is over the defects only.
+    evens out shapes, not valences.
+
+    The search is array code over all defects at once
+    (:func:`_best_chains`: each defect's few rings of triangles copied per
+    search node, one depth at a time); chains whose regions overlap an
+    earlier defect's chain wait for the next batch, searched again on the
+    flipped mesh (a handful of batches).
     """
     n = points.shape[0]
-    k = np.bincount(tri.ravel(), minlength=n)
     angle = _vertex_angles(theta, n)
-    score = _corner_scores(angle, k)
-    # (a sharp corner's one triangle is as good as it gets)
-    bad = np.flatnonzero((score < REPAIR_SCORE) & (k > 1))
-    if bad.size == 0:
-        return tri, 0
-    # the triangles within a few rings of the defects: a small local problem
-    near = np.zeros(n, dtype=bool)
-    near[bad] = True
-    for _ in range(REPAIR_DEPTH + 1):
-        near[tri[near[tri].any(axis=1)]] = True
-    local = np.flatnonzero(near[tri].all(axis=1))
-    state = _LocalTriangles(points, tri, local, k, angle)
-    fixed = 0
-    for v in bad.tolist():                      # a handful of defects
-        if state.score(v) >= REPAIR_SCORE:
-            continue                            # an earlier chain fixed it
-        chain = state.best_chain(v)
-        if chain is not None:
-            for edge in chain:
-                state.flip(*edge)
-            fixed += 1
     out = tri.copy()
-    ids = np.fromiter(state.tri.keys(), dtype=np.int64, count=len(state.tri))
-    out[ids] = np.array([state.tri[i] for i in ids.tolist()], dtype=np.int64).reshape(-1, 3)
+    fixed = 0
+    for _ in range(REPAIR_BATCHES):
+        k = np.bincount(out.ravel(), minlength=n)
+        score = _corner_scores(angle, k)
+        # (a sharp corner's one triangle is as good as it gets)
+        bad = np.flatnonzero((score < REPAIR_SCORE) & (k > 1))
+        if bad.size == 0:
+            break
+        found = _best_chains(points, out, bad, k, angle)
+        if found is None:
+            break
+        glob, new, reads, changed = found             # per chosen chain
+        take = _sequential_take(glob, reads, changed, out.shape[0])
+        sel = changed & take[:, None]
+        out[glob[sel]] = new[sel]
+        fixed += int(take.sum())
     return out, fixed
 
 
-class _LocalTriangles:
-    """Triangles near the defects as mutable dicts, for :func:`_repair_valence`.
+def _sequential_take(glob, reads, changed, n_tri):
+    """Which chains (C,) bool to take, as taking them one by one in order
+    would: a chain is dropped (searched again in the next batch) when an
+    earlier taken chain changed a triangle it read (``reads`` (C, L) global
+    triangles or -1, ``changed`` (C, L) bool slots of ``glob`` (C, L)).
+    Resolved in rounds over the chains' conflict pairs, not one by one."""
+    c = glob.shape[0]
+    ci, cl = np.nonzero(changed)
+    ri, rl = np.nonzero(reads >= 0)
+    ct, rt = glob[ci, cl], reads[ri, rl]
+    # pairs (earlier i changes t, later j reads t)
+    order = np.argsort(ct, kind="stable")
+    ct, ci = ct[order], ci[order]
+    lo = np.searchsorted(ct, rt, side="left")
+    hi = np.searchsorted(ct, rt, side="right")
+    cnt = hi - lo
+    j = np.repeat(ri, cnt)
+    pos = np.repeat(lo, cnt) + (np.arange(j.size) - np.repeat(np.cumsum(cnt) - cnt, cnt))
+    i = ci[pos]
+    keep = i < j
+    i, j = i[keep], j[keep]
+    state = np.zeros(c, dtype=np.int8)             # 0 open, 1 taken, -1 dropped
+    for _ in range(c + 1):                         # (a few rounds: chains are few)
+        open_before = np.zeros(c, dtype=bool)
+        open_before[j[state[i] == 0]] = True
+        taken_before = np.zeros(c, dtype=bool)
+        taken_before[j[state[i] == 1]] = True
+        state[(state == 0) & taken_before] = -1
+        state[(state == 0) & ~open_before & ~taken_before] = 1
+        if not (state == 0).any():
+            break
+    return state == 1
 
-    ``tri`` maps a triangle's global index to its (counter-clockwise) vertex
-    triple; ``at`` a vertex to the set of its triangles.  Vertices touched by
-    a chain are all interior to the region, so their triangle sets are whole.
+
+def _best_chains(points, tri, bad, k, angle):
+    """The best flip chain of each defect ``bad`` (D,) (see
+    :func:`_repair_valence`), searched on copies of its region.
+
+    Returns, for the defects with a chain, ``glob`` (C, L) the global
+    triangle of each region slot (-1 padding), ``new`` (C, L, 3) the region's
+    triangles after the chain, ``reads`` (C, L) the global triangles the chain
+    depends on (the fans of the vertices it touched; -1 elsewhere) and
+    ``changed`` (C, L) bool which slots the chain rewrote; or None when no
+    defect has one.
     """
+    n = points.shape[0]
+    # vertex -> triangles, as CSR
+    flat = tri.ravel()
+    order = np.argsort(flat, kind="stable")
+    start = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(flat, minlength=n), out=start[1:])
+    tri_of = order // 3
 
-    def __init__(self, points, tri, local, k, angle) -> None:
-        self.points = points
-        self.angle = angle                  # (V,) radians, see _vertex_angles
-        self._angle = angle.tolist()
-        self.k = k.copy()
-        self.tri = {int(t): tuple(int(x) for x in tri[t]) for t in local.tolist()}
-        self.at: dict = {}
-        for t, abc in self.tri.items():
-            for x in abc:
-                self.at.setdefault(x, set()).add(t)
-        self._xy = {x: (float(points[x, 0]), float(points[x, 1])) for x in self.at}
-        # vertices whose whole fan is local
-        kk = np.bincount(tri[local].ravel(), minlength=k.size)
-        self.inner = {x for x in self.at if kk[x] == k[x]}
+    def star(owner, v):
+        """(owner, triangle) pairs of every triangle at vertex v[i]."""
+        cnt = start[v + 1] - start[v]
+        rows = np.repeat(np.arange(v.size), cnt)
+        pos = start[v][rows] + (np.arange(rows.size) - np.repeat(start_of(cnt), cnt))
+        return owner[rows], tri_of[pos]
 
-    def score(self, v: int) -> float:
-        # _corner_scores for one vertex, in plain floats (called ~1e5 times
-        # when a graded mesh has tens of defects)
-        per = self._angle[v] / max(int(self.k[v]), 1)
-        return math.sin(per) if per <= math.pi else -1.0
+    def start_of(cnt):
+        s = np.zeros(cnt.size, dtype=np.int64)
+        np.cumsum(cnt[:-1], out=s[1:])
+        return s
 
-    def _flip_of(self, u: int, v: int):
-        """The flip of edge (u, v): its two triangles and the new ones, or None."""
-        both = [t for t in self.at.get(u, ()) if v in self.tri[t]]
-        if len(both) != 2:
-            return None                      # a boundary edge (or not local)
-        t1, t2 = both
-        a1 = self.tri[t1]
-        i = a1.index(u)
-        if a1[(i + 1) % 3] != v:             # orient so (u, v, a) is t1
-            t1, t2 = t2, t1
-            a1 = self.tri[t1]
-            i = a1.index(u)
-        a = a1[(i + 2) % 3]
-        b = next(x for x in self.tri[t2] if x != u and x != v)
-        return t1, t2, (u, b, a), (b, v, a)
+    # each defect's region: REPAIR_DEPTH + 1 rings of vertices around it, and
+    # the triangles with all three vertices in there
+    D = bad.size
+    d_of, v_in = np.arange(D), bad.copy()
+    for _ in range(REPAIR_DEPTH + 1):
+        o, t = star(d_of, v_in)
+        key = np.unique(np.repeat(o, 3) * n + tri[t].ravel())
+        d_of, v_in = key // n, key % n
+    member = d_of * n + v_in                                  # sorted
+    o, t = star(d_of, v_in)
+    pair = np.unique(o * tri.shape[0] + t)
+    o, t = pair // tri.shape[0], pair % tri.shape[0]
+    keys = o[:, None] * n + tri[t]
+    pos = np.minimum(np.searchsorted(member, keys), member.size - 1)
+    whole = (member[pos] == keys).all(axis=1)
+    o, t = o[whole], t[whole]
+    count = np.bincount(o, minlength=D)
+    L = int(count.max())
+    slot = np.arange(o.size) - np.repeat(start_of(count), count)
+    glob = np.full((D, L), -1, dtype=np.int64)
+    glob[o, slot] = t
+    base = np.full((D, L, 3), -1, dtype=np.int64)
+    base[o, slot] = tri[t]
+    # inner vertices (their whole fan in the region): (defect, vertex) keys
+    kk = np.unique(np.repeat(o, 3) * n + tri[t].ravel(), return_counts=True)
+    inner = kk[0][kk[1] == k[kk[0] % n]]
 
-    def _valid(self, new1, new2) -> float:
-        """The smallest angle (degrees) of the new triangles, or -1 if one is
-        turned over."""
-        # _signed and _angles for two triangles, in plain floats
-        xy = self._xy
-        low = math.pi
-        for t in (new1, new2):
-            p = [xy[i] for i in t]
-            (ax, ay), (bx, by), (cx, cy) = p
-            if 0.5 * ((bx - ax) * (cy - ay) - (by - ay) * (cx - ax)) <= 0:
-                return -1.0
-            for j in range(3):
-                ox, oy = p[j]
-                ux, uy = p[(j + 1) % 3][0] - ox, p[(j + 1) % 3][1] - oy
-                wx, wy = p[(j + 2) % 3][0] - ox, p[(j + 2) % 3][1] - oy
-                low = min(low, math.atan2(abs(ux * wy - uy * wx), ux * wx + uy * wy))
-        return math.degrees(low)
+    def is_inner(d, x):
+        key = d * n + x
+        if inner.size == 0:
+            return np.zeros(key.shape, dtype=bool)
+        return inner[np.minimum(np.searchsorted(inner, key), inner.size - 1)] == key
 
-    def flip(self, u: int, v: int) -> None:
-        t1, t2, new1, new2 = self._flip_of(u, v)
-        a, b = new1[2], new1[1]
-        self.at[u].discard(t2)
-        self.at[v].discard(t1)
-        self.at[a].add(t2)
-        self.at[b].add(t1)
-        self.tri[t1], self.tri[t2] = new1, new2
-        for x, d in ((u, -1), (v, -1), (a, 1), (b, 1)):
-            self.k[x] += d
+    def scores(x, kx):
+        return _corner_scores(angle[x], kx)
 
-    def best_chain(self, v: int):
-        """The best chain of flips starting at ``v`` (see _repair_valence)."""
-        start = self.score(v)
-        best = [None, (start, -1.0)]
-        touched0 = {v}
-
-        def search(chain, touched, low_angle):
-            worst = min(self.score(x) for x in touched)
-            if chain:
-                key = (round(worst, 9), low_angle)
-                if worst > start + 1e-9 and key > best[1]:
-                    best[0], best[1] = list(chain), key
-            if len(chain) == REPAIR_DEPTH:
-                return
-            # the next flip starts at a vertex the chain left (or found) worst
-            carriers = sorted(x for x in touched if self.score(x) <= worst + 1e-9)
-            for carrier in carriers:
-                if carrier not in self.inner:
-                    continue
-                for w in sorted({x for t in self.at[carrier] for x in self.tri[t]}
-                                - {carrier}):
-                    f = self._flip_of(carrier, w)
-                    if f is None or w not in self.inner:
-                        continue
-                    _, _, new1, new2 = f
-                    a, b = new1[2], new1[1]
-                    if a not in self.inner or b not in self.inner:
-                        continue
-                    angle = self._valid(new1, new2)
-                    if angle < REPAIR_MIN_ANGLE:
-                        continue
-                    self.flip(carrier, w)
-                    search(chain + [(carrier, w)], touched | {carrier, w, a, b},
-                           min(low_angle, angle))
-                    self.flip(a, b)              # undo: the new edge flips back
-
-        search([], touched0, 180.0)
-        return best[0]
+    M = 1 + 4 * REPAIR_DEPTH
+    # the search nodes of one depth
+    node_d = np.arange(D)
+    T = base.copy()
+    touched = np.full((D, M), -1, dtype=np.int64)
+    touched[:, 0] = bad
+    kt = np.zeros((D, M), dtype=np.int64)
+    kt[:, 0] = k[bad]
+    low = np.full(D, 180.0)
+    path = np.full((D, 2 * REPAIR_DEPTH), -1, dtype=np.int64)
+    start_score = scores(bad, k[bad])
+    found = []                              # (defect, worst, low, path, T) per depth
+    for depth in range(REPAIR_DEPTH):
+        if node_d.size == 0:
+            break
+        used = touched >= 0
+        s = np.where(used, scores(np.maximum(touched, 0), kt), np.inf)
+        worst = s.min(axis=1)
+        # carriers: touched vertices at the worst score, inner, once each
+        cand = used & (s <= worst[:, None] + 1e-9)
+        ni, si = np.nonzero(cand)
+        cv = touched[ni, si]
+        ok = is_inner(node_d[ni], cv)
+        ni, cv = ni[ok], cv[ok]
+        key = np.unique(ni * n + cv)
+        ni, cv = key // n, key % n
+        # their neighbours w in the node's triangles
+        at_c = (T[ni] == cv[:, None, None]).any(axis=2)       # (P, L)
+        pi, li = np.nonzero(at_c)
+        w = T[ni[pi], li].ravel()
+        pi3 = np.repeat(pi, 3)
+        keep = w != cv[pi3]
+        key = np.unique(pi3[keep] * n + w[keep])
+        pi, w = key // n, key % n
+        ni, c = ni[pi], cv[pi]
+        nd = node_d[ni]
+        ok = is_inner(nd, w)
+        ni, c, w, nd = ni[ok], c[ok], w[ok], nd[ok]
+        Tc = T[ni]                                             # (Q, L, 3)
+        has = (Tc == c[:, None, None]).any(axis=2) & (Tc == w[:, None, None]).any(axis=2)
+        two = has.sum(axis=1) == 2
+        ni, c, w, nd, Tc, has = ni[two], c[two], w[two], nd[two], Tc[two], has[two]
+        q = np.arange(ni.size)
+        s1 = has.argmax(axis=1)
+        s2 = L - 1 - has[:, ::-1].argmax(axis=1)
+        t1 = Tc[q, s1]
+        i = (t1 == c[:, None]).argmax(axis=1)
+        forward = t1[q, (i + 1) % 3] == w
+        s1, s2 = np.where(forward, s1, s2), np.where(forward, s2, s1)
+        t1, t2 = Tc[q, s1], Tc[q, s2]
+        i = (t1 == c[:, None]).argmax(axis=1)
+        a = t1[q, (i + 2) % 3]
+        b = np.where((t2 != c[:, None]) & (t2 != w[:, None]), t2, -1).max(axis=1)
+        ok = is_inner(nd, a) & is_inner(nd, b)
+        new1 = np.stack([c, b, a], axis=1)
+        new2 = np.stack([b, w, a], axis=1)
+        ang = np.degrees(np.minimum(_angles(points, new1).min(axis=1),
+                                    _angles(points, new2).min(axis=1)))
+        ok &= (_signed(points, new1) > 0) & (_signed(points, new2) > 0)
+        ok &= ang >= REPAIR_MIN_ANGLE
+        sel = np.flatnonzero(ok)
+        ni, c, w, nd, a, b = ni[sel], c[sel], w[sel], nd[sel], a[sel], b[sel]
+        q = np.arange(sel.size)
+        Tn = Tc[sel]
+        Tn[q, s1[sel]] = new1[sel]
+        Tn[q, s2[sel]] = new2[sel]
+        # touched and their triangle counts after the flip
+        tch = touched[ni].copy()
+        kn = kt[ni].copy()
+        base_slot = 1 + 4 * depth
+        for j, x in enumerate((c, w, a, b)):
+            same = tch == x[:, None]
+            kx = np.where(same.any(axis=1), np.where(same, kn, 0).max(axis=1), k[x])
+            tch[:, base_slot + j] = x
+            kn[:, base_slot + j] = kx
+        for x, dk in ((c, -1), (w, -1), (a, 1), (b, 1)):
+            kn += dk * (tch == x[:, None])
+        lw = np.minimum(low[ni], ang[sel])
+        pn = path[ni].copy()
+        pn[:, 2 * depth] = c
+        pn[:, 2 * depth + 1] = w
+        used = tch >= 0
+        wn = np.where(used, scores(np.maximum(tch, 0), kn), np.inf).min(axis=1)
+        found.append((nd, wn, lw, pn, Tn, tch))
+        node_d, T, touched, kt, low, path = nd, Tn, tch, kn, lw, pn
+    if not found:
+        return None
+    nd = np.concatenate([f[0] for f in found])
+    wn = np.concatenate([f[1] for f in found])
+    lw = np.concatenate([f[2] for f in found])
+    pn = np.concatenate([f[3] for f in found])
+    good = wn > start_score[nd] + 1e-9
+    if not good.any():
+        return None
+    idx = np.flatnonzero(good)
+    # best key (worst score to 1e-9, then smallest angle), first in the
+    # depth-first order of the chains (paths with -1 padding sort first)
+    cols = [pn[idx, j] for j in range(pn.shape[1] - 1, -1, -1)]
+    order = np.lexsort(cols + [-lw[idx], -np.round(wn[idx], 9), nd[idx]])
+    idx = idx[order]
+    first = np.r_[True, nd[idx][1:] != nd[idx][:-1]]
+    idx = idx[first]
+    offsets = np.cumsum([0] + [f[0].size for f in found])
+    new = np.empty((idx.size, L, 3), dtype=np.int64)
+    tch = np.full((idx.size, M), -1, dtype=np.int64)
+    for j, f in enumerate(found):                     # REPAIR_DEPTH depths
+        inj = (idx >= offsets[j]) & (idx < offsets[j + 1])
+        new[inj] = f[4][idx[inj] - offsets[j]]
+        tch[inj] = f[5][idx[inj] - offsets[j]]
+    d = nd[idx]
+    g = glob[d]
+    changed = (new != base[d]).any(axis=2) & (g >= 0)
+    # what the chain read: the fans of the vertices it touched (their
+    # triangle counts, the flipped edges' triangles)
+    def at_touched(t):
+        return (t[:, :, :, None] == tch[:, None, None, :]).any(axis=(2, 3))
+    reads = np.where(at_touched(base[d]) | at_touched(new) | changed, g, -1)
+    return g, new, reads, changed
 
 
 def _relax(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
