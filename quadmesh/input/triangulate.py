@@ -32,13 +32,16 @@ circles that refinement and smoothing keep clear (:func:`_corner_seeds`);
 a corner neighbour still overloaded loses its nearest band point
 (:meth:`_Band.unload`).
 
-Every step but the repair is array code over all points or triangles, with
-loops over rounds (a handful).  The repair loops in Python over the defects
-the flips leave, searching each one's flip chains (at most ``REPAIR_DEPTH`` =
-3 flips a chain, in at most ``REPAIR_ROUNDS`` = 3 rounds): 20-70 ms a
-defect, and there are a few per seeded corner, not per triangle (at 1M
-coarse triangles 0-13 on the five bench domains, at most 0.33 s).  Deep
-inside, the lattice is kept as it is: valence 6, every angle 60 degrees.
+Every step is array code over all points or triangles, with loops over
+rounds (a handful).  The repair searches the flip chains of all the defects
+the flips leave at once (at most ``REPAIR_DEPTH`` = 3 flips a chain, on
+copies of each defect's region, one depth at a time), in at most
+``REPAIR_ROUNDS`` = 3 rounds of up to ``REPAIR_BATCHES`` batches (chains
+that would read what an earlier defect's chain changed wait for the next
+batch): 0.03-0.23 s for the 16-64 defects of a graded mesh of 1M quads on
+the five bench domains, where the former Python search over defects took
+0.29-1.54 s.  Deep inside, the lattice is kept as it is: valence 6, every
+angle 60 degrees.
 """
 
 from __future__ import annotations
@@ -936,6 +939,16 @@ def _repair_valence(points: np.ndarray, tri: np.ndarray, theta: np.ndarray):
     return out, fixed
 
 
+def _apply_flips(T, parent, s1, s2, new1, new2):
+    """Copies ``T[parent]`` (K, L, 3) with slots ``s1``, ``s2`` (K,) set to
+    the flipped triangles ``new1``, ``new2`` (K, 3)."""
+    out = T[parent]
+    q = np.arange(parent.size)
+    out[q, s1] = new1
+    out[q, s2] = new2
+    return out
+
+
 def _sequential_take(glob, reads, changed, n_tri):
     """Which chains (C,) bool to take, as taking them one by one in order
     would: a chain is dropped (searched again in the next batch) when an
@@ -1063,30 +1076,30 @@ def _best_chains(points, tri, bad, k, angle):
         ni, cv = ni[ok], cv[ok]
         key = np.unique(ni * n + cv)
         ni, cv = key // n, key % n
-        # their neighbours w in the node's triangles
+        # the carriers' fans; each fan triangle's other two vertices make
+        # an edge (carrier, w), interior when two fan triangles have it
         at_c = (T[ni] == cv[:, None, None]).any(axis=2)       # (P, L)
         pi, li = np.nonzero(at_c)
+        pe = np.repeat(pi, 3)
+        le = np.repeat(li, 3)
         w = T[ni[pi], li].ravel()
-        pi3 = np.repeat(pi, 3)
-        keep = w != cv[pi3]
-        key = np.unique(pi3[keep] * n + w[keep])
-        pi, w = key // n, key % n
-        ni, c = ni[pi], cv[pi]
+        keep = w != cv[pe]
+        pe, le, w = pe[keep], le[keep], w[keep]
+        key = pe * n + w
+        o = np.argsort(key, kind="stable")
+        key, pe, le, w = key[o], pe[o], le[o], w[o]
+        two = np.flatnonzero(key[1:] == key[:-1])
+        s1, s2, w = le[two], le[two + 1], w[two]
+        ni, c = ni[pe[two]], cv[pe[two]]
         nd = node_d[ni]
         ok = is_inner(nd, w)
-        ni, c, w, nd = ni[ok], c[ok], w[ok], nd[ok]
-        Tc = T[ni]                                             # (Q, L, 3)
-        has = (Tc == c[:, None, None]).any(axis=2) & (Tc == w[:, None, None]).any(axis=2)
-        two = has.sum(axis=1) == 2
-        ni, c, w, nd, Tc, has = ni[two], c[two], w[two], nd[two], Tc[two], has[two]
-        q = np.arange(ni.size)
-        s1 = has.argmax(axis=1)
-        s2 = L - 1 - has[:, ::-1].argmax(axis=1)
-        t1 = Tc[q, s1]
+        ni, c, w, nd, s1, s2 = ni[ok], c[ok], w[ok], nd[ok], s1[ok], s2[ok]
+        t1 = T[ni, s1]
         i = (t1 == c[:, None]).argmax(axis=1)
+        q = np.arange(ni.size)
         forward = t1[q, (i + 1) % 3] == w
         s1, s2 = np.where(forward, s1, s2), np.where(forward, s2, s1)
-        t1, t2 = Tc[q, s1], Tc[q, s2]
+        t1, t2 = T[ni, s1], T[ni, s2]
         i = (t1 == c[:, None]).argmax(axis=1)
         a = t1[q, (i + 2) % 3]
         b = np.where((t2 != c[:, None]) & (t2 != w[:, None]), t2, -1).max(axis=1)
@@ -1098,11 +1111,12 @@ def _best_chains(points, tri, bad, k, angle):
         ok &= (_signed(points, new1) > 0) & (_signed(points, new2) > 0)
         ok &= ang >= REPAIR_MIN_ANGLE
         sel = np.flatnonzero(ok)
+        parent = ni[sel]
         ni, c, w, nd, a, b = ni[sel], c[sel], w[sel], nd[sel], a[sel], b[sel]
-        q = np.arange(sel.size)
-        Tn = Tc[sel]
-        Tn[q, s1[sel]] = new1[sel]
-        Tn[q, s2[sel]] = new2[sel]
+        # the children's triangles: copied only where they are searched on
+        # (the last depth's are made for the chosen chains alone)
+        flips = (T, parent, s1[sel], s2[sel], new1[sel], new2[sel])
+        Tn = _apply_flips(*flips) if depth + 1 < REPAIR_DEPTH else None
         # touched and their triangle counts after the flip
         tch = touched[ni].copy()
         kn = kt[ni].copy()
@@ -1120,7 +1134,7 @@ def _best_chains(points, tri, bad, k, angle):
         pn[:, 2 * depth + 1] = w
         used = tch >= 0
         wn = np.where(used, scores(np.maximum(tch, 0), kn), np.inf).min(axis=1)
-        found.append((nd, wn, lw, pn, Tn, tch))
+        found.append((nd, wn, lw, pn, flips, tch))
         node_d, T, touched, kt, low, path = nd, Tn, tch, kn, lw, pn
     if not found:
         return None
@@ -1144,7 +1158,10 @@ def _best_chains(points, tri, bad, k, angle):
     tch = np.full((idx.size, M), -1, dtype=np.int64)
     for j, f in enumerate(found):                     # REPAIR_DEPTH depths
         inj = (idx >= offsets[j]) & (idx < offsets[j + 1])
-        new[inj] = f[4][idx[inj] - offsets[j]]
+        parents_t, parent, s1, s2, new1, new2 = f[4]
+        pick = idx[inj] - offsets[j]
+        new[inj] = _apply_flips(parents_t, parent[pick], s1[pick], s2[pick],
+                                new1[pick], new2[pick])
         tch[inj] = f[5][idx[inj] - offsets[j]]
     d = nd[idx]
     g = glob[d]
