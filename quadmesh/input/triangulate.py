@@ -913,9 +913,9 @@ def _repair_valence(points: np.ndarray, tri: np.ndarray, theta: np.ndarray):
 
     The search is array code over all defects at once
     (:func:`_best_chains`: each defect's few rings of triangles copied per
-    search node, one depth at a time); chains whose regions overlap an
-    earlier defect's chain wait for the next batch, searched again on the
-    flipped mesh (a handful of batches).
+    search node, one depth at a time); a chain that read a triangle an
+    earlier defect's chain changes waits for the next batch, searched again
+    on the flipped mesh (a handful of batches, ``REPAIR_BATCHES`` at most).
     """
     n = points.shape[0]
     angle = _vertex_angles(theta, n)
@@ -932,7 +932,7 @@ def _repair_valence(points: np.ndarray, tri: np.ndarray, theta: np.ndarray):
         if found is None:
             break
         glob, new, reads, changed = found             # per chosen chain
-        take = _sequential_take(glob, reads, changed, out.shape[0])
+        take = _sequential_take(glob, reads, changed)
         sel = changed & take[:, None]
         out[glob[sel]] = new[sel]
         fixed += int(take.sum())
@@ -949,7 +949,7 @@ def _apply_flips(T, parent, s1, s2, new1, new2):
     return out
 
 
-def _sequential_take(glob, reads, changed, n_tri):
+def _sequential_take(glob, reads, changed):
     """Which chains (C,) bool to take, as taking them one by one in order
     would: a chain is dropped (searched again in the next batch) when an
     earlier taken chain changed a triangle it read (``reads`` (C, L) global
