@@ -141,15 +141,19 @@ def _quality_seconds(mesh) -> float:
 
 def run_startup(repeat: int) -> dict:
     """CPU seconds (user + system, min of ``repeat``) of fresh interpreters
-    that only import: nothing, meshio, and quadmesh's command line."""
+    that only import: nothing, meshio, and quadmesh's command line (both
+    from compiled bytecode, as installed packages are)."""
     import resource
 
+    from bench import installed_environment      # bench/bench.py: compiled bytecode
+
+    env = installed_environment()
     best = {}
     for what, code in (("python", "pass"), ("meshio", "import meshio"),
                        ("quadmesh.cli", "import quadmesh.cli")):
         for _ in range(repeat):
             before = resource.getrusage(resource.RUSAGE_CHILDREN)
-            subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
+            subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT, env=env)
             after = resource.getrusage(resource.RUSAGE_CHILDREN)
             cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
             best[what] = min(best.get(what, math.inf), cpu)
