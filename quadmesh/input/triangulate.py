@@ -89,6 +89,10 @@ REPAIR_ROUNDS = 3
 REPAIR_MIN_ANGLE = 6.0
 #: ... and the smallest angle (degrees) the mesh may keep after that relaxing.
 REPAIR_KEEP_ANGLE = 15.0
+#: Rounds of moving the vertices of triangles below MIN_ANGLE (:func:`_lift_angles`).
+LIFT_ROUNDS = 20
+#: ... alternating with flips of their edges (:func:`_flip_for_angles`).
+LIFT_FLIP_ROUNDS = 3
 #: Rounds of dropping a band point beside an overloaded boundary point.
 UNLOAD_ROUNDS = 2
 #: Points within this many spacings of the boundary are smoothed.
@@ -248,6 +252,18 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
         if worst < min(REPAIR_KEEP_ANGLE, low):
             break
         tri, points, low = new_tri, new_points, worst
+    # what the flips and the repair left below MIN_ANGLE: moved (any band
+    # point now, the corner seeds too: the connectivity is final), else flipped
+    angle = _vertex_angles(theta, points.shape[0])
+    free = np.zeros(points.shape[0], dtype=bool)
+    free[n_b:n_b + n_band] = True
+    for _ in range(LIFT_FLIP_ROUNDS):
+        points = _lift_angles(points, tri, free, guard)
+        tri, flipped = _flip_for_angles(points, tri, angle)
+        if not flipped:
+            break
+    else:
+        points = _lift_angles(points, tri, free, guard)
     return CoarseMesh(points=points, triangles=tri, boundary=bs)
 
 
@@ -1081,6 +1097,169 @@ def _relax(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
             new[back] = points[back]
         points = new
     return points
+
+
+def _lift_angles(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
+                 guard=None, rounds: int = LIFT_ROUNDS) -> np.ndarray:
+    """Move the ``movable`` vertices of triangles with an angle below
+    ``MIN_ANGLE`` to where the smallest angle of their star is largest, with
+    the connectivity fixed; returns the points (V, 2).
+
+    The corner flips and the valence repair trade triangle angles for quad
+    corners and leave the rest to Laplacian relaxing, which evens out edge
+    lengths, not angles: beside a small hole a point with one triangle too
+    many ends at 17 degrees, and that triangle's quads at min SJ 0.6.  Here
+    each such vertex tries a pattern of moves (eight directions, three step
+    lengths, in fractions of its shortest edge) and the mean of the apexes
+    of the equilateral triangles on its star's outer edges, and takes the
+    best that raises its star's smallest angle; a round moves only vertices
+    that share no triangle (the worst star first), so every step is exact.
+    Array code over the few vertices concerned, a few rounds.
+    """
+    n = points.shape[0]
+    steps = np.array([0.3, 0.12, 0.04])
+    turn = np.exp(1j * np.pi / 4 * np.arange(8))
+    pattern = (steps[:, None] * turn[None, :]).ravel()
+    pattern = np.stack([pattern.real, pattern.imag], axis=1)          # (P, 2)
+    for _ in range(rounds):
+        low = np.degrees(_angles(points, tri).min(axis=1))
+        bad = low < MIN_ANGLE
+        if not bad.any():
+            break
+        cand = np.zeros(n, dtype=bool)
+        cand[tri[bad].ravel()] = True
+        cand &= movable
+        if not cand.any():
+            break
+        # stars of the candidates: (pair, 3) rows rotated so the candidate is first
+        star = np.flatnonzero(cand[tri].any(axis=1))
+        t = tri[star]
+        rows, col = np.nonzero(cand[t])
+        rot = t[rows][np.arange(rows.size)[:, None], (col[:, None] + np.arange(3)) % 3]
+        v = rot[:, 0]
+        order = np.argsort(v, kind="stable")
+        rot, v, owner = rot[order], v[order], star[rows[order]]
+        verts, first = np.unique(v, return_index=True)
+        a, b = points[rot[:, 1]], points[rot[:, 2]]
+        # the equilateral apex on each outer edge (left of a -> b)
+        d = b - a
+        apex = 0.5 * (a + b) + (0.5 * math.sqrt(3)) * np.stack([-d[:, 1], d[:, 0]], 1)
+        count = np.diff(np.r_[first, v.size])
+        ideal = np.add.reduceat(apex, first, axis=0) / count[:, None]
+        scale = np.minimum.reduceat(np.minimum(np.hypot(*(a - points[v]).T),
+                                               np.hypot(*(b - points[v]).T)), first)
+        here = points[verts]
+        trial = np.concatenate([here[:, None], ideal[:, None],
+                                0.5 * (here + ideal)[:, None],
+                                here[:, None] + scale[:, None, None] * pattern[None]],
+                               axis=1)                              # (C, Q, 2)
+        slot = np.searchsorted(verts, v)                            # pair -> candidate
+        x = trial[slot]                                             # (pairs, Q, 2)
+        ab = np.broadcast_to(a[:, None], x.shape), np.broadcast_to(b[:, None], x.shape)
+        score = _star_angles(x, *ab)                                # (pairs, Q)
+        score = np.minimum.reduceat(score, first, axis=0)           # (C, Q)
+        if guard is not None and guard[0].shape[0]:
+            inside_guard = _guarded(guard, trial[:, 1:].reshape(-1, 2))
+            score[:, 1:][inside_guard.reshape(verts.size, -1)] = -1.0
+        best = score.argmax(axis=1)
+        gain = score[np.arange(verts.size), best] - score[:, 0]
+        go = gain > 1e-9
+        if not go.any():
+            break
+        # an independent set: no two moving vertices share a triangle (the
+        # worst star first)
+        go_v = verts[go]
+        rank = np.full(n, verts.size)
+        by = np.argsort(score[go, 0], kind="stable")
+        rank[go_v[by]] = np.arange(go_v.size)
+        tr = rank[tri[star]]
+        first_in = tr.min(axis=1)
+        take = np.zeros(n, dtype=bool)
+        take[go_v] = True
+        # a vertex moves only if it is its every star triangle's best-ranked mover
+        loser = np.zeros(n, dtype=bool)
+        for c in range(3):
+            who = tri[star][:, c]
+            loser[who[(rank[who] > first_in) & (rank[who] < verts.size)]] = True
+        take &= ~loser
+        sel = take[verts]
+        new = points.copy()
+        new[verts[sel]] = trial[np.flatnonzero(sel), best[sel]]
+        points = new
+    return points
+
+
+def _flip_for_angles(points: np.ndarray, tri: np.ndarray, angle: np.ndarray):
+    """Flip interior edges of triangles below ``MIN_ANGLE`` where that raises
+    the smallest angle of the pair, unless a vertex's corner score
+    (:func:`_corner_scores`, ``angle`` (V,) radians each vertex's angle) then
+    falls below both ``REPAIR_SCORE`` and its worst before; returns the
+    triangles and how many edges were flipped.
+
+    Where :func:`_lift_angles` stalls (a vertex between fixed corner seeds
+    and boundary points, every star triangle at 29 degrees) the connectivity
+    is what bounds the angle.
+    """
+    n = points.shape[0]
+    low = np.degrees(_angles(points, tri).min(axis=1))
+    bad = np.flatnonzero(low < MIN_ANGLE)
+    if bad.size == 0:
+        return tri, 0
+    u = tri.ravel()
+    v = np.roll(tri, -1, axis=1).ravel()
+    opp = np.roll(tri, -2, axis=1).ravel()
+    owner = np.repeat(np.arange(tri.shape[0]), 3)
+    key = np.minimum(u, v).astype(np.int64) * n + np.maximum(u, v)
+    order = np.argsort(key, kind="stable")
+    ks = key[order]
+    pair = np.flatnonzero(ks[1:] == ks[:-1])
+    i1, i2 = order[pair], order[pair + 1]
+    t1, t2 = owner[i1], owner[i2]
+    is_bad = np.zeros(tri.shape[0], dtype=bool)
+    is_bad[bad] = True
+    sel = is_bad[t1] | is_bad[t2]
+    i1, i2, t1, t2 = i1[sel], i2[sel], t1[sel], t2[sel]
+    if i1.size == 0:
+        return tri, 0
+    uu, vv, a, b = u[i1], v[i1], opp[i1], opp[i2]
+    new1 = np.stack([uu, b, a], axis=1)
+    new2 = np.stack([b, vv, a], axis=1)
+    before = np.minimum(low[t1], low[t2])
+    after = np.degrees(np.minimum(_angles(points, new1).min(1), _angles(points, new2).min(1)))
+    ok = (_signed(points, new1) > 0) & (_signed(points, new2) > 0) & (after > before + 1e-6)
+    quad = np.stack([uu, b, vv, a], axis=1)
+    k = np.bincount(tri.ravel(), minlength=n)
+    score0 = _corner_scores(angle[quad], k[quad]).min(axis=1)
+    score1 = _corner_scores(angle[quad], k[quad] + np.array([-1, 1, -1, 1])).min(axis=1)
+    ok &= score1 >= np.minimum(score0, REPAIR_SCORE) - 1e-12
+    cand = np.flatnonzero(ok)
+    if cand.size == 0:
+        return tri, 0
+    cand = cand[np.argsort(-(after - before)[cand], kind="stable")]
+    # each triangle and each vertex in at most one flip: the largest gain wins
+    take = np.ones(cand.size, dtype=bool)
+    for ids in (np.stack([t1[cand], t2[cand]], 1), quad[cand]):
+        flat = ids.ravel()
+        rank = np.repeat(np.arange(cand.size), ids.shape[1])
+        first = np.full(max(int(flat.max()) + 1, 1), cand.size)
+        np.minimum.at(first, flat, rank)
+        take &= (first[ids] == np.arange(cand.size)[:, None]).all(axis=1)
+    chosen = cand[take]
+    tri = tri.copy()
+    tri[t1[chosen]] = new1[chosen]
+    tri[t2[chosen]] = new2[chosen]
+    return tri, int(chosen.size)
+
+
+def _star_angles(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Smallest angle (degrees) of each triangle ``(x, a, b)`` (all (..., 2)),
+    or -1 where it is not counter-clockwise: (...,) float64."""
+    p = np.stack([x, a, b], axis=-2)                                # (..., 3, 2)
+    u = np.roll(p, -1, axis=-2) - p
+    w = np.roll(p, 1, axis=-2) - p
+    cross = u[..., 0] * w[..., 1] - u[..., 1] * w[..., 0]
+    ang = np.degrees(np.arctan2(np.abs(cross), (u * w).sum(-1)).min(axis=-1))
+    return np.where(cross[..., 0] > 0, ang, -1.0)
 
 
 class _Apexes:
