@@ -253,17 +253,19 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
             break
         tri, points, low = new_tri, new_points, worst
     # what the flips and the repair left below MIN_ANGLE: moved (any band
-    # point now, the corner seeds too: the connectivity is final), else flipped
+    # point now, the corner seeds too, and into the guard circles: they keep
+    # the corners' triangles Delaunay, and the connectivity is final now),
+    # else flipped
     angle = _vertex_angles(theta, points.shape[0])
     free = np.zeros(points.shape[0], dtype=bool)
     free[n_b:n_b + n_band] = True
     for _ in range(LIFT_FLIP_ROUNDS):
-        points = _lift_angles(points, tri, free, guard)
+        points = _lift_angles(points, tri, free)
         tri, flipped = _flip_for_angles(points, tri, angle)
         if not flipped:
             break
     else:
-        points = _lift_angles(points, tri, free, guard)
+        points = _lift_angles(points, tri, free)
     return CoarseMesh(points=points, triangles=tri, boundary=bs)
 
 
