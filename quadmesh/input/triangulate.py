@@ -89,7 +89,13 @@ REPAIR_ROUNDS = 3
 REPAIR_MIN_ANGLE = 6.0
 #: ... and the smallest angle (degrees) the mesh may keep after that relaxing.
 REPAIR_KEEP_ANGLE = 15.0
-#: Rounds of moving the vertices of triangles below MIN_ANGLE (:func:`_lift_angles`).
+#: The last pass moves the vertices of triangles with an angle below this
+#: (degrees) to raise their star's smallest angle (:func:`_lift_angles`):
+#: MIN_ANGLE is the bound it must reach; a little above it, the lattice
+#: kernel's quads at n = 2 (three per coarse triangle) follow the shapes
+#: closely enough to gain (random quality outlines, seeds 0-299: see
+#: bench/bench_random_outlines.py), in this many rounds.
+LIFT_ANGLE = 40.0
 LIFT_ROUNDS = 20
 #: ... alternating with flips of their edges (:func:`_flip_for_angles`).
 LIFT_FLIP_ROUNDS = 3
@@ -1102,9 +1108,10 @@ def _relax(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
 
 
 def _lift_angles(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
-                 guard=None, rounds: int = LIFT_ROUNDS) -> np.ndarray:
+                 guard=None, rounds: int = LIFT_ROUNDS,
+                 target: float = LIFT_ANGLE) -> np.ndarray:
     """Move the ``movable`` vertices of triangles with an angle below
-    ``MIN_ANGLE`` to where the smallest angle of their star is largest, with
+    ``target`` (degrees) to where the smallest angle of their star is largest, with
     the connectivity fixed; returns the points (V, 2).
 
     The corner flips and the valence repair trade triangle angles for quad
@@ -1125,7 +1132,7 @@ def _lift_angles(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
     pattern = np.stack([pattern.real, pattern.imag], axis=1)          # (P, 2)
     for _ in range(rounds):
         low = np.degrees(_angles(points, tri).min(axis=1))
-        bad = low < MIN_ANGLE
+        bad = low < target
         if not bad.any():
             break
         cand = np.zeros(n, dtype=bool)
