@@ -162,7 +162,7 @@ def test_coarse_triangles_are_well_shaped(path):
     f = np.roll(xy, 1, axis=1) - xy
     ang = np.degrees(np.arctan2(np.abs(e[..., 0] * f[..., 1] - e[..., 1] * f[..., 0]),
                                 (e * f).sum(-1)))
-    assert ang.min() >= 20.0
+    assert ang.min() >= 30.0                          # issue 13: no angle below 30
     assert np.median(ang.min(axis=1)) >= 50.0         # mostly the lattice's own
     edge = np.hypot(*(topo.vertex_xy[topo.edges[:, 1]] - topo.vertex_xy[topo.edges[:, 0]]).T)
     target = case.divisions * case.domain.size
@@ -278,17 +278,18 @@ HARD = [
     # (name, domain, size, smallest coarse angle expected)
     ("hole-far-below-size", {"outer": [[0, 0], [1, 0], [1, 1], [0, 1]],
                              "holes": [{"circle": {"center": [0.3, 0.3], "radius": 0.005}}]},
-     0.05, 25.0),
+     0.05, 30.0),
     ("size-above-hole", {"outer": [[0, 0], [1, 0], [1, 1], [0, 1]],
                          "holes": [{"circle": {"center": [0.5, 0.5], "radius": 0.1}}]},
-     0.5, 25.0),
+     0.5, 30.0),
     ("size-above-domain", {"outer": [[0, 0], [1, 0], [1, 1], [0, 1]]}, 10.0, 40.0),
+    # (a corner below 60 degrees bounds its own triangles: 0.8 x 20 here)
     ("wedge-20-degrees", {"outer": [[0, 0], [1, 0], [math.cos(math.radians(20)),
                                                       math.sin(math.radians(20))]]},
-     0.05, 15.0),
+     0.05, 16.0),
     ("hole-near-the-edge", {"outer": [[0, 0], [1, 0], [1, 1], [0, 1]],
                             "holes": [{"circle": {"center": [0.5, 0.12], "radius": 0.1}}]},
-     0.03, 20.0),
+     0.03, 30.0),
     ("thin-strip", {"outer": [[0, 0], [1, 0], [1, 0.02], [0, 0.02]]}, 0.05, 30.0),
 ]
 

@@ -136,12 +136,17 @@ def test_sliver_holes_once_ran_away(tmp_path):
     assert (scaled_jacobian(mesh.points, mesh.quads) > 0).all()
 
 
-@pytest.mark.parametrize("degrees", [1, 5, 20])
+@pytest.mark.parametrize("degrees", [1, 5, 20, 29, 45])
 def test_sharp_wedges_mesh_at_their_bound(degrees):
     a = math.radians(degrees)
     data = {"domain": {"outer": [[0, 0], [1, 0], [math.cos(a), math.sin(a)]]}, "size": 0.05}
     case, topo, mesh = _build(data)
     check_mesh(mesh, topo, holes=0, patch_areas=False)
+    # no coarse angle below 30 degrees, except where an input corner is
+    # below 60: there the corner bounds its own triangles (the thin ones
+    # between its two sides are not refined, or refinement would not end),
+    # measured down to 0.85 x the corner's angle (0.89 at 20, 0.91 at 29)
+    assert _coarse_angles(topo).min() >= min(30.0, 0.8 * degrees)
 
 
 def test_shells_give_both_sides_of_an_apex_the_same_radii():
@@ -191,10 +196,48 @@ def test_a_runaway_is_refused_with_a_located_error(tmp_path, monkeypatch):
 FLOOR = 0.58
 
 
+def _coarse_angles(topo) -> np.ndarray:
+    """Every angle (T, 3) of the coarse triangles, degrees."""
+    xy = topo.vertex_xy[topo.corners[:, :3]]
+    e = np.roll(xy, -1, axis=1) - xy
+    f = np.roll(xy, 1, axis=1) - xy
+    return np.degrees(np.arctan2(np.abs(e[..., 0] * f[..., 1] - e[..., 1] * f[..., 0]),
+                                 (e * f).sum(-1)))
+
+
+def _graded(data: dict) -> dict:
+    """``data`` with the bench's graded entry (size / 10, grow 1.2) at each
+    hole, or along the outer loop where there is none."""
+    holes = len(data["domain"].get("holes", []))
+    near = [f"hole-{i + 1}" for i in range(holes)] or ["outer"]
+    return dict(data, sizes=[{"near": n, "size": data["size"] / 10, "grow": 1.2}
+                             for n in near])
+
+
+#: Seeds whose coarse triangles had angles of 15.7 (36), 22.8 (6), 16.8 and
+#: 19.5 degrees (141, 159: beside a small circular hole) before the
+#: triangulator's last angle pass; 112 of seeds 0-299 had one below 30.
+ANGLE_SEEDS = [6, 36, 141, 159]
+
+
+@pytest.mark.parametrize("seed", ANGLE_SEEDS + [0, 1, 2, 3])
+@pytest.mark.parametrize("graded", [False, True], ids=["uniform", "graded"])
+def test_random_outlines_have_no_coarse_angle_below_30(seed, graded):
+    # every corner of a quality outline is at least 60 degrees, so no
+    # triangle is exempt (issue 13 item 1; 128 of seeds 0-149 graded had one
+    # below 30 before, down to 16.4)
+    data = star_outline(np.random.default_rng(seed), kind="quality")
+    if graded:
+        data = _graded(data)
+    topo = coarse_topology(case_from_data(data))
+    assert _coarse_angles(topo).min() >= 30.0
+
+
 def _min_sj_and_target(seed: int):
     data = star_outline(np.random.default_rng(seed), kind="quality")
     case, topo, mesh = _build(data)
     check_mesh(mesh, topo, holes=len(data["domain"].get("holes", [])), patch_areas=False)
+    assert _coarse_angles(topo).min() >= 30.0           # (every corner >= 60 degrees)
     target = min(0.70, math.sin(math.radians(min(sharpest_corner(data), 90.0))))
     return float(scaled_jacobian(mesh.points, mesh.quads).min()), target
 

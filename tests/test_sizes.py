@@ -169,21 +169,10 @@ def test_graded_coarse_triangles_follow_the_field_with_good_angles(name, data):
     uniform = case_from_data({k: v for k, v in data.items() if k != "sizes"})
     assert topo.n_patches > 1.5 * coarse_topology(uniform).n_patches   # it refined
     ang = _angles_deg(xy)
-    # the refinement's bound is 30 degrees; it may not insert in the corner
-    # guard circles (large here: these domains are a few coarse spacings
-    # across) and the corner flips and valence repair beside the boundary
-    # trade a little angle for quad corners, as in uniform triangulations:
-    # measured 21.6-29.8 degrees inside, so the bound asserted is 20
-    edges = np.sort(np.concatenate([topo.corners[:, [0, 1]], topo.corners[:, [1, 2]],
-                                    topo.corners[:, [2, 0]]]), axis=1)
-    key, count = np.unique(edges[:, 0] * topo.vertex_xy.shape[0] + edges[:, 1],
-                           return_counts=True)
-    on_boundary = np.zeros(topo.vertex_xy.shape[0], dtype=bool)
-    on_boundary[np.concatenate([key[count == 1] // topo.vertex_xy.shape[0],
-                                key[count == 1] % topo.vertex_xy.shape[0]])] = True
-    inner = ~on_boundary[topo.corners[:, :3]].any(axis=1)
-    assert ang[inner].min() >= 20.0
-    assert ang.min() >= 15.0
+    # no angle below 30 (issue 13): the refinement's bound, and what the last
+    # pass of the triangulator lifts the corner flips and the valence repair
+    # back to (measured 34.7-37.1 here; 21.6-29.8 before that pass)
+    assert ang.min() >= 30.0
     assert np.median(ang.min(axis=1)) >= 40.0
     # coarse edges follow n * h: hardly any triangle coarser than the field
     # at its centre (refinement stops at circumradius 0.8 n h); the corner
