@@ -24,7 +24,13 @@ module seeds the interior with the equilateral lattice itself:
 6. flip edges at boundary vertices that carry too many triangles for their
    angle (each triangle there becomes a quad corner sharing that angle) and
    relax the band again with the connectivity fixed; repair what is left by
-   short flip chains (:func:`_repair_valence`).
+   short flip chains (:func:`_repair_valence`);
+7. lift the angles those flips traded away: the vertices of triangles below
+   ``LIFT_ANGLE`` move to their star's best smallest angle, and an edge of a
+   triangle still below ``MIN_ANGLE`` is flipped where that raises it
+   (:func:`_lift_angles`, :func:`_flip_for_angles`): no angle ends below 30
+   degrees except beside an input corner sharper than ``APEX_ANGLE``, whose
+   own angle bounds its triangles.
 
 Convex corners of 45-100 degrees get one triangle each: a fixed seed point
 over the corner's two neighbours, with the lattice cleared around it and
