@@ -271,13 +271,26 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
     angle = _vertex_angles(theta, points.shape[0])
     free = np.zeros(points.shape[0], dtype=bool)
     free[n_b:n_b + n_band] = True
+    # (on the triangles within two rings of those below LIFT_ANGLE only, a
+    # few percent of them: a vertex moves or flips only if its whole star is
+    # in there)
+    n = points.shape[0]
+    near = np.zeros(n, dtype=bool)
+    near[tri[np.degrees(_angles(points, tri).min(axis=1)) < LIFT_ANGLE].ravel()] = True
+    near[tri[near[tri].any(axis=1)].ravel()] = True
+    region = np.flatnonzero(near[tri].any(axis=1))
+    local = tri[region]
+    whole = np.bincount(local.ravel(), minlength=n) == np.bincount(tri.ravel(), minlength=n)
+    free &= whole
     for _ in range(LIFT_FLIP_ROUNDS):
-        points = _lift_angles(points, tri, free)
-        tri, flipped = _flip_for_angles(points, tri, angle)
+        points = _lift_angles(points, local, free)
+        local, flipped = _flip_for_angles(points, local, angle, whole)
         if not flipped:
             break
     else:
-        points = _lift_angles(points, tri, free)
+        points = _lift_angles(points, local, free)
+    tri = tri.copy()
+    tri[region] = local
     return CoarseMesh(points=points, triangles=tri, boundary=bs)
 
 
@@ -1204,7 +1217,8 @@ def _lift_angles(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
     return points
 
 
-def _flip_for_angles(points: np.ndarray, tri: np.ndarray, angle: np.ndarray):
+def _flip_for_angles(points: np.ndarray, tri: np.ndarray, angle: np.ndarray,
+                     whole: np.ndarray | None = None):
     """Flip interior edges of triangles below ``MIN_ANGLE`` where that raises
     the smallest angle of the pair, unless a vertex's corner score
     (:func:`_corner_scores`, ``angle`` (V,) radians each vertex's angle) then
@@ -1213,7 +1227,9 @@ def _flip_for_angles(points: np.ndarray, tri: np.ndarray, angle: np.ndarray):
 
     Where :func:`_lift_angles` stalls (a vertex between fixed corner seeds
     and boundary points, every star triangle at 29 degrees) the connectivity
-    is what bounds the angle.
+    is what bounds the angle.  ``tri`` may be part of the mesh: then
+    ``whole`` (V,) bool says which vertices have all their triangles in it,
+    and only edges among four of those are flipped.
     """
     n = points.shape[0]
     low = np.degrees(_angles(points, tri).min(axis=1))
@@ -1247,6 +1263,8 @@ def _flip_for_angles(points: np.ndarray, tri: np.ndarray, angle: np.ndarray):
     score0 = _corner_scores(angle[quad], k[quad]).min(axis=1)
     score1 = _corner_scores(angle[quad], k[quad] + np.array([-1, 1, -1, 1])).min(axis=1)
     ok &= score1 >= np.minimum(score0, REPAIR_SCORE) - 1e-12
+    if whole is not None:
+        ok &= whole[quad].all(axis=1)
     cand = np.flatnonzero(ok)
     if cand.size == 0:
         return tri, 0
