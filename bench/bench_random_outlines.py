@@ -11,6 +11,12 @@ its peak RSS and the mesh quality, or the error it was refused with.
     python bench/bench_random_outlines.py                      # 100 quality outlines
     python bench/bench_random_outlines.py --kind hard --count 100
     python bench/bench_random_outlines.py --json out.json --seeds 3 17
+    python bench/bench_random_outlines.py --graded             # sizes at each hole
+
+``--graded`` adds the bench's graded entry to each outline: size / 10, grow
+1.2, near each hole (near the outer loop where there is none).  Each row
+also gives the smallest coarse triangle angle (issue 13 item 1: at least 30
+degrees where no corner is below 60).
 
 The quality target (issue 13 part 3): every outline whose corners are all
 at least 60 degrees reaches min SJ >= 0.70; every outline reaches
@@ -42,8 +48,22 @@ TIMEOUT = 900.0
 MEMORY = 2 << 30
 
 
-def draw(kind: str, seed: int) -> dict:
-    return star_outline(np.random.default_rng(seed), kind=kind)
+def draw(kind: str, seed: int, graded: bool = False) -> dict:
+    data = star_outline(np.random.default_rng(seed), kind=kind)
+    if graded:
+        holes = len(data["domain"].get("holes", []))
+        near = [f"hole-{i + 1}" for i in range(holes)] or ["outer"]
+        data["sizes"] = [{"near": n, "size": data["size"] / 10, "grow": 1.2} for n in near]
+    return data
+
+
+def coarse_min_angle(topo) -> float:
+    """The smallest angle (degrees) of the coarse triangles."""
+    xy = topo.vertex_xy[topo.corners[:, :3]]
+    e = np.roll(xy, -1, axis=1) - xy
+    f = np.roll(xy, 1, axis=1) - xy
+    return float(np.degrees(np.arctan2(np.abs(e[..., 0] * f[..., 1] - e[..., 1] * f[..., 0]),
+                                       (e * f).sum(-1))).min())
 
 
 def mesh_one(data: dict) -> dict:
@@ -64,26 +84,28 @@ def mesh_one(data: dict) -> dict:
     t2 = time.process_time()
     sj = scaled_jacobian(mesh.points, mesh.quads)
     return {"status": "meshed", "quads": int(mesh.n_quads), "coarse": int(topo.n_patches),
+            "coarse_min_angle": coarse_min_angle(topo),
             "divisions": int(case.divisions), "min_sj": float(sj.min()),
             "mean_sj": float(sj.mean()), "inverted": int((sj <= 0).sum()),
             "seconds_mesh": t1 - t0, "seconds": t2 - t0}
 
 
-def _child(kind: str, seed: int) -> None:
+def _child(kind: str, seed: int, graded: bool = False) -> None:
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY, MEMORY))
     resource.setrlimit(resource.RLIMIT_CPU, (CPU_LIMIT, CPU_LIMIT + 5))
-    out = mesh_one(draw(kind, seed))
+    out = mesh_one(draw(kind, seed, graded))
     out["peak_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(json.dumps(out))
 
 
-def run(kind: str, seed: int, timeout: float = TIMEOUT) -> dict:
-    data = draw(kind, seed)
+def run(kind: str, seed: int, timeout: float = TIMEOUT, graded: bool = False) -> dict:
+    data = draw(kind, seed, graded)
     row = {"seed": seed, "sharpest": sharpest_corner(data), "size": data["size"],
            "holes": len(data["domain"].get("holes", []))}
     w0 = time.perf_counter()
     try:
-        p = subprocess.run([sys.executable, __file__, "--child", kind, str(seed)],
+        p = subprocess.run([sys.executable, __file__, "--child", kind, str(seed)]
+                           + (["--graded"] if graded else []),
                            capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
         row.update(status="timeout")
@@ -115,6 +137,9 @@ def summary(rows: list[dict]) -> str:
         q = np.percentile(sj, [0, 5, 25, 50, 75, 100])
         lines.append("min SJ: " + " ".join(f"p{p}={v:.3f}" for p, v in
                                            zip((0, 5, 25, 50, 75, 100), q)))
+        low = sum(r["coarse_min_angle"] < 30.0 for r in meshed)
+        lines.append(f"coarse angle below 30: {low} / {len(meshed)} (smallest "
+                     f"{min(r['coarse_min_angle'] for r in meshed):.1f})")
         lines.append(f">= 0.70: {(sj >= 0.70).sum()} / {len(meshed)}; "
                      f"target min(0.70, sin(sharpest)): {hit} / {len(meshed)}")
         secs = np.array([r["seconds"] for r in meshed])
@@ -130,17 +155,20 @@ def main(argv=None) -> int:
     parser.add_argument("--seeds", type=int, nargs="*", default=None)
     parser.add_argument("--timeout", type=float, default=TIMEOUT)
     parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument("--graded", action="store_true",
+                        help="a sizes entry at each hole (size/10, grow 1.2)")
     parser.add_argument("--child", nargs=2, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.child:
-        _child(args.child[0], int(args.child[1]))
+        _child(args.child[0], int(args.child[1]), args.graded)
         return 0
     seeds = args.seeds if args.seeds is not None else range(args.count)
     rows = []
     for seed in seeds:
-        row = run(args.kind, seed, args.timeout)
+        row = run(args.kind, seed, args.timeout, args.graded)
         rows.append(row)
-        extra = (f"min_sj {row['min_sj']:.3f} mean {row['mean_sj']:.3f} quads "
+        extra = (f"min_sj {row['min_sj']:.3f} mean {row['mean_sj']:.3f} "
+                 f"angle {row['coarse_min_angle']:.1f} quads "
                  f"{row['quads']} cpu {row['seconds']:.2f}s peak {row['peak_mb']:.0f}MB"
                  if row["status"] == "meshed" else row.get("error", ""))
         print(f"seed {seed:3d} sharpest {row['sharpest']:6.1f} holes {row['holes']} "
