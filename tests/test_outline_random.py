@@ -192,9 +192,9 @@ def test_a_runaway_is_refused_with_a_located_error(tmp_path, monkeypatch):
 #: the seed.  The target, min(0.70, sin(sharpest corner)), held on 293 of
 #: seeds 0-299 before the triangulator's last angle pass (worst 0.595, seed
 #: 141, at a coarse triangle of 17 degrees beside a small circular hole) and
-#: holds on all but a few after (worst 0.681, seed 141 again: n = 2, a hole
-#: boundary point with two coarse triangles beside an interior one with
-#: seven, bench/bench_random_outlines.py); 0.04 of margin below that.
+#: holds on all but a few after (worst 0.687, seed 146; 141: 0.691, n = 2,
+#: a hole boundary point with two coarse triangles beside an interior one
+#: with seven, bench/bench_random_outlines.py); 0.04 of margin below that.
 FLOOR = 0.64
 
 
@@ -256,7 +256,7 @@ def test_random_outlines_keep_the_floor(seed):
 
 
 #: Seeds of 0-299 that missed the target before the triangulator's last angle
-#: pass (0.621, 0.675, 0.686; now 0.709, 0.715, 0.722).
+#: pass (0.621, 0.675, 0.686; now 0.706, 0.703, 0.702).
 MISSED_BEFORE = [159, 260, 269]
 
 

@@ -99,9 +99,11 @@ REPAIR_KEEP_ANGLE = 15.0
 #: (degrees) to raise their star's smallest angle (:func:`_lift_angles`):
 #: MIN_ANGLE is the bound it must reach; a little above it, the lattice
 #: kernel's quads at n = 2 (three per coarse triangle) follow the shapes
-#: closely enough to gain (random quality outlines, seeds 0-299: see
-#: bench/bench_random_outlines.py), in this many rounds.
-LIFT_ANGLE = 40.0
+#: closely enough to gain (random quality outlines: seeds 159, 260, 269 from
+#: 0.62-0.69 at 30 to 0.70-0.71; at 40 the true annulus's Poisson error
+#: converged more slowly, 1.63 for 1.7, the lattice's regularity lost), in
+#: this many rounds.
+LIFT_ANGLE = 35.0
 LIFT_ROUNDS = 20
 #: ... alternating with flips of their edges (:func:`_flip_for_angles`).
 LIFT_FLIP_ROUNDS = 3
