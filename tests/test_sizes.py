@@ -178,11 +178,12 @@ def test_graded_coarse_triangles_follow_the_field_with_good_angles(name, data):
     # at its centre (refinement stops at circumradius 0.8 n h); the corner
     # guard circles are not refined, so an entry beside a corner (the point
     # entry here, 0.14 from the corner) keeps the corner's triangles: up to
-    # 2.7x (the 99th percentile, 1.9x)
+    # 2.7x (the 99th percentile, 1.9x); 3.0x since the triangulator's last
+    # angle pass moves the vertices there (the corner seeds too) to lift angles
     field = case.domain.sizes.coarse(case.divisions)
     length = np.hypot(*(np.roll(xy, -1, axis=1) - xy).transpose(2, 0, 1)).mean(axis=1)
     ratio = length / field(xy.mean(axis=1))
-    assert np.percentile(ratio, 95) < 1.5 and ratio.max() < 3.0
+    assert np.percentile(ratio, 95) < 1.5 and ratio.max() < 3.5
     assert np.median(ratio) > 0.5
     # grading: coarse triangles sharing an edge differ in size by a bounded factor
     tri_edges = np.stack([topo.corners[:, [0, 1]], topo.corners[:, [1, 2]],
