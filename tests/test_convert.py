@@ -847,3 +847,22 @@ def test_mixed_quality_summary_agrees(n):
             assert abs(got[key] - want) <= 1e-12 * abs(want) + 1e-300, key
         else:
             assert got[key] == want, key
+
+
+@pytest.mark.parametrize("command", [
+    ["build"], ["check"], ["decompose"], ["sweep", "--refine", "1,2"]])
+def test_a_mesh_given_to_a_case_command_points_to_convert(command, tmp_path):
+    """A mesh file where a case belongs is one located error naming
+    ``quadmesh convert`` (not a YAML complaint), exit 2, nothing written."""
+    from pathlib import Path
+
+    mesh = Path(__file__).resolve().parent.parent / "cases" / "plate-mixed-gmsh.msh"
+    out = tmp_path / "out.vtu" if command[0] != "sweep" else tmp_path / "out-{divisions}.vtu"
+    args = [*command, mesh] + ([] if command[0] == "check" else ["-o", out])
+    result = _cli(*args)
+    assert result.exit_code == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1
+    assert lines[0] == (f"Error: {mesh}: a mesh file, not a case: `quadmesh convert {mesh} "
+                        f"-o OUT` makes an all-quad mesh of a triangle or mixed mesh")
+    assert list(tmp_path.iterdir()) == []

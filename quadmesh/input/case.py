@@ -62,6 +62,11 @@ _RING_KEYS = ("n1", "n2", "n3", "N1", "N2", "N3", "N4", "layers", "divisions",
 # reading
 
 
+#: File name endings of meshes (``quadmesh convert``'s input), never read as a case.
+MESH_SUFFIXES = (".msh", ".vtu", ".vtk", ".obj", ".ply", ".off", ".node", ".ele", ".stl",
+                 ".xdmf", ".xmf", ".inp", ".mesh", ".med", ".su2", ".csv")
+
+
 def load_case(path: str | os.PathLike, *, size: float | None = None) -> Case:
     """Read, parse and validate a case file, or a drawing (.dxf, .svg) meshed at ``size``.
 
@@ -75,6 +80,9 @@ def load_case(path: str | os.PathLike, *, size: float | None = None) -> Case:
     file = str(path)
     if path.suffix.lower() in DRAWING_SUFFIXES:
         return drawing_case(path, size)
+    if path.suffix.lower() in MESH_SUFFIXES:
+        raise CaseError(f"a mesh file, not a case: `quadmesh convert {file} -o OUT` makes "
+                        f"an all-quad mesh of a triangle or mixed mesh", file=file)
     if size is not None:
         raise CaseError(f"--size is for drawings ({', '.join(DRAWING_SUFFIXES)}); a "
                         f"case file gives its own size", file=file)
