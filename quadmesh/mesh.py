@@ -166,6 +166,13 @@ class ExactPatches:
         one shape).
     rest : (K, 2) int64
         ``[start, stop)`` ranges of the quads not covered (other patches).
+    triangles : (P, 3) int or None
+        Set when every patch is a triangle split at ``n = 2`` (a converted
+        mesh): the point ids of each triangle's corners ``N1, N2, N3`` (the
+        coarse vertices are the first points), patch ``p``'s quads being
+        ``3 p .. 3 p + 2`` and their nodes the corners, the edge midpoints
+        and the centroid as :func:`quadmesh.refinement.mesher.split_nodes`
+        recomputes them from the corners alone (refine's arithmetic).
 
     Validity is by identity, through weak references: the summary takes this
     path only when ``mesh.points`` and ``mesh.quads`` are the arrays refine
@@ -179,6 +186,7 @@ class ExactPatches:
     rest: np.ndarray
     points_ref: Any = field(repr=False)
     quads_ref: Any = field(repr=False)
+    triangles: np.ndarray | None = field(default=None, repr=False)
 
     def valid_for(self, mesh: "QuadMesh") -> bool:
         return self.points_ref() is mesh.points and self.quads_ref() is mesh.quads

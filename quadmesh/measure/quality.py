@@ -410,9 +410,26 @@ class _ChunkTerms:
         # the full ones: numpy 2.4's in-place unary ufuncs (np.negative(a,
         # out=a)) mis-stride a (4, 1) view of a (4, c) buffer
         b = self._buffers if k == self.c else self._made(k)
-        Z, E, EX, EY, L2, L = b["Z"], b["E"], b["EX"], b["EY"], b["L2"], b["L"]
         np.copyto(b["idx"], quads.T)
-        np.take(z, b["idx"], out=Z[:4])
+        np.take(z, b["idx"], out=b["Z"][:4])
+        self._derive(b, k)
+
+    def load_split(self, nodes: np.ndarray, roles: np.ndarray) -> None:
+        """Fill the terms of ``r`` quads per element of ``nodes`` ((R', t)
+        complex, node ``roles[j, i]`` being corner ``i`` of the element's quad
+        ``j``; ``roles`` (r, 4) int; r t <= c), quad ``j`` of element ``e`` at
+        column ``j t + e``: no gather of the mesh's points."""
+        t = nodes.shape[1]
+        k = roles.shape[0] * t
+        b = self._buffers if k == self.c else self._made(k)
+        Z = b["Z"]
+        for j, quad in enumerate(roles.tolist()):
+            for i, role in enumerate(quad):
+                Z[i, j * t:(j + 1) * t] = nodes[role]
+        self._derive(b, k)
+
+    def _derive(self, b: dict, k: int) -> None:
+        Z, E, EX, EY, L2, L = b["Z"], b["E"], b["EX"], b["EY"], b["L2"], b["L"]
         Z[4] = Z[0]
         np.subtract(Z[1:], Z[:4], out=E[1:])    # both real differences, bit for bit
         E[0] = E[4]
@@ -1001,6 +1018,38 @@ def _fused_part(pts: np.ndarray, q: np.ndarray, k: int, thr: float, chunk_size: 
     c = min(chunk_size, m)
     z = _as_complex(pts)
     t = _ChunkTerms(c)
+
+    def loads():
+        for s in range(0, m, c):
+            t.load(z, q[s:s + c])
+            yield
+
+    return _fused_stats(t, loads(), m, k, thr, c)
+
+
+def _split_part(pts: np.ndarray, triangles: np.ndarray, k: int, thr: float,
+                chunk_size: int) -> dict:
+    """:func:`_fused_part` of the 3 P quads of P triangles split at ``n = 2``
+    (:attr:`quadmesh.mesh.ExactPatches.triangles`), their nodes recomputed
+    from the triangles' corners (3 gathers of P points, not 12 of 3 P)."""
+    from ..refinement.mesher import split_nodes, split_quads
+    roles = split_quads()
+    p = triangles.shape[0]
+    per = max(1, min(chunk_size // roles.shape[0], p))
+    z = _as_complex(pts)
+    t = _ChunkTerms(roles.shape[0] * per)
+
+    def loads():
+        for s in range(0, p, per):
+            t.load_split(split_nodes(z, triangles[s:s + per]), roles)
+            yield
+
+    return _fused_stats(t, loads(), roles.shape[0] * p, k, thr, t.c)
+
+
+def _fused_stats(t: _ChunkTerms, loads, m: int, k: int, thr: float, c: int) -> dict:
+    """The statistics of :func:`_fused_part` over ``m`` quads, each step of
+    ``loads`` having loaded the next chunk into ``t``."""
     low = _Smallest(min(m, k), c)
     sums: list[float] = []
     n_poor = n_invalid = 0
@@ -1009,8 +1058,7 @@ def _fused_part(pts: np.ndarray, q: np.ndarray, k: int, thr: float, chunk_size: 
     max_angle = _AngleExtreme(-1.0, "max_angle", 0.0)
 
     with np.errstate(all="ignore"):
-        for s in range(0, m, c):
-            t.load(z, q[s:s + c])
+        for _ in loads:
             J, l, tmp, e1, e2, e3 = t.J, t.l, t.tmp, t.e1, t.e2, t.e3
             np.maximum.reduce(l, axis=0, out=e1)                 # L_max
             if float(e1.max()) >= _HUGE_EDGE:
@@ -1081,6 +1129,8 @@ def summary_path(mesh) -> str:
     ex = getattr(mesh, "exact", None)
     if ex is None or not ex.valid_for(mesh) or ex.representatives.size == 0:
         return "fused"
+    if getattr(ex, "triangles", None) is not None:
+        return "split"
     if int(ex.weights.sum()) < EXACT_MIN_WEIGHT * ex.representatives.size:
         return "fused"
     return "mixed" if ex.rest.size else "exact"
@@ -1114,6 +1164,9 @@ def summary_of_mesh(mesh, *, poor_threshold: float = 0.2,
     m = q.shape[0]
     thr = float(poor_threshold)
     ex = mesh.exact
+    if path == "split":
+        part = _split_part(pts, ex.triangles, _kept(m), thr, int(chunk_size))
+        return _finish(_empty_summary(poor_threshold), [part], m)
     reps, w = ex.representatives, ex.weights
     x, y = pts[q[reps]].astype(np.float64).transpose(2, 1, 0)   # (4, R) each
     with np.errstate(all="ignore"):

@@ -29,6 +29,7 @@ import os
 import weakref
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -231,6 +232,12 @@ def _exact_patches(topo: Topology, quad_start: np.ndarray, patch_quads: np.ndarr
         del xy, base, gap, size
         exact &= patch_quads > 0
         exact &= L > 0                  # a quad patch is a grid, not the paper's split
+    triangles = None
+    if (topo.n_patches and bool((topo.divisions == 2).all())
+            and bool((topo.layers == 2).all())):
+        # every patch a triangle split at n = 2: its quads are determined by
+        # its corners alone (split_nodes), quads 3 p .. 3 p + 2
+        triangles = topo.corners[:, :3]
     ids = np.flatnonzero(exact)
     start = quad_start.astype(np.int64)
     stop = start + patch_quads.astype(np.int64)
@@ -250,7 +257,56 @@ def _exact_patches(topo: Topology, quad_start: np.ndarray, patch_quads: np.ndarr
     else:
         rest = np.zeros((0, 2), dtype=np.int64)
     return ExactPatches(representatives=reps, weights=weights, rest=rest,
-                        points_ref=weakref.ref(points), quads_ref=weakref.ref(quads))
+                        points_ref=weakref.ref(points), quads_ref=weakref.ref(quads),
+                        triangles=triangles)
+
+
+@lru_cache(maxsize=1)
+def split_quads() -> np.ndarray:
+    """(3, 4) int64: the three quads of a triangle split at ``n = 2``, in
+    refine's quad and node order, as rows of :func:`split_nodes`'s nodes
+    (read from the lattice kernel that connects them)."""
+    kern = lattice.kernel(2, 2)
+    assert kern.n_own == 1 and kern.n_boundary == 7
+    # kernel columns: corners N1, N2, N4, N3 (= N4), then the nodes inside
+    # sides N1 N2, N2 N4 and N3 N1; the one own node is the centroid
+    role_of_column = np.array([0, 1, 2, 2, 3, 4, 5])
+    roles = np.full(kern.block_quads.size, 6, dtype=np.int64)
+    roles[kern.boundary_slots] = role_of_column[kern.boundary_columns]
+    roles = roles.reshape(kern.block_quads.shape)
+    roles.flags.writeable = False
+    return roles
+
+
+def split_nodes(z: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """The seven nodes of each triangle split at ``n = 2``, with refine's
+    arithmetic, so they equal the mesh's points bit for bit.
+
+    z : (N,) complex128, the points as ``x + iy`` (the coarse vertices
+    first, as refine numbers them); triangles : (k, 3) int, point ids of the
+    corners ``N1, N2, N3``.  Returns (7, k) complex128: the corners, the
+    midpoints of ``N1 N2``, ``N2 N3``, ``N3 N1`` and the centroid.  A
+    midpoint is :func:`_edge_nodes`'s ``a + (b - a) * 0.5`` per coordinate
+    from the lower id ``a``; the centroid :func:`lattice._place_rows`'s
+    ``(N1 + N2 + N3) * (1 / 3)`` in complex arithmetic.
+    """
+    k = triangles.shape[0]
+    ids = np.ascontiguousarray(triangles.T)
+    out = np.empty((7, k), dtype=np.complex128)
+    for j in range(3):
+        np.take(z, ids[j], out=out[j])
+    out[6] = (out[0] + out[1] + out[2]) * (1.0 / 3.0)
+    for m, (i, j) in enumerate(((0, 1), (1, 2), (2, 0))):
+        first = ids[i] < ids[j]
+        lo = np.where(first, out[i], out[j])
+        hi = np.where(first, out[j], out[i])
+        mid = out[3 + m]
+        for part in ("real", "imag"):
+            a, b, o = getattr(lo, part), getattr(hi, part), getattr(mid, part)
+            np.subtract(b, a, out=o)
+            np.multiply(o, 0.5, out=o)
+            np.add(o, a, out=o)
+    return out
 
 
 def _shape_groups(n: np.ndarray, L: np.ndarray):
