@@ -38,9 +38,11 @@ PROPERTY = settings(max_examples=150, deadline=None,
 
 @contextmanager
 def forced_exact():
-    """The exact path whenever refine made exact patches (any weight)."""
+    """The exact path whenever refine made exact patches (any weight, and
+    triangles split at n = 2 too)."""
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(Q, "EXACT_MIN_WEIGHT", 1)
+        patch.setattr(Q, "SPLIT_TRIANGLES", False)
         yield
 
 
@@ -94,15 +96,19 @@ def test_lattice_cases_take_the_exact_path(name):
 def test_few_quads_per_representative_take_the_fused_pass():
     """At n = 2 a triangle's three quads are its three representatives: the
     exact path would evaluate every quad with the slower reference kernel,
-    so the fused pass runs, and agrees with the exact path."""
+    so the split path runs (or, without it, the fused pass), and agrees
+    with the exact path."""
     data = {"divisions": 2, "points": _star([0.1, -0.3, 0.5, 0.0, 0.2], [1, 2, 1.5, 1, 2.5],
                                             (0.5, -1.0)),
             "fans": [{"n1": [1, 2, 3, 4, 5], "n2": [2, 3, 4, 5, 1], "n3": [6] * 5}]}
     mesh = refine(coarse_topology(case_from_data(data)), scheme="paper")
     assert mesh.exact.representatives.size == mesh.n_quads
-    assert Q.summary_path(mesh) == "fused"
-    fused = Q.summary_of_mesh(mesh)
-    assert_same(fused, mesh)
+    assert Q.summary_path(mesh) == "split"
+    assert_same(Q.summary_of_mesh(mesh), mesh)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(Q, "SPLIT_TRIANGLES", False)
+        assert Q.summary_path(mesh) == "fused"
+        assert_same(Q.summary_of_mesh(mesh), mesh)
     with forced_exact():
         assert Q.summary_path(mesh) == "exact"
         assert_same(Q.summary_of_mesh(mesh), mesh)
@@ -177,6 +183,9 @@ def test_random_fans_and_rings(data_kind):
         which = Q.summary_path(mesh)
     if kind in ("fan", "derived"):
         assert which == "exact"
+    if kind == "fan":
+        assert Q.summary_path(mesh) == ("split" if data["divisions"] == 2 else
+                                        Q.summary_path(mesh))
     elif kind == "perturbed":
         assert which == "mixed"          # the two patches at the moved vertex
 
@@ -219,3 +228,148 @@ def test_a_freed_points_array_invalidates():
     assert copy.exact.points_ref() is None
     assert Q.summary_path(copy) == "fused"
     assert_same(Q.summary_of_mesh(copy), copy)
+
+
+# --------------------------------------------------------------------------- #
+# the split path: triangles split at n = 2 (converted meshes)
+# --------------------------------------------------------------------------- #
+
+def _imported_mesh(points, triangles, quads=None):
+    from quadmesh.input.convert import ImportedMesh
+    ids = np.arange(1, points.shape[0] + 1)
+    extra = {} if quads is None else {"quads": ids[quads]}
+    return ImportedMesh(file="random.msh", name="random", point_ids=ids, point_xy=points,
+                        triangles=ids[triangles], **extra)
+
+
+def _converted(imported, divisions=2, scheme="paper"):
+    from quadmesh.topology.convert import mesh_topology
+    return refine(mesh_topology(imported.case(divisions)), scheme=scheme)
+
+
+@st.composite
+def triangle_mesh(draw):
+    """A Delaunay triangulation of random points (some nearly collinear:
+    slivers), counter-clockwise, scaled and moved, its corners rotated and its
+    point ids shuffled (so midpoints run from either end)."""
+    from scipy.spatial import Delaunay
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    k = draw(st.integers(4, 120))
+    pts = rng.random((k, 2))
+    if draw(st.booleans()):
+        pts[:, 1] *= draw(st.sampled_from([1e-3, 1e-6, 1.0]))     # flat: slivers
+    pts = pts * draw(st.floats(1e-3, 1e4)) + np.array([draw(st.floats(-1e3, 1e3)),
+                                                       draw(st.floats(-1e3, 1e3))])
+    pts = pts[rng.permutation(k)]
+    tri = Delaunay(pts).simplices.astype(np.int64)
+    a = pts[tri]
+    cross = ((a[:, 1, 0] - a[:, 0, 0]) * (a[:, 2, 1] - a[:, 0, 1])
+             - (a[:, 1, 1] - a[:, 0, 1]) * (a[:, 2, 0] - a[:, 0, 0]))
+    tri[cross < 0] = tri[cross < 0][:, [0, 2, 1]]
+    tri = np.take_along_axis(tri, (np.arange(3) + rng.integers(0, 3, (tri.shape[0], 1))) % 3,
+                             axis=1)
+    keep = np.abs(cross) > 1e-9 * np.abs(cross).max()   # the converter refuses zero areas
+    used = np.unique(tri[keep])
+    renumber = np.full(k, -1)
+    renumber[used] = np.arange(used.size)
+    return pts[used], renumber[tri[keep]][rng.permutation(int(keep.sum()))]
+
+
+@PROPERTY
+@given(triangle_mesh())
+def test_split_path_on_random_triangle_meshes(points_triangles):
+    from quadmesh.errors import QuadmeshError
+    from quadmesh.refinement.mesher import split_nodes, split_quads
+    points, triangles = points_triangles
+    try:
+        mesh = _converted(_imported_mesh(points, triangles))
+    except QuadmeshError:               # e.g. a sliver the converter refuses
+        return
+    assert Q.summary_path(mesh) == "split"
+    got = Q.summary_of_mesh(mesh)
+    assert_same(got, mesh)
+    # the recomputed nodes are the mesh's (refine's arithmetic, to the last bit
+    # on one machine; a margin of an ulp or so of the domain's size here)
+    nodes = split_nodes(Q._as_complex(mesh.points), mesh.exact.triangles)
+    p = mesh.exact.triangles.shape[0]
+    placed = Q._as_complex(mesh.points)[mesh.quads].reshape(p, 3, 4)
+    again = nodes[split_quads()].transpose(2, 0, 1)
+    scale = float(np.abs(mesh.points).max())
+    assert np.abs(placed - again).max() <= 1e-15 * scale
+    # small chunks: several loads and a short last one; the same summary
+    assert_same(Q.summary_of_mesh(mesh, chunk_size=7), mesh)
+    with forced_exact():
+        assert Q.summary_path(mesh) == "exact"
+        assert_same(Q.summary_of_mesh(mesh), mesh)
+
+
+def _spread_grid(k=9):
+    x, y = np.meshgrid(np.linspace(0, 2, k), np.linspace(0, 1, k))
+    pts = np.column_stack([x.ravel() + 0.03 * np.sin(7 * y.ravel()), y.ravel()])
+    from scipy.spatial import Delaunay
+    tri = Delaunay(pts).simplices.astype(np.int64)
+    a = pts[tri]
+    cross = ((a[:, 1, 0] - a[:, 0, 0]) * (a[:, 2, 1] - a[:, 0, 1])
+             - (a[:, 1, 1] - a[:, 0, 1]) * (a[:, 2, 0] - a[:, 0, 0]))
+    tri[cross < 0] = tri[cross < 0][:, [0, 2, 1]]
+    return pts, tri
+
+
+def test_split_path_needs_every_patch_a_triangle_at_two_divisions():
+    pts, tri = _spread_grid()
+    imported = _imported_mesh(pts, tri)
+    assert Q.summary_path(_converted(imported)) == "split"
+    for n, scheme in ((4, "paper"), (2, "blocks")):
+        mesh = _converted(imported, n, scheme)
+        assert Q.summary_path(mesh) != "split"
+        assert_same(Q.summary_of_mesh(mesh), mesh)
+    # a mixed triangle/quad mesh: the quads are grids, not split triangles
+    k = 4
+    x, y = np.meshgrid(np.arange(k, dtype=float), np.arange(k, dtype=float) * 0.7)
+    grid = np.column_stack([x.ravel() + 0.1 * y.ravel() ** 2, y.ravel()])
+    cells = [(i + k * j, i + 1 + k * j, i + 1 + k * (j + 1), i + k * (j + 1))
+             for j in range(k - 1) for i in range(k - 1)]
+    quads = np.array(cells[:3])
+    tris = np.array([t for a, b, c, d in cells[3:] for t in ((a, b, c), (a, c, d))])
+    mesh = _converted(_imported_mesh(grid, tris, quads=quads))
+    assert mesh.n_quads == 4 * 3 + 3 * tris.shape[0]
+    assert mesh.exact.triangles is None and Q.summary_path(mesh) != "split"
+    assert_same(Q.summary_of_mesh(mesh), mesh)
+
+
+def test_split_path_falls_back_after_later_stages():
+    pts, tri = _spread_grid()
+    mesh = _converted(_imported_mesh(pts, tri))
+    assert Q.summary_path(mesh) == "split"
+    for moved in (elevate(mesh), rcm(mesh)[0]):
+        assert Q.summary_path(moved) == "fused"
+        assert_same(Q.summary_of_mesh(moved), moved)
+
+
+def test_split_path_on_a_converted_gmsh_mesh(tmp_path):
+    gmsh = pytest.importorskip("gmsh")
+    path = tmp_path / "plate.msh"
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        occ = gmsh.model.occ
+        rect = occ.addRectangle(0, 0, 0, 2, 1)
+        disk = occ.addDisk(1, 0.5, 0, 0.2, 0.2)
+        occ.cut([(2, rect)], [(2, disk)])
+        occ.synchronize()
+        gmsh.model.addPhysicalGroup(2, [t for _, t in gmsh.model.getEntities(2)], name="plate")
+        gmsh.option.setNumber("Mesh.MeshSizeMax", 0.1)
+        gmsh.model.mesh.generate(2)
+        gmsh.write(str(path))
+    finally:
+        gmsh.finalize()
+    res = pipeline(path, convert=True)
+    assert Q.summary_path(res.mesh) == "split"
+    assert_same(res.quality, res.mesh)
+    smoothed = pipeline(path, convert=True, smooth=True)
+    assert Q.summary_path(smoothed.mesh) == "fused"
+    assert_same(smoothed.quality, smoothed.mesh)
+    renumbered = pipeline(path, convert=True, renumber="rcm")
+    assert Q.summary_path(renumbered.mesh) == "fused"
+    assert_same(renumbered.quality, renumbered.mesh)

@@ -412,29 +412,18 @@ class _ChunkTerms:
         b = self._buffers if k == self.c else self._made(k)
         np.copyto(b["idx"], quads.T)
         np.take(z, b["idx"], out=b["Z"][:4])
-        self._derive(b, k)
-
-    def load_split(self, nodes: np.ndarray, roles: np.ndarray) -> None:
-        """Fill the terms of ``r`` quads per element of ``nodes`` ((R', t)
-        complex, node ``roles[j, i]`` being corner ``i`` of the element's quad
-        ``j``; ``roles`` (r, 4) int; r t <= c), quad ``j`` of element ``e`` at
-        column ``j t + e``: no gather of the mesh's points."""
-        t = nodes.shape[1]
-        k = roles.shape[0] * t
-        b = self._buffers if k == self.c else self._made(k)
-        Z = b["Z"]
-        for j, quad in enumerate(roles.tolist()):
-            for i, role in enumerate(quad):
-                Z[i, j * t:(j + 1) * t] = nodes[role]
-        self._derive(b, k)
-
-    def _derive(self, b: dict, k: int) -> None:
-        Z, E, EX, EY, L2, L = b["Z"], b["E"], b["EX"], b["EY"], b["L2"], b["L"]
+        Z, E, EX, EY = b["Z"], b["E"], b["EX"], b["EY"]
         Z[4] = Z[0]
         np.subtract(Z[1:], Z[:4], out=E[1:])    # both real differences, bit for bit
         E[0] = E[4]
         np.copyto(EX, E.real)
         np.copyto(EY, E.imag)
+        self.Z = Z
+        self._derive(b, k)
+
+    def _derive(self, b: dict, k: int) -> None:
+        """The terms from the edges in ``EX``, ``EY`` (rows 1..4, row 0 = row 4)."""
+        EX, EY, L2, L = b["EX"], b["EY"], b["L2"], b["L"]
         ex, ey, pex, pey = EX[1:], EY[1:], EX[:4], EY[:4]
         J, dot, den, tmp = b["J"], b["dot"], b["den"], b["tmp"]
         np.multiply(ex, ex, out=tmp)
@@ -450,7 +439,7 @@ class _ChunkTerms:
         np.multiply(pey, ey, out=tmp)
         np.add(dot, tmp, out=dot)
         np.multiply(L[1:], L[:4], out=den)
-        self.k, self.Z = k, Z
+        self.k = k
         self.ex, self.ey, self.pex, self.pey = ex, ey, pex, pey
         self.l2, self.lp2, self.l, self.lp = L2[1:], L2[:4], L[1:], L[:4]
         self.J, self.dot, self.den, self.tmp = J, dot, den, tmp
@@ -459,6 +448,37 @@ class _ChunkTerms:
     def corners(self) -> tuple[np.ndarray, np.ndarray]:
         """(4, k) x and y of the corners (copies), for :func:`_block`."""
         return self.Z[:4].real.copy(), self.Z[:4].imag.copy()
+
+
+class _SplitTerms(_ChunkTerms):
+    """:class:`_ChunkTerms` of the quads of elements given by their nodes:
+    each edge one subtraction of two node rows, no gather and no copy of
+    the corners (they are made only for :meth:`corners`)."""
+
+    def load_split(self, nodes: np.ndarray, roles: np.ndarray) -> None:
+        """Load the ``r t`` quads of ``t`` elements: node ``roles[j, i]`` of
+        ``nodes`` ((R', t) complex128) is corner ``i`` of element ``e``'s
+        quad ``j``, which is column ``j t + e`` (``roles`` (r, 4) int)."""
+        x, y = nodes.real, nodes.imag
+        t = x.shape[1]
+        k = roles.shape[0] * t
+        b = self._buffers if k == self.c else self._made(k)
+        EX, EY = b["EX"], b["EY"]
+        for j, quad in enumerate(roles.tolist()):
+            cols = slice(j * t, (j + 1) * t)
+            for i in range(4):
+                a, nxt = quad[i], quad[(i + 1) % 4]
+                np.subtract(x[nxt], x[a], out=EX[i + 1, cols])
+                np.subtract(y[nxt], y[a], out=EY[i + 1, cols])
+        EX[0] = EX[4]
+        EY[0] = EY[4]
+        self._nodes, self._roles = (x, y), roles
+        self._derive(b, k)
+
+    def corners(self) -> tuple[np.ndarray, np.ndarray]:
+        x, y = self._nodes
+        return tuple(np.ascontiguousarray(c[self._roles].transpose(1, 0, 2).reshape(4, -1))
+                     for c in (x, y))
 
 
 def _metrics_into(t: _ChunkTerms, out: dict[str, np.ndarray]) -> None:
@@ -1037,7 +1057,7 @@ def _split_part(pts: np.ndarray, triangles: np.ndarray, k: int, thr: float,
     p = triangles.shape[0]
     per = max(1, min(chunk_size // roles.shape[0], p))
     z = _as_complex(pts)
-    t = _ChunkTerms(roles.shape[0] * per)
+    t = _SplitTerms(roles.shape[0] * per)
 
     def loads():
         for s in range(0, p, per):
@@ -1120,16 +1140,25 @@ def _fused_stats(t: _ChunkTerms, loads, m: int, k: int, thr: float, c: int) -> d
 EXACT_MIN_WEIGHT = 8
 
 
+#: Whether a mesh of triangles split at ``n = 2`` (a converted mesh) takes
+#: the split path (:func:`_split_part`): the fused pass's arithmetic on its
+#: quads, their nodes recomputed from the triangles' corners instead of
+#: gathered (1.1M triangles: 0.39 s against the fused pass's 0.51 s, CPU,
+#: min of 7).  The tests turn it off to check the other paths on such meshes.
+SPLIT_TRIANGLES = True
+
+
 def summary_path(mesh) -> str:
-    """Which path :func:`summary_of_mesh` takes for ``mesh``: ``"exact"``
-    (every quad is covered by refine's exact patches), ``"mixed"`` (some
-    are) or ``"fused"`` (none, the mesh's arrays are no longer refine's, or
-    the exact patches' representatives stand for fewer than
-    :data:`EXACT_MIN_WEIGHT` quads each)."""
+    """Which path :func:`summary_of_mesh` takes for ``mesh``: ``"split"``
+    (every patch a triangle split at ``n = 2``: the quads' nodes from the
+    triangles' corners), ``"exact"`` (every quad is covered by refine's
+    exact patches), ``"mixed"`` (some are) or ``"fused"`` (none, the mesh's
+    arrays are no longer refine's, or the exact patches' representatives
+    stand for fewer than :data:`EXACT_MIN_WEIGHT` quads each)."""
     ex = getattr(mesh, "exact", None)
     if ex is None or not ex.valid_for(mesh) or ex.representatives.size == 0:
         return "fused"
-    if getattr(ex, "triangles", None) is not None:
+    if SPLIT_TRIANGLES and getattr(ex, "triangles", None) is not None:
         return "split"
     if int(ex.weights.sum()) < EXACT_MIN_WEIGHT * ex.representatives.size:
         return "fused"
@@ -1151,7 +1180,11 @@ def summary_of_mesh(mesh, *, poor_threshold: float = 0.2,
     Values equal :func:`summary_of`'s to rounding (the translates of a quad
     differ only in their coordinates' last bits); counts are equal unless a
     quad's scaled Jacobian lies within rounding of ``poor_threshold`` or 0.
-    Which path ran: :func:`summary_path`.
+    A mesh whose every patch is a triangle split at ``n = 2`` (a converted
+    mesh) takes the fused pass's arithmetic on its quads, their nodes
+    recomputed bit for bit from the triangles' corners (3 gathers of P
+    points, not 12 of 3 P): the same values as :func:`summary_of` but the
+    mean's last bits.  Which path ran: :func:`summary_path`.
     """
     path = summary_path(mesh)
     if path == "fused":

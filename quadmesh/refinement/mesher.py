@@ -282,30 +282,30 @@ def split_nodes(z: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """The seven nodes of each triangle split at ``n = 2``, with refine's
     arithmetic, so they equal the mesh's points bit for bit.
 
-    z : (N,) complex128, the points as ``x + iy`` (the coarse vertices
-    first, as refine numbers them); triangles : (k, 3) int, point ids of the
-    corners ``N1, N2, N3``.  Returns (7, k) complex128: the corners, the
+    z : (V,) complex128, the coarse vertices as ``x + iy`` (the mesh's first
+    points, as refine numbers them); triangles : (k, 3) int, their ids of
+    the corners ``N1, N2, N3``.  Returns (7, k) complex128: the corners, the
     midpoints of ``N1 N2``, ``N2 N3``, ``N3 N1`` and the centroid.  A
     midpoint is :func:`_edge_nodes`'s ``a + (b - a) * 0.5`` per coordinate
     from the lower id ``a``; the centroid :func:`lattice._place_rows`'s
     ``(N1 + N2 + N3) * (1 / 3)`` in complex arithmetic.
     """
     k = triangles.shape[0]
-    ids = np.ascontiguousarray(triangles.T)
+    ids = np.ascontiguousarray(triangles.T, dtype=np.intp)
     out = np.empty((7, k), dtype=np.complex128)
     for j in range(3):
         np.take(z, ids[j], out=out[j])
-    out[6] = (out[0] + out[1] + out[2]) * (1.0 / 3.0)
+    np.add(out[0], out[1], out=out[6])
+    np.add(out[6], out[2], out=out[6])
+    np.multiply(out[6], 1.0 / 3.0, out=out[6])
+    real = out.view(np.float64)                  # (7, 2k): x, y interleaved
     for m, (i, j) in enumerate(((0, 1), (1, 2), (2, 0))):
         first = ids[i] < ids[j]
-        lo = np.where(first, out[i], out[j])
-        hi = np.where(first, out[j], out[i])
-        mid = out[3 + m]
-        for part in ("real", "imag"):
-            a, b, o = getattr(lo, part), getattr(hi, part), getattr(mid, part)
-            np.subtract(b, a, out=o)
-            np.multiply(o, 0.5, out=o)
-            np.add(o, a, out=o)
+        lo = np.where(first, out[i], out[j]).view(np.float64)
+        mid = real[3 + m]
+        np.subtract(np.where(first, out[j], out[i]).view(np.float64), lo, out=mid)
+        np.multiply(mid, 0.5, out=mid)
+        np.add(mid, lo, out=mid)
     return out
 
 
