@@ -217,7 +217,8 @@ def _exact_patches(topo: Topology, quad_start: np.ndarray, patch_quads: np.ndarr
     Derived cut vertices satisfy it to rounding; given ones are tested.
     Only straight-sided meshes come here (bent patches are not affine).
     """
-    if bool((topo.layers == topo.divisions).all()):
+    all_triangles = bool((topo.layers == topo.divisions).all())
+    if all_triangles:
         # only triangles (a converted mesh, fans): each is affine, N3 = N4
         # and L = n make the gap below exactly 0 -- no (P, 4, 2) gather
         exact = patch_quads > 0
@@ -233,11 +234,13 @@ def _exact_patches(topo: Topology, quad_start: np.ndarray, patch_quads: np.ndarr
         exact &= patch_quads > 0
         exact &= L > 0                  # a quad patch is a grid, not the paper's split
     triangles = None
-    if (topo.n_patches and bool((topo.divisions == 2).all())
-            and bool((topo.layers == 2).all())):
+    n = topo.divisions
+    if all_triangles and n.size and (int(n[0]) == 2 if n.strides == (0,) else bool((n == 2).all())):
         # every patch a triangle split at n = 2: its quads are determined by
-        # its corners alone (split_nodes), quads 3 p .. 3 p + 2
-        triangles = topo.corners[:, :3]
+        # its corners alone (split_nodes), quads 3 p .. 3 p + 2; its apex is
+        # N4 = N3 (the centroid is placed from N3, the last quad reads N4)
+        if np.array_equal(topo.corners[:, 2], topo.corners[:, 3]):
+            triangles = topo.corners[:, :3]
     ids = np.flatnonzero(exact)
     start = quad_start.astype(np.int64)
     stop = start + patch_quads.astype(np.int64)
