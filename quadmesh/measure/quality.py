@@ -1143,7 +1143,7 @@ EXACT_MIN_WEIGHT = 8
 #: Whether a mesh of triangles split at ``n = 2`` (a converted mesh) takes
 #: the split path (:func:`_split_part`): the fused pass's arithmetic on its
 #: quads, their nodes recomputed from the triangles' corners instead of
-#: gathered (1.1M triangles: 0.39 s against the fused pass's 0.51 s, CPU,
+#: gathered (1.1M triangles: 0.39-0.42 s against the fused pass's 0.51-0.56 s, CPU,
 #: min of 7).  The tests turn it off to check the other paths on such meshes.
 SPLIT_TRIANGLES = True
 
