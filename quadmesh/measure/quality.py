@@ -410,14 +410,20 @@ class _ChunkTerms:
         # the full ones: numpy 2.4's in-place unary ufuncs (np.negative(a,
         # out=a)) mis-stride a (4, 1) view of a (4, c) buffer
         b = self._buffers if k == self.c else self._made(k)
-        Z, E, EX, EY, L2, L = b["Z"], b["E"], b["EX"], b["EY"], b["L2"], b["L"]
         np.copyto(b["idx"], quads.T)
-        np.take(z, b["idx"], out=Z[:4])
+        np.take(z, b["idx"], out=b["Z"][:4])
+        Z, E, EX, EY = b["Z"], b["E"], b["EX"], b["EY"]
         Z[4] = Z[0]
         np.subtract(Z[1:], Z[:4], out=E[1:])    # both real differences, bit for bit
         E[0] = E[4]
         np.copyto(EX, E.real)
         np.copyto(EY, E.imag)
+        self.Z = Z
+        self._derive(b, k)
+
+    def _derive(self, b: dict, k: int) -> None:
+        """The terms from the edges in ``EX``, ``EY`` (rows 1..4, row 0 = row 4)."""
+        EX, EY, L2, L = b["EX"], b["EY"], b["L2"], b["L"]
         ex, ey, pex, pey = EX[1:], EY[1:], EX[:4], EY[:4]
         J, dot, den, tmp = b["J"], b["dot"], b["den"], b["tmp"]
         np.multiply(ex, ex, out=tmp)
@@ -433,7 +439,7 @@ class _ChunkTerms:
         np.multiply(pey, ey, out=tmp)
         np.add(dot, tmp, out=dot)
         np.multiply(L[1:], L[:4], out=den)
-        self.k, self.Z = k, Z
+        self.k = k
         self.ex, self.ey, self.pex, self.pey = ex, ey, pex, pey
         self.l2, self.lp2, self.l, self.lp = L2[1:], L2[:4], L[1:], L[:4]
         self.J, self.dot, self.den, self.tmp = J, dot, den, tmp
@@ -442,6 +448,37 @@ class _ChunkTerms:
     def corners(self) -> tuple[np.ndarray, np.ndarray]:
         """(4, k) x and y of the corners (copies), for :func:`_block`."""
         return self.Z[:4].real.copy(), self.Z[:4].imag.copy()
+
+
+class _SplitTerms(_ChunkTerms):
+    """:class:`_ChunkTerms` of the quads of elements given by their nodes:
+    each edge one subtraction of two node rows, no gather and no copy of
+    the corners (they are made only for :meth:`corners`)."""
+
+    def load_split(self, nodes: np.ndarray, roles: np.ndarray) -> None:
+        """Load the ``r t`` quads of ``t`` elements: node ``roles[j, i]`` of
+        ``nodes`` ((R', t) complex128) is corner ``i`` of element ``e``'s
+        quad ``j``, which is column ``j t + e`` (``roles`` (r, 4) int)."""
+        x, y = nodes.real, nodes.imag
+        t = x.shape[1]
+        k = roles.shape[0] * t
+        b = self._buffers if k == self.c else self._made(k)
+        EX, EY = b["EX"], b["EY"]
+        for j, quad in enumerate(roles.tolist()):
+            cols = slice(j * t, (j + 1) * t)
+            for i in range(4):
+                a, nxt = quad[i], quad[(i + 1) % 4]
+                np.subtract(x[nxt], x[a], out=EX[i + 1, cols])
+                np.subtract(y[nxt], y[a], out=EY[i + 1, cols])
+        EX[0] = EX[4]
+        EY[0] = EY[4]
+        self._nodes, self._roles = (x, y), roles
+        self._derive(b, k)
+
+    def corners(self) -> tuple[np.ndarray, np.ndarray]:
+        x, y = self._nodes
+        return tuple(np.ascontiguousarray(c[self._roles].transpose(1, 0, 2).reshape(4, -1))
+                     for c in (x, y))
 
 
 def _metrics_into(t: _ChunkTerms, out: dict[str, np.ndarray]) -> None:
@@ -1001,6 +1038,38 @@ def _fused_part(pts: np.ndarray, q: np.ndarray, k: int, thr: float, chunk_size: 
     c = min(chunk_size, m)
     z = _as_complex(pts)
     t = _ChunkTerms(c)
+
+    def loads():
+        for s in range(0, m, c):
+            t.load(z, q[s:s + c])
+            yield
+
+    return _fused_stats(t, loads(), m, k, thr, c)
+
+
+def _split_part(pts: np.ndarray, triangles: np.ndarray, k: int, thr: float,
+                chunk_size: int) -> dict:
+    """:func:`_fused_part` of the 3 P quads of P triangles split at ``n = 2``
+    (:attr:`quadmesh.mesh.ExactPatches.triangles`), their nodes recomputed
+    from the triangles' corners (3 gathers of P points, not 12 of 3 P)."""
+    from ..refinement.mesher import split_nodes, split_quads
+    roles = split_quads()
+    p = triangles.shape[0]
+    per = max(1, min(chunk_size // roles.shape[0], p))
+    z = _as_complex(pts)
+    t = _SplitTerms(roles.shape[0] * per)
+
+    def loads():
+        for s in range(0, p, per):
+            t.load_split(split_nodes(z, triangles[s:s + per]), roles)
+            yield
+
+    return _fused_stats(t, loads(), roles.shape[0] * p, k, thr, t.c)
+
+
+def _fused_stats(t: _ChunkTerms, loads, m: int, k: int, thr: float, c: int) -> dict:
+    """The statistics of :func:`_fused_part` over ``m`` quads, each step of
+    ``loads`` having loaded the next chunk into ``t``."""
     low = _Smallest(min(m, k), c)
     sums: list[float] = []
     n_poor = n_invalid = 0
@@ -1009,8 +1078,7 @@ def _fused_part(pts: np.ndarray, q: np.ndarray, k: int, thr: float, chunk_size: 
     max_angle = _AngleExtreme(-1.0, "max_angle", 0.0)
 
     with np.errstate(all="ignore"):
-        for s in range(0, m, c):
-            t.load(z, q[s:s + c])
+        for _ in loads:
             J, l, tmp, e1, e2, e3 = t.J, t.l, t.tmp, t.e1, t.e2, t.e3
             np.maximum.reduce(l, axis=0, out=e1)                 # L_max
             if float(e1.max()) >= _HUGE_EDGE:
@@ -1072,15 +1140,26 @@ def _fused_part(pts: np.ndarray, q: np.ndarray, k: int, thr: float, chunk_size: 
 EXACT_MIN_WEIGHT = 8
 
 
+#: Whether a mesh of triangles split at ``n = 2`` (a converted mesh) takes
+#: the split path (:func:`_split_part`): the fused pass's arithmetic on its
+#: quads, their nodes recomputed from the triangles' corners instead of
+#: gathered (1.1M triangles: 0.39-0.42 s against the fused pass's 0.51-0.56 s, CPU,
+#: min of 7).  The tests turn it off to check the other paths on such meshes.
+SPLIT_TRIANGLES = True
+
+
 def summary_path(mesh) -> str:
-    """Which path :func:`summary_of_mesh` takes for ``mesh``: ``"exact"``
-    (every quad is covered by refine's exact patches), ``"mixed"`` (some
-    are) or ``"fused"`` (none, the mesh's arrays are no longer refine's, or
-    the exact patches' representatives stand for fewer than
-    :data:`EXACT_MIN_WEIGHT` quads each)."""
+    """Which path :func:`summary_of_mesh` takes for ``mesh``: ``"split"``
+    (every patch a triangle split at ``n = 2``: the quads' nodes from the
+    triangles' corners), ``"exact"`` (every quad is covered by refine's
+    exact patches), ``"mixed"`` (some are) or ``"fused"`` (none, the mesh's
+    arrays are no longer refine's, or the exact patches' representatives
+    stand for fewer than :data:`EXACT_MIN_WEIGHT` quads each)."""
     ex = getattr(mesh, "exact", None)
     if ex is None or not ex.valid_for(mesh) or ex.representatives.size == 0:
         return "fused"
+    if SPLIT_TRIANGLES and getattr(ex, "triangles", None) is not None:
+        return "split"
     if int(ex.weights.sum()) < EXACT_MIN_WEIGHT * ex.representatives.size:
         return "fused"
     return "mixed" if ex.rest.size else "exact"
@@ -1101,7 +1180,11 @@ def summary_of_mesh(mesh, *, poor_threshold: float = 0.2,
     Values equal :func:`summary_of`'s to rounding (the translates of a quad
     differ only in their coordinates' last bits); counts are equal unless a
     quad's scaled Jacobian lies within rounding of ``poor_threshold`` or 0.
-    Which path ran: :func:`summary_path`.
+    A mesh whose every patch is a triangle split at ``n = 2`` (a converted
+    mesh) takes the fused pass's arithmetic on its quads, their nodes
+    recomputed bit for bit from the triangles' corners (3 gathers of P
+    points, not 12 of 3 P): the same values as :func:`summary_of` but the
+    mean's last bits.  Which path ran: :func:`summary_path`.
     """
     path = summary_path(mesh)
     if path == "fused":
@@ -1114,6 +1197,9 @@ def summary_of_mesh(mesh, *, poor_threshold: float = 0.2,
     m = q.shape[0]
     thr = float(poor_threshold)
     ex = mesh.exact
+    if path == "split":
+        part = _split_part(pts, ex.triangles, _kept(m), thr, int(chunk_size))
+        return _finish(_empty_summary(poor_threshold), [part], m)
     reps, w = ex.representatives, ex.weights
     x, y = pts[q[reps]].astype(np.float64).transpose(2, 1, 0)   # (4, R) each
     with np.errstate(all="ignore"):

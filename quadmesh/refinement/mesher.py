@@ -29,6 +29,7 @@ import os
 import weakref
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -216,7 +217,8 @@ def _exact_patches(topo: Topology, quad_start: np.ndarray, patch_quads: np.ndarr
     Derived cut vertices satisfy it to rounding; given ones are tested.
     Only straight-sided meshes come here (bent patches are not affine).
     """
-    if bool((topo.layers == topo.divisions).all()):
+    all_triangles = bool((topo.layers == topo.divisions).all())
+    if all_triangles:
         # only triangles (a converted mesh, fans): each is affine, N3 = N4
         # and L = n make the gap below exactly 0 -- no (P, 4, 2) gather
         exact = patch_quads > 0
@@ -231,6 +233,14 @@ def _exact_patches(topo: Topology, quad_start: np.ndarray, patch_quads: np.ndarr
         del xy, base, gap, size
         exact &= patch_quads > 0
         exact &= L > 0                  # a quad patch is a grid, not the paper's split
+    triangles = None
+    n = topo.divisions
+    if all_triangles and n.size and (int(n[0]) == 2 if n.strides == (0,) else bool((n == 2).all())):
+        # every patch a triangle split at n = 2: its quads are determined by
+        # its corners alone (split_nodes), quads 3 p .. 3 p + 2; its apex is
+        # N4 = N3 (the centroid is placed from N3, the last quad reads N4)
+        if np.array_equal(topo.corners[:, 2], topo.corners[:, 3]):
+            triangles = topo.corners[:, :3]
     ids = np.flatnonzero(exact)
     start = quad_start.astype(np.int64)
     stop = start + patch_quads.astype(np.int64)
@@ -250,7 +260,56 @@ def _exact_patches(topo: Topology, quad_start: np.ndarray, patch_quads: np.ndarr
     else:
         rest = np.zeros((0, 2), dtype=np.int64)
     return ExactPatches(representatives=reps, weights=weights, rest=rest,
-                        points_ref=weakref.ref(points), quads_ref=weakref.ref(quads))
+                        points_ref=weakref.ref(points), quads_ref=weakref.ref(quads),
+                        triangles=triangles)
+
+
+@lru_cache(maxsize=1)
+def split_quads() -> np.ndarray:
+    """(3, 4) int64: the three quads of a triangle split at ``n = 2``, in
+    refine's quad and node order, as rows of :func:`split_nodes`'s nodes
+    (read from the lattice kernel that connects them)."""
+    kern = lattice.kernel(2, 2)
+    assert kern.n_own == 1 and kern.n_boundary == 7
+    # kernel columns: corners N1, N2, N4, N3 (= N4), then the nodes inside
+    # sides N1 N2, N2 N4 and N3 N1; the one own node is the centroid
+    role_of_column = np.array([0, 1, 2, 2, 3, 4, 5])
+    roles = np.full(kern.block_quads.size, 6, dtype=np.int64)
+    roles[kern.boundary_slots] = role_of_column[kern.boundary_columns]
+    roles = roles.reshape(kern.block_quads.shape)
+    roles.flags.writeable = False
+    return roles
+
+
+def split_nodes(z: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """The seven nodes of each triangle split at ``n = 2``, with refine's
+    arithmetic, so they equal the mesh's points bit for bit.
+
+    z : (V,) complex128, the coarse vertices as ``x + iy`` (the mesh's first
+    points, as refine numbers them); triangles : (k, 3) int, their ids of
+    the corners ``N1, N2, N3``.  Returns (7, k) complex128: the corners, the
+    midpoints of ``N1 N2``, ``N2 N3``, ``N3 N1`` and the centroid.  A
+    midpoint is :func:`_edge_nodes`'s ``a + (b - a) * 0.5`` per coordinate
+    from the lower id ``a``; the centroid :func:`lattice._place_rows`'s
+    ``(N1 + N2 + N3) * (1 / 3)`` in complex arithmetic.
+    """
+    k = triangles.shape[0]
+    ids = np.ascontiguousarray(triangles.T, dtype=np.intp)
+    out = np.empty((7, k), dtype=np.complex128)
+    for j in range(3):
+        np.take(z, ids[j], out=out[j])
+    np.add(out[0], out[1], out=out[6])
+    np.add(out[6], out[2], out=out[6])
+    np.multiply(out[6], 1.0 / 3.0, out=out[6])
+    real = out.view(np.float64)                  # (7, 2k): x, y interleaved
+    for m, (i, j) in enumerate(((0, 1), (1, 2), (2, 0))):
+        first = ids[i] < ids[j]
+        lo = np.where(first, out[i], out[j]).view(np.float64)
+        mid = real[3 + m]
+        np.subtract(np.where(first, out[j], out[i]).view(np.float64), lo, out=mid)
+        np.multiply(mid, 0.5, out=mid)
+        np.add(mid, lo, out=mid)
+    return out
 
 
 def _shape_groups(n: np.ndarray, L: np.ndarray):
