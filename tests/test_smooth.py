@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -281,3 +282,57 @@ def test_multilevel_beats_one_level_on_a_fine_mesh():
     check_smoothed(mesh, many, r2, topo, 1, "blocks")
     assert r2.levels == (2, 6, 12) and r1.levels == ()
     assert r2.min_after >= r1.min_after and r2.mean_after > r1.mean_after
+
+
+@functools.lru_cache(maxsize=None)
+def _graded_outline(size=0.02):
+    """A square with a square hole, sizes graded to size / 10 at the hole (issue 13)."""
+    data = {"domain": {"outer": [[0, 0], [1, 0], [1, 1], [0, 1]],
+                       "holes": [[[0.25, 0.25], [0.75, 0.25], [0.75, 0.75], [0.25, 0.75]]]},
+            "size": size, "sizes": [{"near": "hole-1", "size": size / 10, "grow": 1.2}]}
+    case = case_from_data(data)
+    topo = coarse_topology(case)
+    return case, topo, refine(topo, scheme=case.scheme)
+
+
+def test_region_budget_drops_only_the_later_rings():
+    """A budget keeps the first ring always and a later ring only within it."""
+    _, _, mesh = _graded_outline()
+    quads = np.ascontiguousarray(mesh.quads, dtype=np.intp)
+    sj, n = scaled_jacobian(mesh.points, quads), mesh.n_nodes
+    one, two, three = (S._region(sj, quads, n, 0.05, r) for r in (1, 2, 3))
+    assert one.sum() < two.sum() < three.sum() and not (one & ~two).any()
+    assert np.array_equal(S._region(sj, quads, n, 0.05, 3, budget=0.0), one)
+    assert np.array_equal(S._region(sj, quads, n, 0.05, 3, budget=1.0), three)
+    # a budget between the two rings' sizes: the second ring in, the third out
+    between = (two.sum() + three.sum()) / 2 / n
+    assert np.array_equal(S._region(sj, quads, n, 0.05, 3, budget=between), two)
+    assert np.array_equal(S._region(sj, quads, n, 1.0, 2, budget=0.0),
+                          np.ones(n, dtype=bool))
+
+
+def test_smoothing_within_a_region_budget_keeps_every_promise():
+    _, topo, mesh = _graded_outline(0.04)
+    full, r_full = S.smooth(mesh)
+    small, r_small = S.smooth(mesh, region_budget=0.0)
+    check_smoothed(mesh, small, r_small, topo, 1, "blocks")
+    assert r_small.region_nodes < r_full.region_nodes
+
+
+def test_polish_levels_smooth_within_the_region_budget(monkeypatch):
+    """Levels that get ``polish`` sweeps take ``POLISH_REGION``; the others none."""
+    from quadmesh.improve import multilevel as ML
+    case, topo, mesh = _graded_outline()
+    budgets = []
+    real = ML.smooth
+
+    def spy(*args, region_budget=None, **kwargs):
+        budgets.append(region_budget)
+        return real(*args, region_budget=region_budget, **kwargs)
+
+    monkeypatch.setattr(ML, "smooth", spy)
+    monkeypatch.setattr(ML, "FULL_SWEEPS_BELOW", mesh.n_quads - 1)   # only the finest polishes
+    monkeypatch.setattr(ML, "SMALL_MESH", 0)
+    smoothed, report = ML.smooth_blocks(topo, mesh, case.smooth)
+    assert budgets[:-1] == [None] * (len(budgets) - 1) and budgets[-1] == ML.POLISH_REGION
+    check_smoothed(mesh, smoothed, report, topo, 1, "blocks")

@@ -49,6 +49,12 @@ FULL_SWEEPS_BELOW = 100_000
 #: reaching 0.70: bench/bench_random_outlines.py), and harder costs about
 #: 0.6 s of CPU at 2,000 quads (median over those outlines, 0.86 s at
 #: 19,500), which a mesh this small can afford.  Larger meshes are unchanged.
+#: On the levels that get ``polish`` sweeps, the smoothed region's rings after
+#: the first stop at this fraction of the nodes (``smooth(region_budget=)``).
+#: Uniform meshes stay under it (0.15 of the nodes at 1M quads on the
+#: square with a hole); a graded one's many small clusters of worst quads
+#: would take 0.47 with two rings, 0.26 with one, at no cost to the minimum.
+POLISH_REGION = 0.25
 SMALL_MESH = 20_000
 SMALL_FRACTION = 1.0
 SMALL_SWEEPS = 12
@@ -121,7 +127,7 @@ def smooth_blocks(topo: Topology, mesh: QuadMesh | None = None,
         last = n == chain[-1]
         level_topo = topo if last else coarse_topology(topo.case.with_divisions(n))
         level_mesh = mesh if last else refine(level_topo, scheme="blocks")
-        start, level_options = level_mesh, options
+        start, level_options, budget = level_mesh, options, None
         start_sj = sj0 if last else None
         classified = pin_curved(classify_boundary(level_mesh.points, level_mesh.quads,
                                                   options.boundary == "slide"),
@@ -135,11 +141,13 @@ def smooth_blocks(topo: Topology, mesh: QuadMesh | None = None,
                 start, start_sj = carried, carried_sj
                 if level_mesh.n_quads > FULL_SWEEPS_BELOW:
                     level_options = replace(options, sweeps=min(options.sweeps, options.polish))
+                    budget = POLISH_REGION
         if mesh.n_quads <= SMALL_MESH and level_options.sweeps > 0:
             level_options = replace(level_options,
                                     fraction=max(level_options.fraction, SMALL_FRACTION),
                                     sweeps=max(level_options.sweeps, SMALL_SWEEPS))
-        smoothed, report = smooth(start, level_options, classified=classified, sj=start_sj)
+        smoothed, report = smooth(start, level_options, classified=classified, sj=start_sj,
+                                  region_budget=budget)
         previous = (smoothed, n)
     moved = np.any(smoothed.points != mesh.points, axis=1)
     report = replace(report, min_before=float(sj0.min()), mean_before=float(sj0.mean()),

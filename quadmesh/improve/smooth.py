@@ -648,7 +648,8 @@ def _sine_gradients(x, y, ax, ay, ox, oy, bx, by):
 
 
 def smooth(mesh: QuadMesh, options: SmoothOptions | None = None, *,
-           classified=None, sj=None) -> tuple[QuadMesh, SmoothReport]:
+           classified=None, sj=None,
+           region_budget: float | None = None) -> tuple[QuadMesh, SmoothReport]:
     """Smoothed copy of ``mesh`` and a report (see the module docstring).
 
     The topology, numbering and patches are unchanged; only ``points`` differ.
@@ -657,7 +658,9 @@ def smooth(mesh: QuadMesh, options: SmoothOptions | None = None, *,
     line), and the result is deterministic.  ``classified`` may pass
     :func:`classify_boundary` of the mesh (with ``options.boundary``) and
     ``sj`` its :func:`~quadmesh.quality.scaled_jacobian` (M,) if they are at
-    hand.
+    hand.  ``region_budget`` (a fraction of the nodes) bounds the region:
+    the rings after the first are added only while the region stays within
+    it (:func:`_region`).
     """
     options = options or SmoothOptions()
     if mesh.higher is not None:
@@ -677,7 +680,7 @@ def smooth(mesh: QuadMesh, options: SmoothOptions | None = None, *,
         sj0 = st.sj.copy()
         region, moved_any, sweeps = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool), 0
         if quads.shape[0] and options.sweeps:
-            region, moved_any, sweeps = _run(st, fixed, options)
+            region, moved_any, sweeps = _run(st, fixed, options, region_budget)
     after = replace(mesh, points=np.stack([st.px, st.py], axis=1)) if moved_any.any() else mesh
     empty = sj0.size == 0
     report = SmoothReport(
@@ -690,20 +693,38 @@ def smooth(mesh: QuadMesh, options: SmoothOptions | None = None, *,
     return after, report
 
 
-def _run(st: _State, fixed: np.ndarray, options: SmoothOptions):
+def _region(sj, quads, n_nodes, fraction, rings, budget=None):
+    """(N,) bool: the nodes of the worst ``fraction`` of the quads by ``sj``,
+    grown by ``rings`` layers of quads.
+
+    With a ``budget`` (a fraction of the ``n_nodes``), a ring after the
+    first is added only if the region stays within ``budget * n_nodes``
+    nodes.  On a graded mesh the worst quads lie in many small clusters (one
+    at each of its many coarse vertices), and each ring grows the region by
+    the clusters' perimeter: two rings take 0.47 of the nodes of the graded
+    square-hole mesh of 1M quads against 0.15 of the uniform one.
+    """
+    if fraction >= 1:
+        worst = np.ones(quads.shape[0], dtype=bool)
+    else:
+        worst = sj <= np.quantile(sj, fraction)
+    region = np.zeros(n_nodes, dtype=bool)
+    region[quads[worst]] = True
+    for ring in range(rings):
+        grown = _dilate(region.copy(), quads, 1)
+        if ring and budget is not None and np.count_nonzero(grown) > budget * n_nodes:
+            break
+        region = grown
+    return region
+
+
+def _run(st: _State, fixed: np.ndarray, options: SmoothOptions, budget=None):
     """The sweeps: Newton steps over the region, then max-min steps on the worst.
 
     Returns (region (N,) bool, moved (N,) bool, sweeps made).
     """
     quads, n = st.quads, st.px.shape[0]
-    if options.fraction >= 1:
-        worst = np.ones(quads.shape[0], dtype=bool)
-    else:
-        threshold = np.quantile(st.sj, options.fraction)
-        worst = st.sj <= threshold
-    region = np.zeros(n, dtype=bool)
-    region[quads[worst]] = True
-    region = _dilate(region, quads, options.rings) & ~fixed
+    region = _region(st.sj, quads, n, options.fraction, options.rings, budget) & ~fixed
     classes = _classes(quads, region, n)
     moved_any = np.zeros(n, dtype=bool)
     active = region
