@@ -333,6 +333,32 @@ def test_polish_levels_smooth_within_the_region_budget(monkeypatch):
     monkeypatch.setattr(ML, "smooth", spy)
     monkeypatch.setattr(ML, "FULL_SWEEPS_BELOW", mesh.n_quads - 1)   # only the finest polishes
     monkeypatch.setattr(ML, "SMALL_MESH", 0)
+    monkeypatch.setattr(ML, "MEDIUM_MESH", 0)
     smoothed, report = ML.smooth_blocks(topo, mesh, case.smooth)
     assert budgets[:-1] == [None] * (len(budgets) - 1) and budgets[-1] == ML.POLISH_REGION
     check_smoothed(mesh, smoothed, report, topo, 1, "blocks")
+
+
+def test_medium_meshes_get_more_light_sweeps(monkeypatch):
+    """Between SMALL_MESH and MEDIUM_MESH quads every level gets the worst
+    ``fraction`` with SMALL_MESH * SMALL_SWEEPS // quads sweeps; above, the case's."""
+    from quadmesh.improve import multilevel as ML
+    case, topo, mesh = _graded_outline()
+    assert ML.SMALL_MESH < mesh.n_quads <= ML.MEDIUM_MESH and case.smooth.sweeps == 1
+    seen = []
+    real = ML.smooth
+
+    def spy(m, options, **kwargs):
+        seen.append((m.n_quads, options.sweeps, options.fraction))
+        return real(m, options, **kwargs)
+
+    monkeypatch.setattr(ML, "smooth", spy)
+    smoothed, report = ML.smooth_blocks(topo, mesh, case.smooth)
+    sweeps = ML.SMALL_MESH * ML.SMALL_SWEEPS // mesh.n_quads
+    assert sweeps > 1 and len(seen) == len(report.levels) == 2
+    assert [s[1:] for s in seen] == [(sweeps, case.smooth.fraction)] * 2
+    check_smoothed(mesh, smoothed, report, topo, 1, "blocks")
+    seen.clear()
+    monkeypatch.setattr(ML, "MEDIUM_MESH", mesh.n_quads - 1)
+    ML.smooth_blocks(topo, mesh, case.smooth)
+    assert [s[1:] for s in seen] == [(1, case.smooth.fraction)] * 2

@@ -58,6 +58,14 @@ POLISH_REGION = 0.25
 SMALL_MESH = 20_000
 SMALL_FRACTION = 1.0
 SMALL_SWEEPS = 12
+#: Above ``SMALL_MESH`` and up to this many quads, the light smoothing (the
+#: worst ``fraction``) gets more sweeps, as many as keep sweeps x quads at
+#: ``SMALL_MESH * SMALL_SWEEPS`` (9 at 25k quads, 6 at 40k, 2 at 100k):
+#: with one sweep the minimum dipped there, where the coarse vertices' worst
+#: quads had more rings of quads between them and the next than one sweep
+#: reaches (10 random quality outlines at 40k: one below 0.70, 0.644; with
+#: 6 sweeps none; README).
+MEDIUM_MESH = 100_000
 
 
 def levels(topo: Topology) -> list[int]:
@@ -146,6 +154,9 @@ def smooth_blocks(topo: Topology, mesh: QuadMesh | None = None,
             level_options = replace(level_options,
                                     fraction=max(level_options.fraction, SMALL_FRACTION),
                                     sweeps=max(level_options.sweeps, SMALL_SWEEPS))
+        elif mesh.n_quads <= MEDIUM_MESH and level_options.sweeps > 0:
+            level_options = replace(level_options, sweeps=max(
+                level_options.sweeps, SMALL_MESH * SMALL_SWEEPS // mesh.n_quads))
         smoothed, report = smooth(start, level_options, classified=classified, sj=start_sj,
                                   region_budget=budget)
         previous = (smoothed, n)
