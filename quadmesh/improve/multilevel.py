@@ -61,10 +61,9 @@ SMALL_SWEEPS = 12
 #: Above ``SMALL_MESH`` and up to this many quads, the light smoothing (the
 #: worst ``fraction``) gets more sweeps, as many as keep sweeps x quads at
 #: ``SMALL_MESH * SMALL_SWEEPS`` (9 at 25k quads, 6 at 40k, 2 at 100k):
-#: with one sweep the minimum dipped there, where the coarse vertices' worst
-#: quads had more rings of quads between them and the next than one sweep
-#: reaches (10 random quality outlines at 40k: one below 0.70, 0.644; with
-#: 6 sweeps none; README).
+#: with one sweep the minimum dipped there (10 random quality outlines at
+#: 40k: one below 0.70, at 0.644; with 6 sweeps none, the worst 0.713; 2 and
+#: 3 sweeps left it at 0.689 and 0.696; README).
 MEDIUM_MESH = 100_000
 
 
