@@ -391,7 +391,11 @@ def speed(name: str, quads: int = 1_000_000, repeats: int = 3) -> dict:
     # quads scale as 1 / size^2 (the graded zone with them)
     size = trial * math.sqrt(probe["quads"] / quads)
     graded = [run_quadmesh(name, quads, size=size, graded=True) for _ in range(repeats)]
+    # the closed form misses the uniform count by up to 15 % (boundary bands):
+    # one probe, then the size rescaled to the graded count
     same = uniform_size(name, graded[0]["quads"])
+    probe = run_quadmesh(name, quads, size=same)
+    same *= math.sqrt(probe["quads"] / graded[0]["quads"])
     uniform = [run_quadmesh(name, quads, size=same) for _ in range(repeats)]
     g = min(graded, key=lambda r: r["seconds"])
     u = min(uniform, key=lambda r: r["seconds"])
