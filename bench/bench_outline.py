@@ -399,8 +399,11 @@ def speed(name: str, quads: int = 1_000_000, repeats: int = 3) -> dict:
     uniform = [run_quadmesh(name, quads, size=same) for _ in range(repeats)]
     g = min(graded, key=lambda r: r["seconds"])
     u = min(uniform, key=lambda r: r["seconds"])
+    # a uniform count is a step function of the size (n changes with it), so
+    # the counts still differ a little: the per-quad ratio compares like for like
     return {"domain": name, "graded": g, "uniform": u,
-            "ratio": g["seconds"] / u["seconds"]}
+            "ratio": g["seconds"] / u["seconds"],
+            "ratio_per_quad": (g["seconds"] / g["quads"]) / (u["seconds"] / u["quads"])}
 
 
 def run_gmsh(name: str, quads: int, pipeline: str) -> dict:
@@ -510,7 +513,7 @@ def main(argv=None) -> int:
                   f"{r['graded']['seconds_decompose']:.2f})  uniform "
                   f"{r['uniform']['quads']:9,d} quads {r['uniform']['seconds']:6.2f} s "
                   f"(decompose {r['uniform']['seconds_decompose']:.2f})  "
-                  f"ratio {r['ratio']:.2f}", flush=True)
+                  f"ratio {r['ratio']:.2f}, per quad {r['ratio_per_quad']:.2f}", flush=True)
         if args.json:
             args.json.write_text(json.dumps(results, indent=1))
         return 0
