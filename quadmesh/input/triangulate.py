@@ -113,6 +113,11 @@ LIFT_ANGLE = 35.0
 LIFT_ROUNDS = 20
 #: ... alternating with flips of their edges (:func:`_flip_for_angles`).
 LIFT_FLIP_ROUNDS = 3
+#: An interior vertex with this many triangles or more beside a boundary
+#: point whose triangles each take this many degrees or more of its angle
+#: is split in two (:func:`_split_crowded`).
+SPLIT_VALENCE = 7
+SPLIT_ANGLE = 80.0
 #: Rounds of dropping a band point beside an overloaded boundary point.
 UNLOAD_ROUNDS = 2
 #: Points within this many spacings of the boundary are smoothed.
@@ -272,6 +277,15 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
         if worst < min(REPAIR_KEEP_ANGLE, low):
             break
         tri, points, low = new_tri, new_points, worst
+    # a boundary point with too few triangles beside an interior vertex with
+    # too many: split that vertex (a point inserted, which moves cannot do)
+    band_pts = np.zeros(points.shape[0], dtype=bool)
+    band_pts[n_b:n_b + n_band] = True
+    n_old = points.shape[0]
+    points, tri, split = _split_crowded(points, tri, band_pts & movable, theta)
+    if split:
+        movable = np.concatenate([movable, np.ones(points.shape[0] - n_old, dtype=bool)])
+        points = _relax(points, tri, movable, guard)
     # what the flips and the repair left below MIN_ANGLE: moved (any band
     # point now, the corner seeds too, and into the guard circles: they keep
     # the corners' triangles Delaunay, and the connectivity is final now),
@@ -279,6 +293,7 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
     angle = _vertex_angles(theta, points.shape[0])
     free = np.zeros(points.shape[0], dtype=bool)
     free[n_b:n_b + n_band] = True
+    free[n_old:] = True
     # (on the triangles within two rings of those below LIFT_ANGLE only, a
     # few percent of them: a vertex moves or flips only if its whole star is
     # in there)
@@ -1409,6 +1424,95 @@ def _flip_for_angles(points: np.ndarray, tri: np.ndarray, angle: np.ndarray,
     tri[t1[chosen]] = new1[chosen]
     tri[t2[chosen]] = new2[chosen]
     return tri, int(chosen.size)
+
+
+def _split_crowded(points: np.ndarray, tri: np.ndarray, free: np.ndarray,
+                   theta: np.ndarray):
+    """Split interior vertices with ``SPLIT_VALENCE`` or more triangles that
+    sit beside a boundary point whose triangles each take ``SPLIT_ANGLE`` or
+    more of its angle ``theta`` (B,) radians (a point of a small circle in
+    two triangles beside an interior vertex in seven: the ring of points
+    round the hole is one short, which no move or flip mends).
+
+    The vertex ``q`` (``free`` (V,) bool: a band point) becomes two joined
+    by a new edge, both seen by the boundary point, which gains a triangle,
+    and by the ring vertex opposite it, the one of the two opposite with the
+    fewest triangles for its angle: 7 triangles at ``q`` become 5 and 6 (or
+    6 and 5).  Returns the points (V + S, 2), the triangles (T + 2 S, 3) and
+    the number S of splits.  A loop over the splits, which are a handful at
+    most (none on the five bench domains).
+    """
+    n, n_b = points.shape[0], theta.size
+    k = np.bincount(tri.ravel(), minlength=n)
+    u = tri.ravel()
+    owner = np.repeat(np.arange(tri.shape[0]), 3)
+    nb = (u < n_b) & (theta[np.minimum(u, n_b - 1)] / np.maximum(k[u], 1)
+                      >= math.radians(SPLIT_ANGLE))
+    # (triangle, the other two vertices) at each such boundary point
+    rows = owner[nb]
+    cand = tri[rows]
+    crowd = (k[cand] >= SPLIT_VALENCE) & free[cand]
+    pairs = np.unique(np.stack([np.repeat(u[nb], 3), cand.ravel()], 1)[crowd.ravel()],
+                      axis=0)                                       # (b, q)
+    if pairs.size == 0:
+        return points, tri, 0
+    ideal = np.full(n, 6.0)
+    ideal[:n_b] = theta / math.radians(60.0)
+    used = np.zeros(n, dtype=bool)
+    new_pts, tri = [points], tri.copy()
+    extra = []
+    count = 0
+    for b, q in pairs:
+        if used[b] or used[q]:
+            continue
+        star = np.flatnonzero((tri == q).any(axis=1))
+        # the ring of q, counter-clockwise: rotate each star triangle to q first
+        t = tri[star]
+        col = np.argmax(t == q, axis=1)
+        rot = t[np.arange(t.shape[0])[:, None], (col[:, None] + np.arange(3)) % 3]
+        nxt = dict(zip(rot[:, 1].tolist(), zip(rot[:, 2].tolist(), star.tolist())))
+        if b not in nxt or len(nxt) != star.size:
+            continue                                        # q not inside, or b not in order
+        ring, tris, v = [], [], int(b)
+        for _ in range(star.size):
+            ring.append(v)
+            v, ti = nxt.get(v, (None, None))
+            tris.append(ti)
+            if v is None:
+                break
+        if v != b or len(ring) != star.size:
+            continue                                        # q on the boundary
+        m = len(ring)
+        opposite = [m // 2, (m + 1) // 2]
+        j = min(opposite, key=lambda i: k[ring[i]] - ideal[ring[i]])
+        if (used[ring]).any():
+            continue
+        r = points[ring]
+        q2 = n + len(extra)
+        # q keeps ring[0..j], the new vertex takes ring[j..m-1, 0]
+        side1, side2 = r[:j + 1], np.concatenate([r[j:], r[:1]])
+        p1 = 0.5 * (points[q] + side1.mean(axis=0))
+        p2 = 0.5 * (points[q] + side2.mean(axis=0))
+        new = [(q, ring[i], ring[i + 1]) for i in range(j)]
+        new += [(q2, ring[i], ring[(i + 1) % m]) for i in range(j, m)]
+        new += [(q, ring[j], q2), (q2, ring[0], q)]
+        xy = np.concatenate([points, np.array(extra).reshape(-1, 2), p2[None]])
+        xy[q] = p1
+        nt = np.array(new, dtype=tri.dtype)
+        if (_signed(xy, nt) <= 0).any():
+            continue
+        points = points.copy()
+        points[q] = p1
+        extra.append(p2)
+        tri[tris] = nt[:m]
+        new_tris = nt[m:]
+        tri = np.concatenate([tri, new_tris])
+        used[ring] = True
+        used[q] = True
+        count += 1
+    if count:
+        points = np.concatenate([points, np.array(extra)])
+    return points, tri, count
 
 
 def _star_angles(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
