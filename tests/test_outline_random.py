@@ -256,8 +256,31 @@ def test_random_outlines_keep_the_floor(seed):
 
 
 #: Seeds of 0-299 that missed the target before the triangulator's last angle
-#: pass (0.621, 0.675, 0.686; now 0.706, 0.703, 0.702).
-MISSED_BEFORE = [159, 260, 269]
+#: pass (0.621, 0.675, 0.686; now 0.706, 0.703, 0.702), and three that still
+#: missed it after (0.691, 0.698, 0.687) before the crowded vertices beside
+#: them were split (:func:`quadmesh.input.triangulate._split_crowded`):
+#: 141 and 77 now 0.707 and 0.703, 146 still 0.695.
+MISSED_BEFORE = [159, 260, 269, 141, 77, 146]
+#: Of those, the seeds with a boundary point in two triangles (each taking
+#: 90 or 104 degrees of its angle) beside an interior vertex in seven.
+SPLIT_SEEDS = [141, 146, 77]
+
+
+@pytest.mark.parametrize("seed", SPLIT_SEEDS)
+def test_no_boundary_point_is_starved_beside_a_crowded_vertex(seed):
+    data = star_outline(np.random.default_rng(seed), kind="quality")
+    case = case_from_data(data)
+    domain = domain_from_data(data["domain"], data["size"])
+    cm = triangulate.triangulate(domain, case.divisions * domain.size)
+    n_b = cm.boundary.points.shape[0]
+    theta = triangulate._interior_angles(cm.boundary)[0]
+    k = np.bincount(cm.triangles.ravel(), minlength=cm.points.shape[0])
+    starved = np.degrees(theta) / k[:n_b] >= triangulate.SPLIT_ANGLE
+    beside = cm.triangles[(np.where(cm.triangles < n_b,
+                                    starved[np.minimum(cm.triangles, n_b - 1)],
+                                    False)).any(axis=1)]
+    crowded = (beside >= n_b) & (k[beside] >= triangulate.SPLIT_VALENCE)
+    assert not crowded.any(), cm.points[beside[crowded]]
 
 
 def test_random_outlines_nearly_all_reach_the_target():

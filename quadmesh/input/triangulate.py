@@ -24,7 +24,10 @@ module seeds the interior with the equilateral lattice itself:
 6. flip edges at boundary vertices that carry too many triangles for their
    angle (each triangle there becomes a quad corner sharing that angle) and
    relax the band again with the connectivity fixed; repair what is left by
-   short flip chains (:func:`_repair_valence`);
+   short flip chains (:func:`_repair_valence`); an interior vertex with
+   seven triangles beside a boundary point whose triangles take 80 degrees
+   or more each (one of a small circle's points in two) is split in two, the
+   boundary point gaining a triangle (:func:`_split_crowded`);
 7. lift the angles those flips traded away: the vertices of triangles below
    ``LIFT_ANGLE`` move to their star's best smallest angle, and an edge of a
    triangle still below ``MIN_ANGLE`` is flipped where that raises it
@@ -1439,8 +1442,9 @@ def _split_crowded(points: np.ndarray, tri: np.ndarray, free: np.ndarray,
     and by the ring vertex opposite it, the one of the two opposite with the
     fewest triangles for its angle: 7 triangles at ``q`` become 5 and 6 (or
     6 and 5).  Returns the points (V + S, 2), the triangles (T + 2 S, 3) and
-    the number S of splits.  A loop over the splits, which are a handful at
-    most (none on the five bench domains).
+    the number S of splits.  A loop over the splits, which are a handful
+    (0-3 on the five bench domains at the 100k size, uniform, 2-8 graded;
+    see the README).
     """
     n, n_b = points.shape[0], theta.size
     k = np.bincount(tri.ravel(), minlength=n)
@@ -1458,14 +1462,17 @@ def _split_crowded(points: np.ndarray, tri: np.ndarray, free: np.ndarray,
         return points, tri, 0
     ideal = np.full(n, 6.0)
     ideal[:n_b] = theta / math.radians(60.0)
+    is_q = np.zeros(n, dtype=bool)
+    is_q[pairs[:, 1]] = True
+    stars = np.flatnonzero(is_q[tri].any(axis=1))       # every candidate's star
     used = np.zeros(n, dtype=bool)
-    new_pts, tri = [points], tri.copy()
+    tri = tri.copy()
     extra = []
     count = 0
     for b, q in pairs:
         if used[b] or used[q]:
             continue
-        star = np.flatnonzero((tri == q).any(axis=1))
+        star = stars[(tri[stars] == q).any(axis=1)]
         # the ring of q, counter-clockwise: rotate each star triangle to q first
         t = tri[star]
         col = np.argmax(t == q, axis=1)
@@ -1505,8 +1512,7 @@ def _split_crowded(points: np.ndarray, tri: np.ndarray, free: np.ndarray,
         points[q] = p1
         extra.append(p2)
         tri[tris] = nt[:m]
-        new_tris = nt[m:]
-        tri = np.concatenate([tri, new_tris])
+        tri = np.concatenate([tri, nt[m:]])
         used[ring] = True
         used[q] = True
         count += 1
