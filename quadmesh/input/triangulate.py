@@ -1443,7 +1443,7 @@ def _split_crowded(points: np.ndarray, tri: np.ndarray, free: np.ndarray,
     fewest triangles for its angle: 7 triangles at ``q`` become 5 and 6 (or
     6 and 5).  Returns the points (V + S, 2), the triangles (T + 2 S, 3) and
     the number S of splits.  A loop over the splits, which are a handful
-    (0-3 on the five bench domains at the 100k size, uniform, 2-8 graded;
+    (0-3 on the five bench domains at the 100k size, uniform, 4-22 graded;
     see the README).
     """
     n, n_b = points.shape[0], theta.size
