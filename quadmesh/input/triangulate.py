@@ -265,6 +265,21 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
                                 min_angle=FLIP_MIN_ANGLE if field is None else MIN_ANGLE)
         points = _relax(points, tri, movable, guard)
     theta = _interior_angles(bs)[0]
+    # a boundary point with too few triangles beside an interior vertex with
+    # too many: split that vertex (a point inserted, which moves cannot do)
+    band_pts = np.zeros(points.shape[0], dtype=bool)
+    band_pts[n_b:n_b + n_band] = True
+    n_old = points.shape[0]
+    points, tri, split = _split_crowded(points, tri, band_pts & movable, theta)
+    if split.size:
+        movable = np.concatenate([movable, np.ones(points.shape[0] - n_old, dtype=bool)])
+        # only the two halves of each split vertex relax: the rest is
+        # settled (the vertex opposite the boundary point gained a triangle:
+        # an eighth is the repair's to spread)
+        halves = np.zeros(points.shape[0], dtype=bool)
+        halves[split] = True
+        halves[n_old:] = True
+        points = _relax(points, tri, halves, guard)
     low = None                          # the mesh's smallest angle, once asked for
     for _ in range(REPAIR_ROUNDS):
         new_tri, fixed = _repair_valence(points, tri, theta)
@@ -280,15 +295,6 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
         if worst < min(REPAIR_KEEP_ANGLE, low):
             break
         tri, points, low = new_tri, new_points, worst
-    # a boundary point with too few triangles beside an interior vertex with
-    # too many: split that vertex (a point inserted, which moves cannot do)
-    band_pts = np.zeros(points.shape[0], dtype=bool)
-    band_pts[n_b:n_b + n_band] = True
-    n_old = points.shape[0]
-    points, tri, split = _split_crowded(points, tri, band_pts & movable, theta)
-    if split:
-        movable = np.concatenate([movable, np.ones(points.shape[0] - n_old, dtype=bool)])
-        points = _relax(points, tri, movable, guard)
     # what the flips and the repair left below MIN_ANGLE: moved (any band
     # point now, the corner seeds too, and into the guard circles: they keep
     # the corners' triangles Delaunay, and the connectivity is final now),
@@ -1442,7 +1448,7 @@ def _split_crowded(points: np.ndarray, tri: np.ndarray, free: np.ndarray,
     and by the ring vertex opposite it, the one of the two opposite with the
     fewest triangles for its angle: 7 triangles at ``q`` become 5 and 6 (or
     6 and 5).  Returns the points (V + S, 2), the triangles (T + 2 S, 3) and
-    the number S of splits.  A loop over the splits, which are a handful
+    the S split vertices (S,) int64 (the new ones are ``V .. V + S - 1``).  A loop over the splits, which are a handful
     (0-3 on the five bench domains at the 100k size, uniform, 4-22 graded;
     see the README).
     """
@@ -1459,7 +1465,7 @@ def _split_crowded(points: np.ndarray, tri: np.ndarray, free: np.ndarray,
     pairs = np.unique(np.stack([np.repeat(u[nb], 3), cand.ravel()], 1)[crowd.ravel()],
                       axis=0)                                       # (b, q)
     if pairs.size == 0:
-        return points, tri, 0
+        return points, tri, np.zeros(0, dtype=np.int64)
     ideal = np.full(n, 6.0)
     ideal[:n_b] = theta / math.radians(60.0)
     is_q = np.zeros(n, dtype=bool)
@@ -1467,8 +1473,7 @@ def _split_crowded(points: np.ndarray, tri: np.ndarray, free: np.ndarray,
     stars = np.flatnonzero(is_q[tri].any(axis=1))       # every candidate's star
     used = np.zeros(n, dtype=bool)
     tri = tri.copy()
-    extra = []
-    count = 0
+    extra, split = [], []
     for b, q in pairs:
         if used[b] or used[q]:
             continue
@@ -1515,10 +1520,10 @@ def _split_crowded(points: np.ndarray, tri: np.ndarray, free: np.ndarray,
         tri = np.concatenate([tri, nt[m:]])
         used[ring] = True
         used[q] = True
-        count += 1
-    if count:
+        split.append(q)
+    if split:
         points = np.concatenate([points, np.array(extra)])
-    return points, tri, count
+    return points, tri, np.array(split, dtype=np.int64)
 
 
 def _star_angles(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
