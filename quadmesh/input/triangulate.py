@@ -266,9 +266,10 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
         points = _relax(points, tri, movable, guard)
     theta = _interior_angles(bs)[0]
     # a boundary point with too few triangles beside an interior vertex with
-    # too many: split that vertex (a point inserted, which moves cannot do)
+    # too many: split that vertex (a point inserted, which moves cannot do;
+    # not in a graded part, where the bench domains lost up to 0.002 by it)
     band_pts = np.zeros(points.shape[0], dtype=bool)
-    band_pts[n_b:n_b + n_band] = True
+    band_pts[n_b:n_b + n_band] = field is None
     n_old = points.shape[0]
     points, tri, split = _split_crowded(points, tri, band_pts & movable, theta)
     if split.size:
@@ -1448,9 +1449,11 @@ def _split_crowded(points: np.ndarray, tri: np.ndarray, free: np.ndarray,
     and by the ring vertex opposite it, the one of the two opposite with the
     fewest triangles for its angle: 7 triangles at ``q`` become 5 and 6 (or
     6 and 5).  Returns the points (V + S, 2), the triangles (T + 2 S, 3) and
-    the S split vertices (S,) int64 (the new ones are ``V .. V + S - 1``).  A loop over the splits, which are a handful
-    (0-3 on the five bench domains at the 100k size, uniform, 4-22 graded;
-    see the README).
+    the S split vertices (S,) int64 (the new ones are ``V .. V + S - 1``).
+    The opposite vertex may end with eight triangles: this runs before
+    :func:`_repair_valence`, which spreads that surplus.  A loop over the
+    splits, which are a handful (0-3 on the five bench domains at the 100k
+    size; the triangulator calls it on uniform parts only).
     """
     n, n_b = points.shape[0], theta.size
     k = np.bincount(tri.ravel(), minlength=n)
