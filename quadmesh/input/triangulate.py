@@ -267,35 +267,26 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
     theta = _interior_angles(bs)[0]
     # a boundary point with too few triangles beside an interior vertex with
     # too many: split that vertex (a point inserted, which moves cannot do;
-    # not in a graded part, where the bench domains lost up to 0.002 by it)
+    # not in a graded part, where the bench domains lost up to 0.002 by it).
+    # The split's eighth triangle at the opposite vertex is the repair's to
+    # spread: where it cannot, the mesh without the splits is kept
     band_pts = np.zeros(points.shape[0], dtype=bool)
     band_pts[n_b:n_b + n_band] = field is None
     n_old = points.shape[0]
-    points, tri, split = _split_crowded(points, tri, band_pts & movable, theta)
+    split_pts, split_tri, split = _split_crowded(points, tri, band_pts & movable, theta)
+    tri, points = _repair(points, tri, movable, guard, theta)
     if split.size:
-        movable = np.concatenate([movable, np.ones(points.shape[0] - n_old, dtype=bool)])
-        # only the two halves of each split vertex relax: the rest is
-        # settled (the vertex opposite the boundary point gained a triangle:
-        # an eighth is the repair's to spread)
-        halves = np.zeros(points.shape[0], dtype=bool)
+        split_mov = np.concatenate([movable, np.ones(split_pts.shape[0] - n_old, dtype=bool)])
+        # only the two halves of each split vertex relax: the rest is settled
+        halves = np.zeros(split_pts.shape[0], dtype=bool)
         halves[split] = True
         halves[n_old:] = True
-        points = _relax(points, tri, halves, guard)
-    low = None                          # the mesh's smallest angle, once asked for
-    for _ in range(REPAIR_ROUNDS):
-        new_tri, fixed = _repair_valence(points, tri, theta)
-        if not fixed:
-            break
-        new_points = _relax(points, new_tri, movable, guard)
-        # a repair flip may go down to REPAIR_MIN_ANGLE for the relaxing to
-        # mend; a round whose relaxed mesh is still worse than REPAIR_KEEP_ANGLE
-        # (and than before) is not taken: between fixed points nothing mends
-        if low is None:
-            low = np.degrees(_angles(points, tri).min())
-        worst = np.degrees(_angles(new_points, new_tri).min())
-        if worst < min(REPAIR_KEEP_ANGLE, low):
-            break
-        tri, points, low = new_tri, new_points, worst
+        split_pts = _relax(split_pts, split_tri, halves, guard)
+        split_tri, split_pts = _repair(split_pts, split_tri, split_mov, guard, theta)
+        if _worst_score(split_pts, split_tri, theta) >= _worst_score(points, tri, theta) - 1e-12:
+            points, tri, movable = split_pts, split_tri, split_mov
+        else:
+            n_old = points.shape[0]
     # what the flips and the repair left below MIN_ANGLE: moved (any band
     # point now, the corner seeds too, and into the guard circles: they keep
     # the corners' triangles Delaunay, and the connectivity is final now),
@@ -325,6 +316,33 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
     tri = tri.copy()
     tri[region] = local
     return CoarseMesh(points=points, triangles=tri, boundary=bs)
+
+
+def _repair(points, tri, movable, guard, theta):
+    """Rounds of :func:`_repair_valence`, each relaxed; returns the
+    triangles and the points."""
+    low = None                          # the mesh's smallest angle, once asked for
+    for _ in range(REPAIR_ROUNDS):
+        new_tri, fixed = _repair_valence(points, tri, theta)
+        if not fixed:
+            break
+        new_points = _relax(points, new_tri, movable, guard)
+        # a repair flip may go down to REPAIR_MIN_ANGLE for the relaxing to
+        # mend; a round whose relaxed mesh is still worse than REPAIR_KEEP_ANGLE
+        # (and than before) is not taken: between fixed points nothing mends
+        if low is None:
+            low = np.degrees(_angles(points, tri).min())
+        worst = np.degrees(_angles(new_points, new_tri).min())
+        if worst < min(REPAIR_KEEP_ANGLE, low):
+            break
+        tri, points, low = new_tri, new_points, worst
+    return tri, points
+
+
+def _worst_score(points, tri, theta) -> float:
+    """The smallest corner score (:func:`_corner_scores`) of any vertex."""
+    k = np.bincount(tri.ravel(), minlength=points.shape[0])
+    return float(_corner_scores(_vertex_angles(theta, points.shape[0]), k).min())
 
 
 # --------------------------------------------------------------------------
