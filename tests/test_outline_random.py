@@ -192,9 +192,10 @@ def test_a_runaway_is_refused_with_a_located_error(tmp_path, monkeypatch):
 #: the seed.  The target, min(0.70, sin(sharpest corner)), held on 293 of
 #: seeds 0-299 before the triangulator's last angle pass (worst 0.595, seed
 #: 141, at a coarse triangle of 17 degrees beside a small circular hole) and
-#: holds on all but a few after (worst 0.687, seed 146; 141: 0.691, n = 2,
+#: holds on all but five after (worst 0.688, seed 146; 141: 0.691, n = 2,
 #: a hole boundary point with two coarse triangles beside an interior one
-#: with seven, bench/bench_random_outlines.py); 0.04 of margin below that.
+#: with seven) and all but one since that vertex is split (146: 0.698,
+#: bench/bench_random_outlines.py); 0.04 of margin below that.
 FLOOR = 0.64
 
 
@@ -259,7 +260,7 @@ def test_random_outlines_keep_the_floor(seed):
 #: pass (0.621, 0.675, 0.686; now 0.706, 0.703, 0.702), and three that still
 #: missed it after (0.691, 0.698, 0.687) before the crowded vertices beside
 #: them were split (:func:`quadmesh.input.triangulate._split_crowded`):
-#: 141 and 77 now 0.707 and 0.703, 146 still 0.695.
+#: 141 and 77 now 0.744 and 0.703, 146 still 0.698.
 MISSED_BEFORE = [159, 260, 269, 141, 77, 146]
 #: Of those, the seeds with a boundary point in two triangles (each taking
 #: 90 or 104 degrees of its angle) beside an interior vertex in seven.
