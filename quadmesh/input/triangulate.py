@@ -24,7 +24,10 @@ module seeds the interior with the equilateral lattice itself:
 6. flip edges at boundary vertices that carry too many triangles for their
    angle (each triangle there becomes a quad corner sharing that angle) and
    relax the band again with the connectivity fixed; repair what is left by
-   short flip chains (:func:`_repair_valence`);
+   short flip chains (:func:`_repair_valence`); an interior vertex with
+   seven triangles beside a boundary point whose triangles take 80 degrees
+   or more each (one of a small circle's points in two) is split in two, the
+   boundary point gaining a triangle (:func:`_split_crowded`);
 7. lift the angles those flips traded away: the vertices of triangles below
    ``LIFT_ANGLE`` move to their star's best smallest angle, and an edge of a
    triangle still below ``MIN_ANGLE`` is flipped where that raises it
@@ -113,6 +116,11 @@ LIFT_ANGLE = 35.0
 LIFT_ROUNDS = 20
 #: ... alternating with flips of their edges (:func:`_flip_for_angles`).
 LIFT_FLIP_ROUNDS = 3
+#: An interior vertex with this many triangles or more beside a boundary
+#: point whose triangles each take this many degrees or more of its angle
+#: is split in two (:func:`_split_crowded`).
+SPLIT_VALENCE = 7
+SPLIT_ANGLE = 80.0
 #: Rounds of dropping a band point beside an overloaded boundary point.
 UNLOAD_ROUNDS = 2
 #: Points within this many spacings of the boundary are smoothed.
@@ -257,21 +265,28 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
                                 min_angle=FLIP_MIN_ANGLE if field is None else MIN_ANGLE)
         points = _relax(points, tri, movable, guard)
     theta = _interior_angles(bs)[0]
-    low = None                          # the mesh's smallest angle, once asked for
-    for _ in range(REPAIR_ROUNDS):
-        new_tri, fixed = _repair_valence(points, tri, theta)
-        if not fixed:
-            break
-        new_points = _relax(points, new_tri, movable, guard)
-        # a repair flip may go down to REPAIR_MIN_ANGLE for the relaxing to
-        # mend; a round whose relaxed mesh is still worse than REPAIR_KEEP_ANGLE
-        # (and than before) is not taken: between fixed points nothing mends
-        if low is None:
-            low = np.degrees(_angles(points, tri).min())
-        worst = np.degrees(_angles(new_points, new_tri).min())
-        if worst < min(REPAIR_KEEP_ANGLE, low):
-            break
-        tri, points, low = new_tri, new_points, worst
+    # a boundary point with too few triangles beside an interior vertex with
+    # too many: split that vertex (a point inserted, which moves cannot do;
+    # not in a graded part, where the bench domains lost up to 0.002 by it).
+    # The split's eighth triangle at the opposite vertex is the repair's to
+    # spread: where it cannot, the mesh without the splits is kept
+    band_pts = np.zeros(points.shape[0], dtype=bool)
+    band_pts[n_b:n_b + n_band] = field is None
+    n_old = points.shape[0]
+    split_pts, split_tri, split = _split_crowded(points, tri, band_pts & movable, theta)
+    tri, points = _repair(points, tri, movable, guard, theta)
+    if split.size:
+        split_mov = np.concatenate([movable, np.ones(split_pts.shape[0] - n_old, dtype=bool)])
+        # only the two halves of each split vertex relax: the rest is settled
+        halves = np.zeros(split_pts.shape[0], dtype=bool)
+        halves[split] = True
+        halves[n_old:] = True
+        split_pts = _relax(split_pts, split_tri, halves, guard)
+        split_tri, split_pts = _repair(split_pts, split_tri, split_mov, guard, theta)
+        if _worst_score(split_pts, split_tri, theta) >= _worst_score(points, tri, theta) - 1e-12:
+            points, tri, movable = split_pts, split_tri, split_mov
+        else:
+            n_old = points.shape[0]
     # what the flips and the repair left below MIN_ANGLE: moved (any band
     # point now, the corner seeds too, and into the guard circles: they keep
     # the corners' triangles Delaunay, and the connectivity is final now),
@@ -279,6 +294,7 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
     angle = _vertex_angles(theta, points.shape[0])
     free = np.zeros(points.shape[0], dtype=bool)
     free[n_b:n_b + n_band] = True
+    free[n_old:] = True
     # (on the triangles within two rings of those below LIFT_ANGLE only, a
     # few percent of them: a vertex moves or flips only if its whole star is
     # in there)
@@ -300,6 +316,33 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
     tri = tri.copy()
     tri[region] = local
     return CoarseMesh(points=points, triangles=tri, boundary=bs)
+
+
+def _repair(points, tri, movable, guard, theta):
+    """Rounds of :func:`_repair_valence`, each relaxed; returns the
+    triangles and the points."""
+    low = None                          # the mesh's smallest angle, once asked for
+    for _ in range(REPAIR_ROUNDS):
+        new_tri, fixed = _repair_valence(points, tri, theta)
+        if not fixed:
+            break
+        new_points = _relax(points, new_tri, movable, guard)
+        # a repair flip may go down to REPAIR_MIN_ANGLE for the relaxing to
+        # mend; a round whose relaxed mesh is still worse than REPAIR_KEEP_ANGLE
+        # (and than before) is not taken: between fixed points nothing mends
+        if low is None:
+            low = np.degrees(_angles(points, tri).min())
+        worst = np.degrees(_angles(new_points, new_tri).min())
+        if worst < min(REPAIR_KEEP_ANGLE, low):
+            break
+        tri, points, low = new_tri, new_points, worst
+    return tri, points
+
+
+def _worst_score(points, tri, theta) -> float:
+    """The smallest corner score (:func:`_corner_scores`) of any vertex."""
+    k = np.bincount(tri.ravel(), minlength=points.shape[0])
+    return float(_corner_scores(_vertex_angles(theta, points.shape[0]), k).min())
 
 
 # --------------------------------------------------------------------------
@@ -1409,6 +1452,99 @@ def _flip_for_angles(points: np.ndarray, tri: np.ndarray, angle: np.ndarray,
     tri[t1[chosen]] = new1[chosen]
     tri[t2[chosen]] = new2[chosen]
     return tri, int(chosen.size)
+
+
+def _split_crowded(points: np.ndarray, tri: np.ndarray, free: np.ndarray,
+                   theta: np.ndarray):
+    """Split interior vertices with ``SPLIT_VALENCE`` or more triangles that
+    sit beside a boundary point whose triangles each take ``SPLIT_ANGLE`` or
+    more of its angle ``theta`` (B,) radians (a point of a small circle in
+    two triangles beside an interior vertex in seven: the ring of points
+    round the hole is one short, which no move or flip mends).
+
+    The vertex ``q`` (``free`` (V,) bool: a band point) becomes two joined
+    by a new edge, both seen by the boundary point, which gains a triangle,
+    and by the ring vertex opposite it, the one of the two opposite with the
+    fewest triangles for its angle: 7 triangles at ``q`` become 5 and 6 (or
+    6 and 5).  Returns the points (V + S, 2), the triangles (T + 2 S, 3) and
+    the S split vertices (S,) int64 (the new ones are ``V .. V + S - 1``).
+    The opposite vertex may end with eight triangles: this runs before
+    :func:`_repair_valence`, which spreads that surplus.  A loop over the
+    splits, which are a handful (0-3 on the five bench domains at the 100k
+    size; the triangulator calls it on uniform parts only).
+    """
+    n, n_b = points.shape[0], theta.size
+    k = np.bincount(tri.ravel(), minlength=n)
+    u = tri.ravel()
+    owner = np.repeat(np.arange(tri.shape[0]), 3)
+    nb = (u < n_b) & (theta[np.minimum(u, n_b - 1)] / np.maximum(k[u], 1)
+                      >= math.radians(SPLIT_ANGLE))
+    # (triangle, the other two vertices) at each such boundary point
+    rows = owner[nb]
+    cand = tri[rows]
+    crowd = (k[cand] >= SPLIT_VALENCE) & free[cand]
+    pairs = np.unique(np.stack([np.repeat(u[nb], 3), cand.ravel()], 1)[crowd.ravel()],
+                      axis=0)                                       # (b, q)
+    if pairs.size == 0:
+        return points, tri, np.zeros(0, dtype=np.int64)
+    ideal = np.full(n, 6.0)
+    ideal[:n_b] = theta / math.radians(60.0)
+    is_q = np.zeros(n, dtype=bool)
+    is_q[pairs[:, 1]] = True
+    stars = np.flatnonzero(is_q[tri].any(axis=1))       # every candidate's star
+    used = np.zeros(n, dtype=bool)
+    tri = tri.copy()
+    extra, split = [], []
+    for b, q in pairs:
+        if used[b] or used[q]:
+            continue
+        star = stars[(tri[stars] == q).any(axis=1)]
+        # the ring of q, counter-clockwise: rotate each star triangle to q first
+        t = tri[star]
+        col = np.argmax(t == q, axis=1)
+        rot = t[np.arange(t.shape[0])[:, None], (col[:, None] + np.arange(3)) % 3]
+        nxt = dict(zip(rot[:, 1].tolist(), zip(rot[:, 2].tolist(), star.tolist())))
+        if b not in nxt or len(nxt) != star.size:
+            continue                                        # q not inside, or b not in order
+        ring, tris, v = [], [], int(b)
+        for _ in range(star.size):
+            ring.append(v)
+            v, ti = nxt.get(v, (None, None))
+            tris.append(ti)
+            if v is None:
+                break
+        if v != b or len(ring) != star.size:
+            continue                                        # q on the boundary
+        m = len(ring)
+        opposite = [m // 2, (m + 1) // 2]
+        j = min(opposite, key=lambda i: k[ring[i]] - ideal[ring[i]])
+        if (used[ring]).any():
+            continue
+        r = points[ring]
+        q2 = n + len(extra)
+        # q keeps ring[0..j], the new vertex takes ring[j..m-1, 0]
+        side1, side2 = r[:j + 1], np.concatenate([r[j:], r[:1]])
+        p1 = 0.5 * (points[q] + side1.mean(axis=0))
+        p2 = 0.5 * (points[q] + side2.mean(axis=0))
+        new = [(q, ring[i], ring[i + 1]) for i in range(j)]
+        new += [(q2, ring[i], ring[(i + 1) % m]) for i in range(j, m)]
+        new += [(q, ring[j], q2), (q2, ring[0], q)]
+        xy = np.concatenate([points, np.array(extra).reshape(-1, 2), p2[None]])
+        xy[q] = p1
+        nt = np.array(new, dtype=tri.dtype)
+        if (_signed(xy, nt) <= 0).any():
+            continue
+        points = points.copy()
+        points[q] = p1
+        extra.append(p2)
+        tri[tris] = nt[:m]
+        tri = np.concatenate([tri, nt[m:]])
+        used[ring] = True
+        used[q] = True
+        split.append(q)
+    if split:
+        points = np.concatenate([points, np.array(extra)])
+    return points, tri, np.array(split, dtype=np.int64)
 
 
 def _star_angles(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
