@@ -84,6 +84,18 @@ def order_options(func):
              "types CPS4 -> CPS8 etc.).")(func)
 
 
+def quality_options(func):
+    """--quality-fields and --no-quality (build and convert)."""
+    func = click.option(
+        "--no-quality", is_flag=True,
+        help="Skip the quality summary (for very large meshes: the metrics "
+             "of 10M quads take about 4 s and 640 MB).")(func)
+    return click.option(
+        "--quality-fields", is_flag=True,
+        help="Add the per-element quality metrics (scaled_jacobian, "
+             "min_angle, ...) as cell data to .vtu .vtk .msh outputs.")(func)
+
+
 def write_options(func):
     """--element-type, --msh-version, --max-quads, --plot and the order options
     (build and convert)."""
@@ -132,12 +144,7 @@ def main() -> None:
                    "lowering the minimum scaled Jacobian.  [default: the case's "
                    "'smooth:' setting, else off; on for outline input]", show_default=False)
 @size_option
-@click.option("--quality-fields", is_flag=True,
-              help="Add the per-element quality metrics (scaled_jacobian, "
-                   "min_angle, ...) as cell data to .vtu .vtk .msh outputs.")
-@click.option("--no-quality", is_flag=True,
-              help="Skip the quality summary (for very large meshes: the metrics "
-                   "of 10M quads take about 4 s and 640 MB).")
+@quality_options
 @json_option
 @_report_errors
 def build(case_file, outputs, divisions, element_type, msh_version, max_quads,
@@ -496,12 +503,7 @@ class _NullFile:
 @click.option("--smooth/--no-smooth", default=False,
               help="Move the nodes around the worst quads to improve them, never "
                    "lowering the minimum scaled Jacobian.")
-@click.option("--quality-fields", is_flag=True,
-              help="Add the per-element quality metrics (scaled_jacobian, "
-                   "min_angle, ...) as cell data to .vtu .vtk .msh outputs.")
-@click.option("--no-quality", is_flag=True,
-              help="Skip the quality summary (for very large meshes: the metrics "
-                   "of 10M quads take about 4 s and 640 MB).")
+@quality_options
 @json_option
 @_report_errors
 def convert(mesh_file, outputs, divisions, element_type, msh_version, max_quads,

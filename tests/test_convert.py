@@ -56,14 +56,19 @@ def _plate(path, version: str) -> None:
         gmsh.finalize()
 
 
-@pytest.fixture(scope="module")
-def plates(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("plates")
+def _in_both_versions(tmp_path_factory, stem: str, make) -> dict:
+    """``make(path, version)`` for Gmsh 4.1 and 2.2: {version: path}."""
+    folder = tmp_path_factory.mktemp(stem)
     out = {}
     for version in ("4.1", "2.2"):
-        out[version] = folder / f"plate-{version}.msh"
-        _plate(out[version], version)
+        out[version] = folder / f"{stem}-{version}.msh"
+        make(out[version], version)
     return out
+
+
+@pytest.fixture(scope="module")
+def plates(tmp_path_factory):
+    return _in_both_versions(tmp_path_factory, "plate", _plate)
 
 
 def _convert(path, divisions=2, scheme=None):
@@ -510,12 +515,7 @@ def _mixed_plate(path, version: str = "4.1", size: float = 0.15) -> None:
 
 @pytest.fixture(scope="module")
 def mixed_plates(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("mixed")
-    out = {}
-    for version in ("4.1", "2.2"):
-        out[version] = folder / f"mixed-{version}.msh"
-        _mixed_plate(out[version], version)
-    return out
+    return _in_both_versions(tmp_path_factory, "mixed", _mixed_plate)
 
 
 def _cell_counts(path) -> tuple[int, int]:

@@ -871,6 +871,22 @@ def _tangent_turn(bs: BoundarySample) -> np.ndarray:
     return turn
 
 
+def _disjoint_flips(cand: np.ndarray, t1: np.ndarray, t2: np.ndarray,
+                    quad: np.ndarray) -> np.ndarray:
+    """The flips of ``cand`` (K,) int, best first, that touch no triangle
+    (``t1``, ``t2`` (F,)) and no vertex (``quad`` (F, 4)) of a better one:
+    each triangle and each vertex in at most one flip, so that one round of
+    flips is the same in any order."""
+    take = np.ones(cand.size, dtype=bool)
+    for ids in (np.stack([t1[cand], t2[cand]], 1), quad[cand]):
+        flat = ids.ravel()
+        rank = np.repeat(np.arange(cand.size), ids.shape[1])
+        first = np.full(max(int(flat.max()) + 1, 1), cand.size)
+        np.minimum.at(first, flat, rank)
+        take &= (first[ids] == np.arange(cand.size)[:, None]).all(axis=1)
+    return cand[take]
+
+
 def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
                       turn: np.ndarray | None = None, passes: int = 8,
                       also: np.ndarray | None = None,
@@ -963,16 +979,7 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
         cand = np.flatnonzero(gain > 1e-9)
         if cand.size == 0:
             break
-        cand = cand[np.argsort(-gain[cand], kind="stable")]
-        # each triangle and each vertex in at most one flip: best gain wins
-        take = np.ones(cand.size, dtype=bool)
-        for ids in (np.stack([t1[cand], t2[cand]], 1), quad[cand]):
-            flat = ids.ravel()
-            rank = np.repeat(np.arange(cand.size), ids.shape[1])
-            first = np.full(max(int(flat.max()) + 1, 1), cand.size)
-            np.minimum.at(first, flat, rank)
-            take &= (first[ids] == np.arange(cand.size)[:, None]).all(axis=1)
-        chosen = cand[take]
+        chosen = _disjoint_flips(cand[np.argsort(-gain[cand], kind="stable")], t1, t2, quad)
         tri = tri.copy()
         tri[t1[chosen]] = new1[chosen]
         tri[t2[chosen]] = new2[chosen]
@@ -1438,16 +1445,8 @@ def _flip_for_angles(points: np.ndarray, tri: np.ndarray, angle: np.ndarray,
     cand = np.flatnonzero(ok)
     if cand.size == 0:
         return tri, 0
-    cand = cand[np.argsort(-(after - before)[cand], kind="stable")]
-    # each triangle and each vertex in at most one flip: the largest gain wins
-    take = np.ones(cand.size, dtype=bool)
-    for ids in (np.stack([t1[cand], t2[cand]], 1), quad[cand]):
-        flat = ids.ravel()
-        rank = np.repeat(np.arange(cand.size), ids.shape[1])
-        first = np.full(max(int(flat.max()) + 1, 1), cand.size)
-        np.minimum.at(first, flat, rank)
-        take &= (first[ids] == np.arange(cand.size)[:, None]).all(axis=1)
-    chosen = cand[take]
+    chosen = _disjoint_flips(cand[np.argsort(-(after - before)[cand], kind="stable")],
+                             t1, t2, quad)
     tri = tri.copy()
     tri[t1[chosen]] = new1[chosen]
     tri[t2[chosen]] = new2[chosen]
