@@ -236,8 +236,11 @@ def test_a_short_last_chunk_is_measured_like_a_full_one():
     quads = np.zeros((9, 4), dtype=np.int64)
     quads[8] = (0, 1, 0, 2)
     want = reference_metrics(pts, quads)
+    # the mis-strided result is off by whole degrees; a tolerance keeps this
+    # independent of the machine's SIMD and libm (arccos in chunk tails)
     for chunk in (1, 3, 8, 9):
         got = Q.metrics(pts, quads, chunk_size=chunk).as_dict()
         for name in Q.METRIC_NAMES:
-            assert np.array_equal(got[name], want[name]), (chunk, name)
-    assert Q.metrics(pts, quads, chunk_size=8).max_angle[-1] == 315.0
+            np.testing.assert_allclose(got[name], want[name], rtol=1e-12, atol=1e-12,
+                                       err_msg=f"{chunk} {name}")
+    assert abs(Q.metrics(pts, quads, chunk_size=8).max_angle[-1] - 315.0) <= 1e-9
