@@ -64,7 +64,7 @@ _RING_KEYS = ("n1", "n2", "n3", "N1", "N2", "N3", "N4", "layers", "divisions",
 
 #: File name endings of meshes (``quadmesh convert``'s input), never read as a case.
 MESH_SUFFIXES = (".msh", ".vtu", ".vtk", ".obj", ".ply", ".off", ".node", ".ele", ".stl",
-                 ".xdmf", ".xmf", ".inp", ".mesh", ".med", ".su2", ".csv")
+                 ".xdmf", ".xmf", ".inp", ".mesh", ".med", ".su2")
 
 
 def load_case(path: str | os.PathLike, *, size: float | None = None) -> Case:
