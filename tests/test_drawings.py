@@ -803,5 +803,8 @@ def test_random_ellipse_holes_mesh_at_their_n_on_the_curve(a, ratio, turn, dx):
     kappa = a / b ** 2
     assert gap.max() <= size ** 2 * kappa / 8
     chord = np.hypot(*(q - p).T)
-    bound = float((chord ** 3 * kappa / 12).sum())
+    # the chord error, plus what the nodes' own distance from the ellipse moves
+    # (they lie on each coarse edge's circle through three curve points)
+    off = np.maximum(gap[:p.shape[0]], gap[p.shape[0]:])
+    bound = float((chord ** 3 * kappa / 12).sum() + (chord * off).sum())
     assert abs(quad_area(mesh) - (8 - math.pi * a * b)) <= bound
