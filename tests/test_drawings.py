@@ -10,6 +10,7 @@ import tempfile
 import textwrap
 from pathlib import Path
 
+import meshio
 import numpy as np
 import pytest
 from click.testing import CliRunner
@@ -485,8 +486,6 @@ BAD_SVG = {
                       ["<polygon id='bow'>", "crosses itself", "(5, -5)"]),
     "duplicate": ('<rect id="a" width="10" height="10"/><rect id="b" width="10" height="10"/>',
                   ["<rect id='b'>", "duplicates <rect id='a'>"]),
-    "text": ('<rect width="10" height="10"/><text id="label" x="1" y="1">A</text>',
-             ["<text id='label'>", "not supported"]),
     "empty": ('<g id="nothing"/>', ["no paths or shapes"]),
     "outside": ('<rect id="a" width="10" height="10"/><circle id="far" cx="30" cy="5" r="1"/>',
                 ["<circle id='far'>", "outside the outer loop"]),
@@ -707,6 +706,30 @@ def test_annotation_is_left_out_with_one_warning(tmp_path):
                      f"DIMENSION 1, HATCH 1, MTEXT 1, POINT 1, TEXT 3"]
     assert "Error" not in result.stderr
 
+
+
+def test_svg_text_and_images_are_left_out_with_one_warning(tmp_path):
+    """A labelled SVG part meshes as the same part without its labels."""
+    shapes = '<rect id="plate" width="10" height="10"/><circle id="hole" cx="5" cy="5" r="2"/>'
+    notes = ('<text id="title" x="1" y="1">PLATE</text><text x="1" y="9">t = 2</text>'
+             '<image x="0" y="0" width="2" height="2" href="logo.png"/>')
+    meshes = []
+    for name, body in (("plain", shapes), ("labelled", shapes + notes)):
+        part = tmp_path / f"{name}.svg"
+        part.write_text(f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10">'
+                        f'{body}</svg>')
+        out = tmp_path / f"{name}.vtu"
+        result = invoke("build", part, "--size", "1", "-o", out)
+        assert result.exit_code == 0, result.stderr
+        left_out = [line for line in result.stderr.splitlines() if "left out" in line]
+        if name == "labelled":
+            assert left_out == [f"Warning: {part}: left out 3 annotation elements, "
+                                f"not geometry: <image> 1, <text> 2"]
+        else:
+            assert left_out == []
+        meshes.append(meshio.read(out))
+    assert np.array_equal(meshes[0].points, meshes[1].points)
+    assert np.array_equal(meshes[0].cells_dict["quad"], meshes[1].cells_dict["quad"])
 
 def test_a_block_that_inserts_itself_is_an_error(tmp_path):
     doc = ezdxf.new()

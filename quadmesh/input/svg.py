@@ -14,7 +14,9 @@ an elliptical arc an arc (centre, radii, rotation) through any transform.  So:
 - coordinates are the root's user units (the ``viewBox`` 's), with y negated
   (SVG's y points down), so the mesh is the drawing, not its mirror image;
 - an element's ``id`` names its boundary set (:func:`quadmesh.names.set_name`,
-  prefix ``id``); elements without one join only the automatic sets.
+  prefix ``id``); elements without one join only the automatic sets;
+- ``text`` and ``image`` elements annotate the drawing: they are left out,
+  with one warning counting them (as DXF's TEXT, MTEXT and DIMENSION are).
 """
 
 from __future__ import annotations
@@ -59,13 +61,13 @@ def read_svg(path, size: float, *, units: str | None = None,
     unit_mm = math.sqrt(abs(view.a * view.d - view.b * view.c)) * MM_PER_PX
     factor, note = _units(unit_mm, units, file)
     to_user = ~view
-    shapes, counts = [], {}
+    shapes, counts, ignored = [], {}, {}
     for element in svg.elements():
         if isinstance(element, (se.Text, se.Image)):
+            # labels and pictures annotate a drawing, as DXF's TEXT does
             tag = "text" if isinstance(element, se.Text) else "image"
-            raise DrawingError(f"<{tag}> elements are not supported; an outline is "
-                               f"made of path, rect, circle, ellipse, polygon, "
-                               f"polyline and line", _label(tag, element, counts))
+            ignored[tag] = ignored.get(tag, 0) + 1
+            continue
         if isinstance(element, se.Shape):
             tag = _tag(element)
             shapes.append((element, _label(tag, element, counts)))
@@ -88,7 +90,13 @@ def read_svg(path, size: float, *, units: str | None = None,
         p.start, p.end = p.start * factor, p.end * factor
         if p.center is not None:
             p.center, p.radius = p.center * factor, p.radius * factor
-    return build_domain(pieces, size, tolerance), [note]
+    notes = [note]
+    if ignored:
+        count = sum(ignored.values())
+        notes.append(f"{file}: left out {count} annotation element"
+                     f"{'' if count == 1 else 's'}, not geometry: "
+                     + ", ".join(f"<{k}> {ignored[k]}" for k in sorted(ignored)))
+    return build_domain(pieces, size, tolerance), notes
 
 
 def _units(unit_mm: float, units: str | None, file: str) -> tuple[float, str]:
