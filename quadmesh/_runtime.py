@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import time
+
 
 def prefer_small_pages() -> None:
     """Stop numpy asking the kernel for transparent huge pages on big arrays.
@@ -21,3 +24,20 @@ def prefer_small_pages() -> None:
         except ImportError:
             return
     _set_madvise_hugepage(False)
+
+
+def process_age() -> float | None:
+    """Seconds since this process was created (fork and exec, the interpreter's
+    start-up and every import included), or None where it cannot be read.
+
+    Linux gives the start in clock ticks since boot (``/proc/self/stat``,
+    field 22, usually 10 ms ticks), so the age is good to one tick.
+    """
+    try:
+        with open("/proc/self/stat", "rb") as stat:
+            fields = stat.read().rsplit(b")", 1)[1].split()
+        started = int(fields[19]) / os.sysconf("SC_CLK_TCK")
+        clock = getattr(time, "CLOCK_BOOTTIME", time.CLOCK_MONOTONIC)
+        return max(0.0, time.clock_gettime(clock) - started)
+    except (OSError, ValueError, IndexError, AttributeError):
+        return None

@@ -20,9 +20,14 @@ from click import UsageError
 from .input.model import SCHEMES
 from .input.case import load_case
 from .errors import QuadmeshError
-from ._runtime import prefer_small_pages
+from ._runtime import prefer_small_pages, process_age
 
 DEFAULT_MAX_QUADS = 200_000_000
+
+#: True when this process is the ``quadmesh`` command (:func:`run`), not a host
+#: calling :func:`main` (a test's CliRunner): only then is the process's age its
+#: start-up.
+_AS_COMMAND = False
 
 
 def _report_errors(func):
@@ -182,10 +187,13 @@ def _build_and_report(source, as_json: bool, *, quality_fields: bool, no_quality
 
     if quality_fields and no_quality:
         raise QuadmeshError("--quality-fields needs the metrics; drop --no-quality")
+    startup = process_age() if _AS_COMMAND else None
     result = pipeline(source, order=int(order), quality=not no_quality,
                       quality_fields=quality_fields, progress=_progress_bar,
                       on_warning=lambda message: _warn([message]), **options)
     summary = result.summary()
+    if startup is not None:     # what the user waited for before the pipeline ran
+        summary["seconds"] = {"startup": round(startup, 6), **summary["seconds"]}
     band = result.bandwidth
     if band is not None:
         click.echo(f"renumbered the nodes by reverse Cuthill-McKee: bandwidth "
@@ -533,3 +541,11 @@ def convert(mesh_file, outputs, divisions, element_type, msh_version, max_quads,
                       scheme=scheme, smooth=smooth, order=order, quad9=quad9,
                       renumber=renumber, max_quads=max_quads, outputs=outputs,
                       element_type=element_type, msh_version=msh_version, plot=plot_path)
+
+
+def run() -> None:
+    """The ``quadmesh`` executable (and ``python -m quadmesh``): :func:`main` as
+    the process's own command, so ``--json`` seconds begin with its start-up."""
+    global _AS_COMMAND
+    _AS_COMMAND = True
+    main(prog_name="quadmesh")

@@ -4,6 +4,7 @@ import json
 import os
 import shutil
 import subprocess
+import time
 import sys
 from pathlib import Path
 
@@ -135,6 +136,23 @@ def test_real_subprocess_of_the_installed_command(tmp_path):
     assert proc.stderr == f"Error: {bad}:1: divisions: must be even (each six-node " \
         "triangle spans two divisions), got 3\n"
 
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="start-up is read from /proc")
+def test_json_seconds_start_at_the_process_start(tmp_path):
+    """The command's phases begin with its start-up (interpreter, imports), so they
+    account for what the user waits for; they can never exceed the wall time the
+    caller sees (one 10 ms clock tick of slack: the start is read in ticks)."""
+    began = time.perf_counter()
+    proc = subprocess.run([*_installed_quadmesh(), "build", str(RING4), "-o",
+                           str(tmp_path / "m.vtu"), "--json"],
+                          capture_output=True, text=True, timeout=120)
+    wall = time.perf_counter() - began
+    assert proc.returncode == 0, proc.stderr
+    seconds = json.loads(proc.stdout)["seconds"]
+    assert list(seconds)[:2] == ["startup", "load"]
+    assert 0 < seconds["startup"] < wall
+    assert sum(seconds.values()) <= wall + 0.011
 
 def test_python_dash_m(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "quadmesh", "--version"],
