@@ -738,6 +738,53 @@ def _delaunay_without(points: np.ndarray, tri: np.ndarray, gone: np.ndarray):
     return np.concatenate([tri[~star], new])
 
 
+def _delaunay_with(points: np.ndarray, tri: np.ndarray, new: np.ndarray):
+    """The triangulation ``tri`` (T, 3) of ``points`` (V, 2) with the points
+    ``new`` (K,) int64 (indices into ``points``, in no triangle yet, each
+    inside the triangulated region) put in: (T', 3) int64, the kept
+    triangles ``tri[kept]`` first, and ``kept`` (T,) bool; or None where the
+    local re-triangulation does not tile its cavity (the caller then
+    triangulates afresh).
+
+    Bowyer-Watson, all points at once: the *cavity* is every triangle whose
+    circumcircle holds a new point (ties included); the rest keep an empty
+    circumcircle, and the Delaunay triangles of the cavity's vertices and the
+    new points that lie inside the cavity tile it.  Where ``tri`` is the
+    Delaunay triangulation this is the one of all points; where ``tri`` is
+    only the domain's part of it (the triangles outside the boundary were
+    dropped), the cavity stays inside the domain and its outline, boundary
+    edges included, is kept, so the boundary stays recovered.  Work follows
+    the cavities, not the mesh: one refinement round re-triangulates a few
+    percent of the points.
+    """
+    from scipy.spatial import cKDTree
+
+    if new.size == 0:
+        return tri, np.ones(tri.shape[0], dtype=bool)
+    centre, radius = _circumcentres(points, tri)
+    d, _ = cKDTree(points[new]).query(centre)
+    conflict = d < radius * (1 + 1e-9)
+    cavity = tri[conflict]
+    ring = np.unique(np.concatenate([cavity.ravel(), new]))
+    if ring.size < 3:
+        return None
+    loc = ring[_delaunay(points[ring])]
+    e = np.concatenate([cavity[:, [0, 1]], cavity[:, [1, 2]], cavity[:, [2, 0]]])
+    n = points.shape[0]
+    key = e[:, 0] * n + e[:, 1]
+    rim = e[~np.isin(key, e[:, 1] * n + e[:, 0])]
+    loc = loc[_even_odd(points[rim[:, 0]], points[rim[:, 1]], points[loc].mean(axis=1))]
+    # a tiling: the outline's edges all there (no new triangle crosses it),
+    # the same area, and every new point used
+    have = np.concatenate([loc[:, [0, 1]], loc[:, [1, 2]], loc[:, [2, 0]]])
+    area = _signed(points, cavity).sum()
+    if (not np.isin(rim[:, 0] * n + rim[:, 1], have[:, 0] * n + have[:, 1]).all()
+            or abs(_signed(points, loc).sum() - area) > 1e-9 * area
+            or not np.isin(new, loc).all()):
+        return None
+    return np.concatenate([tri[~conflict], loc]), ~conflict
+
+
 def _signed(points, tri) -> np.ndarray:
     a, b, c = points[tri[:, 0]], points[tri[:, 1]], points[tri[:, 2]]
     return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1])
@@ -935,20 +982,29 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
         uu, vv, a, b = u[i1], v[i1], opp[i1], opp[i2]
         t1, t2 = owner[i1], owner[i2]
         quad = np.stack([uu, b, vv, a], axis=1)
-        new1 = np.stack([uu, b, a], axis=1)
-        new2 = np.stack([b, vv, a], axis=1)
-        ok = (_signed(points, new1) > 0) & (_signed(points, new2) > 0)
-        ok &= np.degrees(np.minimum(_angles(points, new1).min(1),
-                                    _angles(points, new2).min(1))) >= min_angle
         dk = np.array([-1.0, 1.0, -1.0, 1.0])
         score0 = _corner_scores(theta[quad], k[quad])
         score1 = _corner_scores(theta[quad], k[quad] + dk)
         before, after = score0.min(axis=1), score1.min(axis=1)
+        # only a flip that raises the worst score, or keeps it with a
+        # boundary vertex in its quad (the token flips below), can be taken:
+        # the others' new triangles need no angles
+        on_b = quad < n_b
+        maybe = np.flatnonzero((after - before > 1e-9)
+                               | ((np.abs(after - before) <= 1e-9) & on_b.any(axis=1)))
+        uu, vv, a, b, t1, t2 = uu[maybe], vv[maybe], a[maybe], b[maybe], t1[maybe], t2[maybe]
+        quad, score0, score1, on_b = quad[maybe], score0[maybe], score1[maybe], on_b[maybe]
+        before, after = before[maybe], after[maybe]
+        new1 = np.stack([uu, b, a], axis=1)
+        new2 = np.stack([b, vv, a], axis=1)
+        new_angle = np.degrees(np.minimum(_angles(points, new1).min(1),
+                                          _angles(points, new2).min(1)))
+        ok = (_signed(points, new1) > 0) & (_signed(points, new2) > 0)
+        ok &= new_angle >= min_angle
         gain = np.where(ok, after - before, -1.0)
         # a flip that keeps the worst score but hands it from a boundary
         # vertex to an interior one is taken too (with a token gain): inside,
         # later flips can spread a surplus that no flip at the boundary can
-        on_b = quad < n_b
         level = before[:, None] + 1e-9
         inward = (np.abs(gain) <= 1e-9) & (on_b & (score0 <= level)).any(axis=1) \
             & ~(on_b & (score1 <= level)).any(axis=1)
@@ -956,12 +1012,12 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
         # then hand it inwards (three interior neighbours: a flip there has
         # two interior ends; next to a corner's lone triangle there is no such
         # flip)
-        uniq = np.unique(key)
+        uniq = ks[np.r_[True, ks[1:] != ks[:-1]]]           # (ks is sorted)
         ends = np.stack([uniq // n, uniq % n], axis=1)
         inner = np.zeros(n, dtype=np.int64)
         for x, y in ((0, 1), (1, 0)):
             sel = ends[:, y] >= n_b
-            np.add.at(inner, ends[sel, x], 1)
+            inner += np.bincount(ends[sel, x], minlength=n)
         gets = np.stack([quad[:, 1], quad[:, 3]], axis=1)            # b, a
         other = np.stack([quad[:, 3], quad[:, 1]], axis=1)
         heirs = (gets < n_b) & (score1[:, [1, 3]] <= level) \
@@ -971,9 +1027,7 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
         along = (np.abs(gain) <= 1e-9) & givers.any(axis=1) & heirs.any(axis=1) & settled \
             & ~(on_b[:, [1, 3]] & (score1[:, [1, 3]] <= level) & ~heirs).any(axis=1)
         # (neither may make a triangle worse than the refinement allows)
-        fine = np.degrees(np.minimum(_angles(points, new1).min(1),
-                                     _angles(points, new2).min(1))) >= max(HANDOVER_MIN_ANGLE,
-                                                                           min_angle)
+        fine = new_angle >= max(HANDOVER_MIN_ANGLE, min_angle)
         gain = np.where(ok & fine & along, 5e-7, gain)
         gain = np.where(ok & fine & inward, 1e-6, gain)
         cand = np.flatnonzero(gain > 1e-9)
@@ -1720,9 +1774,14 @@ class _Band:
         from scipy.spatial import cKDTree
 
         rounds = REFINE_ROUNDS if self.field is None else GRADED_REFINE_ROUNDS
+        # triangles (of self.tri) found good and unchanged since: a triangle's
+        # badness is its own (its corners, the field), so each round looks
+        # only at the triangles the last one made
+        good = np.zeros(self.tri.shape[0], dtype=bool)
         for _ in range(rounds):
             pts = self.points()
-            tri = self.tri[self._band_triangles()]
+            look = np.flatnonzero(self._band_triangles() & ~good)
+            tri = self.tri[look]
             ang = np.degrees(_angles(pts, tri).min(axis=1))
             centre, radius = _circumcentres(pts, tri)
             if self.field is None:
@@ -1732,6 +1791,7 @@ class _Band:
             # (the thin triangles inside an apex are as good as it allows)
             sharp = (ang < MIN_ANGLE) & ~self.apexes.protected(self.bs, pts, tri)
             bad = sharp | (radius > 0.8 * bound)
+            good[look[~bad]] = True
             if not bad.any():
                 return
             if self.field is not None:
@@ -1765,9 +1825,34 @@ class _Band:
                 self._split(split)
             if c.shape[0] == 0 and split.size == 0:
                 return
+            n_old = self.bs.points.shape[0] + self.band.shape[0]
             self.band = np.concatenate([self.band, c])
             self.movable = np.concatenate([self.movable, np.ones(c.shape[0], dtype=bool)])
-            self.conform()
+            # without a boundary split the new points go into the present
+            # triangulation (its boundary edges stay); else afresh
+            kept = None if split.size else self._insert(n_old, c.shape[0])
+            if kept is None:
+                self.conform()
+                good = np.zeros(self.tri.shape[0], dtype=bool)
+            else:
+                good = np.concatenate([good[kept],
+                                       np.zeros(self.tri.shape[0] - int(kept.sum()), dtype=bool)])
+
+    def _insert(self, start: int, count: int) -> np.ndarray | None:
+        """Put the band's last ``count`` points (point ids from ``start``)
+        into ``self.tri`` by :func:`_delaunay_with`; returns which of the old
+        triangles (T,) bool are kept, first and in order, or None where it
+        cannot (``self.tri`` is then unchanged)."""
+        pts = self.points()
+        if pts.shape[0] > self.max_points:
+            raise self._runaway(self.bs, "needs ever more points")
+        self.work += count
+        tri = np.where(self.tri >= start, self.tri + count, self.tri)
+        got = _delaunay_with(pts, tri, np.arange(start, start + count))
+        if got is None:
+            return None
+        self.tri, kept = got
+        return kept
 
     def unload(self) -> None:
         """Drop a band point beside each boundary point that carries too many
