@@ -960,18 +960,26 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
     if also is not None:                # (V,) bool: more vertices to flip at
         ring |= also
     near = np.flatnonzero(ring[tri].any(axis=1))
+    look = near
     for _ in range(passes):
-        ang = _angles(points, tri[near])
+        # (the triangles at boundary points, all in near: their angles and
+        # edges give each boundary point's angle and interior neighbours)
+        at_b = near[(tri[near] < n_b).any(axis=1)]
+        ang = _angles(points, tri[at_b])
         theta = np.full(n, 2 * np.pi)
         theta[:n_b] = 0.0 if turn is None else turn
-        bmask = tri[near] < n_b
-        np.add.at(theta, tri[near][bmask], ang[bmask])
-        # interior edges among the triangles near the boundary
-        t_loc = tri[near]
+        bmask = tri[at_b] < n_b
+        np.add.at(theta, tri[at_b][bmask], ang[bmask])
+        # interior edges among the triangles near the boundary (after the
+        # first pass only those within a ring of the last pass's candidate
+        # flips: an edge elsewhere has its triangles and its four vertices'
+        # counts and angles unchanged, so its gain too, and it was no
+        # candidate)
+        t_loc = tri[look]
         u = t_loc.ravel()
         v = np.roll(t_loc, -1, axis=1).ravel()
         opp = np.roll(t_loc, -2, axis=1).ravel()
-        owner = np.repeat(near, 3)
+        owner = np.repeat(look, 3)
         key = np.minimum(u, v).astype(np.int64) * n + np.maximum(u, v)
         order = np.argsort(key, kind="stable")
         ks = key[order]
@@ -1012,7 +1020,10 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
         # then hand it inwards (three interior neighbours: a flip there has
         # two interior ends; next to a corner's lone triangle there is no such
         # flip)
-        uniq = ks[np.r_[True, ks[1:] != ks[:-1]]]           # (ks is sorted)
+        t_b = tri[at_b]
+        kb = np.sort(np.minimum(t_b, np.roll(t_b, -1, axis=1)).astype(np.int64).ravel() * n
+                     + np.maximum(t_b, np.roll(t_b, -1, axis=1)).ravel())
+        uniq = kb[np.r_[True, kb[1:] != kb[:-1]]]
         ends = np.stack([uniq // n, uniq % n], axis=1)
         inner = np.zeros(n, dtype=np.int64)
         for x, y in ((0, 1), (1, 0)):
@@ -1038,6 +1049,12 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
         tri[t1[chosen]] = new1[chosen]
         tri[t2[chosen]] = new2[chosen]
         np.add.at(k, quad[chosen].ravel(), np.tile(dk, chosen.size))
+        # (all candidates: one not chosen, held back by a better one that
+        # was itself held back, is one again)
+        hit = np.zeros(n, dtype=bool)
+        hit[quad[cand].ravel()] = True
+        hit[tri[near][hit[tri[near]].any(axis=1)].ravel()] = True
+        look = near[hit[tri[near]].any(axis=1)]
     return tri
 
 
