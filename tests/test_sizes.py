@@ -286,3 +286,106 @@ def test_random_graded_cases_give_valid_meshes(x, y, ratio, grow, kind):
     sj = metrics(smoothed.points, smoothed.quads).scaled_jacobian
     assert sj.min() > 0.5
     assert abs(np.abs(domain_from_data(SQUARE_HOLE, size).area()) - 0.75) < 1e-12
+
+
+# --------------------------------------------------------------------------
+# the triangulator's speed parts: points put into the present triangulation
+
+
+def _vertex_sets(tri) -> set:
+    return set(map(tuple, np.sort(tri, axis=1).tolist()))
+
+
+@settings(max_examples=25, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 2**32 - 1), count=st.integers(1, 80),
+       spread=st.sampled_from([0.02, 0.1, 0.4]))
+def test_points_put_into_a_delaunay_triangulation_give_the_fresh_one(seed, count, spread):
+    """:func:`_delaunay_with` (the refinement's insertion of a round's points
+    by re-triangulating their cavities) gives the Delaunay triangulation of
+    all points (random points: no four cocircular), clustered new points
+    (one cavity) or spread ones (many) alike; the kept triangles come first,
+    in order."""
+    from quadmesh.input.triangulate import _delaunay, _delaunay_with
+
+    rng = np.random.default_rng(seed)
+    old = np.concatenate([[[0, 0], [1, 0], [1, 1], [0, 1]], rng.uniform(0, 1, (300, 2))])
+    new = rng.uniform(0.5 - spread, 0.5 + spread, (count, 2))
+    pts = np.concatenate([old, new])
+    tri = _delaunay(old)
+    got = _delaunay_with(pts, tri, np.arange(old.shape[0], pts.shape[0]))
+    assert got is not None
+    out, kept = got
+    assert _vertex_sets(out) == _vertex_sets(_delaunay(pts)) and out.shape[0] == len(_vertex_sets(out))
+    assert np.array_equal(out[:int(kept.sum())], tri[kept])
+    # and it reads only the cavities: most triangles are kept as they were
+    assert kept.sum() >= tri.shape[0] - 12 * count
+
+
+@settings(max_examples=15, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 2**32 - 1), count=st.integers(1, 40))
+def test_points_put_into_a_domain_triangulation_keep_it_conforming(seed, count):
+    """Into the domain's part of a triangulation (the triangles outside the
+    outline dropped) the new points go without losing a boundary edge: the
+    result tiles the domain (counter-clockwise, the same area, each interior
+    edge in two triangles, each boundary edge in one), or is None (the
+    caller triangulates afresh)."""
+    from quadmesh.input.outline import sample_boundary
+    from quadmesh.input.triangulate import (_delaunay, _delaunay_with, _inside_triangles,
+                                            _signed, boundary_distance, inside)
+
+    domain = domain_from_data(SQUARE_HOLE, 0.05)
+    bs = sample_boundary(domain, 0.05)
+    rng = np.random.default_rng(seed)
+    cand = rng.uniform(0, 1, (4000, 2))
+    dist, local = boundary_distance(bs, cand)
+    cand = cand[inside(bs, cand) & (dist > 0.3 * local)]
+    old, new = cand[:150], cand[150:150 + count]
+    pts = np.concatenate([bs.points, old, new])
+    n_old = bs.points.shape[0] + old.shape[0]
+    tri = _inside_triangles(bs, pts[:n_old], _delaunay(pts[:n_old]))
+    got = _delaunay_with(pts, tri, np.arange(n_old, pts.shape[0]))
+    if got is None:
+        return
+    out = got[0]
+    assert (_signed(pts, out) > 0).all()
+    assert abs(_signed(pts, out).sum() - _signed(pts, tri).sum()) < 1e-12
+    assert abs(_signed(pts, out).sum() - 0.75) < 1e-12
+    assert set(np.unique(out)) == set(range(pts.shape[0]))
+    e = np.concatenate([out[:, [0, 1]], out[:, [1, 2]], out[:, [2, 0]]])
+    n = pts.shape[0]
+    key = e[:, 0] * n + e[:, 1]
+    assert np.unique(key).size == key.size                  # no edge twice one way
+    twin = np.isin(key, e[:, 1] * n + e[:, 0])
+    wall = bs.edges[:, 0] * n + bs.edges[:, 1]
+    assert set(key[~twin]) == set(wall)                     # the rim is the boundary
+
+
+@settings(max_examples=10, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(x=st.floats(0.05, 0.95), y=st.floats(0.05, 0.95),
+       ratio=st.sampled_from([4.0, 10.0, 20.0]), grow=st.sampled_from([1.1, 1.2, 1.5]),
+       kind=st.sampled_from(["point", "hole"]))
+def test_random_graded_coarse_triangulations_are_valid_and_follow_the_field(
+        x, y, ratio, grow, kind):
+    """The graded coarse triangulation (refinement by insertion into the
+    present triangulation, corner flips by rings) ends, tiles the domain,
+    keeps every angle at 30 degrees or more (the square hole has no corner
+    below 60) and follows the field within the refinement's bounds."""
+    size = 0.04
+    entry = {"near": [x, y]} if kind == "point" else {"near": "hole-1"}
+    entry.update(size=size / ratio, grow=grow)
+    case = case_from_data({"domain": SQUARE_HOLE, "size": size, "sizes": [entry]})
+    topo, xy = _coarse(case)
+    u, w = xy[:, 1] - xy[:, 0], xy[:, 2] - xy[:, 0]
+    area = 0.5 * (u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0])
+    assert (area > 0).all() and abs(area.sum() - 0.75) < 1e-9
+    tri = topo.corners[:, :3]
+    e = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
+    k = np.sort(e, axis=1)
+    _, count = np.unique(k[:, 0] * topo.vertex_xy.shape[0] + k[:, 1], return_counts=True)
+    assert count.max() == 2                                 # a manifold
+    assert _angles_deg(xy).min() >= 30.0
+    field = case.domain.sizes.coarse(case.divisions)
+    length = np.hypot(*(np.roll(xy, -1, axis=1) - xy).transpose(2, 0, 1)).mean(axis=1)
+    r = length / field(xy.mean(axis=1))
+    assert np.percentile(r, 95) < 1.5 and np.median(r) > 0.5
