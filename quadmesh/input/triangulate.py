@@ -19,7 +19,11 @@ module seeds the interior with the equilateral lattice itself:
    or oversized triangle (a boundary edge whose diametral circle would hold
    it is split instead), then a few rounds of Laplacian smoothing of the
    points near the boundary, each followed by a fresh Delaunay
-   triangulation;
+   triangulation.  A refinement round without a boundary split puts its
+   points into the present triangulation (their cavities re-triangulated,
+   :func:`_delaunay_with`) and looks only at the triangles the last round
+   made: a graded mesh's refinement takes 30-50 rounds of a few points
+   each, a wave that crosses the graded zone one layer a round;
 5. drop the triangles outside the domain;
 6. flip edges at boundary vertices that carry too many triangles for their
    angle (each triangle there becomes a quad corner sharing that angle) and
