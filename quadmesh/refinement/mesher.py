@@ -158,20 +158,28 @@ def refine(topo: Topology, *, max_quads: int | None = None,
 
     interior, centroids, patch_quads = patch_counts(topo, scheme)
     kernel = scheme_kernel(scheme)
-    # node and quad numbers in the outputs' index dtype (int32 up to 2^31):
-    # these tables are alive, next to the topology, while the outputs fill
-    edge_start = _exclusive_cumsum(topo.edge_divisions - 1, n_v, index)
-    block_start = _exclusive_cumsum(interior + centroids, n_v + size.edge_nodes, index)
-    quad_start = _exclusive_cumsum(patch_quads, dtype=np.int32 if size.quads < 2**31
-                                   else np.int64)
+    quad_dtype = np.int32 if size.quads < 2**31 else np.int64
+    # every patch one six-node triangle (a converted mesh at n = 2)?
+    split = scheme == "paper" and _split_triangles(topo)
+    if split:
+        quad_start = np.arange(0, size.quads, 3, dtype=quad_dtype)
+    else:
+        # node and quad numbers in the outputs' index dtype (int32 up to 2^31):
+        # these tables are alive, next to the topology, while the outputs fill
+        edge_start = _exclusive_cumsum(topo.edge_divisions - 1, n_v, index)
+        block_start = _exclusive_cumsum(interior + centroids, n_v + size.edge_nodes, index)
+        quad_start = _exclusive_cumsum(patch_quads, dtype=quad_dtype)
 
     points = np.empty((size.nodes, 2), dtype=np.float64)
     points[:n_v] = topo.vertex_xy
-    _edge_nodes(topo, edge_start, points)
     quads = np.empty((size.quads, 4), dtype=index)
     patch = np.empty(size.quads, dtype=np.int32)
+    if split:
+        _fill_split(topo, points, quads, patch)
+    else:
+        _edge_nodes(topo, edge_start, points)
 
-    for n_s, l_s, members in _shape_groups(n, L):      # one pass per patch shape
+    for n_s, l_s, members in [] if split else _shape_groups(n, L):  # one pass per shape
         kern = kernel(n_s, l_s)
         # consecutive patches write straight into the outputs: only their
         # boundary tables are temporaries; others assemble first, then scatter
@@ -241,6 +249,13 @@ def _exact_patches(topo: Topology, quad_start: np.ndarray, patch_quads: np.ndarr
         # N4 = N3 (the centroid is placed from N3, the last quad reads N4)
         if np.array_equal(topo.corners[:, 2], topo.corners[:, 3]):
             triangles = topo.corners[:, :3]
+            # each quad its own representative, of weight 1 (no gathers)
+            m = 3 * triangles.shape[0]
+            return ExactPatches(representatives=np.arange(m, dtype=np.int64),
+                                weights=np.broadcast_to(np.int64(1), (m,)),
+                                rest=np.zeros((0, 2), dtype=np.int64),
+                                points_ref=weakref.ref(points), quads_ref=weakref.ref(quads),
+                                triangles=triangles)
     ids = np.flatnonzero(exact)
     start = quad_start.astype(np.int64)
     stop = start + patch_quads.astype(np.int64)
@@ -310,6 +325,75 @@ def split_nodes(z: np.ndarray, triangles: np.ndarray) -> np.ndarray:
         np.multiply(mid, 0.5, out=mid)
         np.add(mid, lo, out=mid)
     return out
+
+
+#: Patches per chunk of :func:`_fill_split` (its tables stay in cache).
+SPLIT_CHUNK = 1 << 14
+
+
+def _split_triangles(topo: Topology) -> bool:
+    """Whether every patch of ``topo`` is a triangle at ``n = 2`` (its
+    corners ``n1, n2, n3, n3``): one six-node triangle, split into 3 quads."""
+    n, L = topo.divisions, topo.layers
+    if not n.size:
+        return False
+    if n.strides == (0,) and L.strides == (0,):        # one shape (broadcasts)
+        if not (int(n[0]) == 2 and int(L[0]) == 2):
+            return False
+    elif not ((n == 2).all() and (L == 2).all()):
+        return False
+    return bool(np.array_equal(topo.corners[:, 2], topo.corners[:, 3]))
+
+
+def _fill_split(topo: Topology, points: np.ndarray, quads: np.ndarray,
+                patch: np.ndarray) -> None:
+    """:func:`refine`'s nodes and quads when every patch is a triangle at
+    ``n = 2`` (:func:`_split_triangles`), straight into the outputs.
+
+    The same numbers and the same arithmetic as the general path (the
+    tests compare them bit for bit): edge ``e``'s midpoint is node
+    ``V + e``, ``a + (b - a) * 0.5`` per coordinate from its low id ``a``
+    (:func:`_edge_nodes` at ``d = 2``); patch ``p``'s centroid is node
+    ``V + E + p``, ``(N1 + N2 + N3) * (1 / 3)`` in complex arithmetic
+    (:func:`quadmesh.refinement.lattice._place_rows`); its quads are
+    ``3 p .. 3 p + 2``, :func:`split_quads`'s rows of the corners, the
+    midpoints of sides ``N1 N2``, ``N2 N3``, ``N3 N1`` and the centroid.
+    Each quad entry is one column copy a chunk of patches at a time: no
+    boundary table and no scatter.
+    """
+    n_v, n_e, n_p = topo.vertex_ids.size, topo.edges.shape[0], topo.corners.shape[0]
+    z = points[:n_v].view(np.complex128).ravel()            # the corners, x + iy
+    # edge midpoints, from the low id, one (2 k,) real pass per operation
+    mids = points[n_v:n_v + n_e].reshape(-1)
+    edges = topo.edges
+    for lo in range(0, n_e, 4 * SPLIT_CHUNK):
+        ends = edges[lo:lo + 4 * SPLIT_CHUNK]
+        a = z.take(ends[:, 0]).view(np.float64)
+        out = mids[2 * lo:2 * (lo + ends.shape[0])]
+        np.subtract(z.take(ends[:, 1]).view(np.float64), a, out=out)
+        np.multiply(out, 0.5, out=out)
+        np.add(out, a, out=out)
+    # centroids, and the quads as 12 columns of each patch's 7 nodes
+    centroids = points[n_v + n_e:n_v + n_e + n_p].view(np.complex128).ravel()
+    roles = split_quads().ravel().tolist()
+    flat = quads.reshape(n_p, 12)
+    corners, sides = topo.corners, topo.patch_edges
+    index = quads.dtype
+    first_own = n_v + n_e
+    for lo in range(0, n_p, SPLIT_CHUNK):
+        hi = min(n_p, lo + SPLIT_CHUNK)
+        c = corners[lo:hi]
+        np.add(z.take(c[:, 0]), z.take(c[:, 1]), out=centroids[lo:hi])
+        centroids[lo:hi] += z.take(c[:, 3])
+        np.multiply(centroids[lo:hi], 1.0 / 3.0, out=centroids[lo:hi])
+        s = sides[lo:hi]
+        nodes = (c[:, 0], c[:, 1], c[:, 2], s[:, 0] + index.type(n_v),
+                 s[:, 1] + index.type(n_v), s[:, 3] + index.type(n_v),
+                 np.arange(first_own + lo, first_own + hi, dtype=index))
+        d = flat[lo:hi]
+        for e, r in enumerate(roles):
+            d[:, e] = nodes[r]
+    patch.reshape(n_p, 3)[:] = np.arange(n_p, dtype=patch.dtype)[:, None]
 
 
 def _shape_groups(n: np.ndarray, L: np.ndarray):

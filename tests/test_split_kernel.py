@@ -1,0 +1,127 @@
+"""refine's n = 2 triangle kernel (mesher._fill_split) against the general path.
+
+When every patch is a triangle at n = 2 (a converted mesh's default),
+refine fills the outputs with one column copy per quad entry instead of the
+general group fill; the mesh must be the general path's bit for bit: the
+same node numbering, coordinates (to the last bit: the same arithmetic),
+quads, patch array, sets and exact patches.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from quadmesh import coarse_topology, load_case
+from quadmesh.refinement import mesher
+
+CASES = Path(__file__).resolve().parent.parent / "cases"
+PROPERTY = settings(max_examples=80, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+
+
+def _both(topo, scheme="paper"):
+    """(split kernel's mesh, general path's mesh) of ``topo``."""
+    fast = mesher.refine(topo, scheme=scheme)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(mesher, "_split_triangles", lambda t: False)
+        slow = mesher.refine(topo, scheme=scheme)
+    return fast, slow
+
+
+def assert_identical(fast, slow) -> None:
+    for name in ("points", "quads", "patch"):
+        a, b = getattr(fast, name), getattr(slow, name)
+        assert a.dtype == b.dtype and a.shape == b.shape, name
+        assert np.array_equal(a.view(np.uint8), b.view(np.uint8)), name   # every bit
+    assert fast.boundary_sets.keys() == slow.boundary_sets.keys()
+    for key in slow.boundary_sets:
+        assert np.array_equal(fast.boundary_sets[key], slow.boundary_sets[key]), key
+    assert fast.node_sets.keys() == slow.node_sets.keys()
+    assert (fast.region is None) == (slow.region is None)
+    if slow.region is not None:
+        assert np.array_equal(fast.region, slow.region)
+    ef, es = fast.exact, slow.exact
+    assert (ef is None) == (es is None)
+    if es is None:                               # curved sides: no exact patches
+        return
+    assert np.array_equal(ef.representatives, es.representatives)
+    assert np.array_equal(ef.weights, es.weights) and np.array_equal(ef.rest, es.rest)
+    assert np.array_equal(ef.triangles, es.triangles)
+
+
+@st.composite
+def triangle_meshes(draw):
+    """A Delaunay triangulation of random points, scaled and moved, point
+    ids shuffled (midpoints from either end), corners rotated, triangles in
+    any order, some with a region each."""
+    from scipy.spatial import Delaunay
+    from quadmesh.input.convert import ImportedMesh
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    k = draw(st.integers(4, 150))
+    pts = rng.random((k, 2)) * draw(st.floats(1e-3, 1e4)) + np.array(
+        [draw(st.floats(-1e3, 1e3)), draw(st.floats(-1e3, 1e3))])
+    tri = Delaunay(pts).simplices.astype(np.int64)
+    a = pts[tri]
+    cross = ((a[:, 1, 0] - a[:, 0, 0]) * (a[:, 2, 1] - a[:, 0, 1])
+             - (a[:, 1, 1] - a[:, 0, 1]) * (a[:, 2, 0] - a[:, 0, 0]))
+    tri[cross < 0] = tri[cross < 0][:, [0, 2, 1]]
+    tri = tri[np.abs(cross) > 1e-9 * np.abs(cross).max()]
+    tri = np.take_along_axis(tri, (np.arange(3) + rng.integers(0, 3, (tri.shape[0], 1))) % 3,
+                             axis=1)[rng.permutation(tri.shape[0])]
+    used = np.unique(tri)
+    renumber = np.full(k, -1)
+    renumber[used] = rng.permutation(used.size)
+    points = np.empty((used.size, 2))
+    points[renumber[used]] = pts[used]
+    ids = np.arange(1, used.size + 1)
+    regions = {}
+    if draw(st.booleans()):
+        regions = {"regions": ("left", "right"),
+                   "triangle_region": (points[renumber[tri]][:, :, 0].mean(axis=1)
+                                       > np.median(points[:, 0])).astype(np.int32)}
+    return ImportedMesh(file="random.msh", name="random", point_ids=ids, point_xy=points,
+                        triangles=ids[renumber[tri]], **regions)
+
+
+@PROPERTY
+@given(triangle_meshes())
+def test_split_kernel_is_the_general_path_on_random_meshes(imported):
+    from quadmesh.errors import QuadmeshError
+    from quadmesh.topology.convert import mesh_topology
+    try:
+        topo = mesh_topology(imported.case())
+    except QuadmeshError:                     # e.g. a sliver the topology refuses
+        return
+    assert mesher._split_triangles(topo)
+    fast, slow = _both(topo)
+    assert_identical(fast, slow)
+
+
+FAN_CASES = [p for p in sorted(CASES.glob("*.yaml"))
+             if all(e.kind == "fan" for e in load_case(p).entries)]
+
+
+@pytest.mark.parametrize("path", FAN_CASES, ids=lambda p: p.stem)
+def test_split_kernel_on_fan_cases(path):
+    topo = coarse_topology(load_case(path).with_divisions(2))
+    assert mesher._split_triangles(topo) == bool((topo.divisions == 2).all())
+    fast, slow = _both(topo)
+    assert_identical(fast, slow)
+
+
+def test_split_kernel_only_for_triangles_at_two_divisions():
+    ring = [p for p in sorted(CASES.glob("*.yaml"))
+            if any(e.kind == "ring" for e in load_case(p).entries)][0]
+    assert not mesher._split_triangles(coarse_topology(load_case(ring)))
+    fan = FAN_CASES[0]
+    assert not mesher._split_triangles(coarse_topology(load_case(fan).with_divisions(4)))
+    topo = coarse_topology(load_case(fan).with_divisions(2))
+    assert mesher._split_triangles(topo)
+    # the blocks scheme meshes the same triangles otherwise
+    blocks = mesher.refine(topo, scheme="blocks")
+    assert blocks.n_quads == 3 * topo.n_patches and blocks.exact is None
