@@ -819,6 +819,12 @@ def histogram_text(
 #: 1.15 s with 2**13, 1.22 s with 2**14, 1.32 s with 2**12, 2.6 s with 2**10.
 SUMMARY_CHUNK_SIZE = 1 << 13
 
+#: Quads per chunk of the split path (:func:`_split_part`), whose chunks
+#: cost less memory traffic a quad (no gathers of 12 nodes): there the
+#: per-chunk calls weigh more.  Measured on 3.4M quads (CPU, min of 3, one
+#: process): 0.34-0.35 s with 2**13, 0.31 s with 2**14, 0.33 s with 1.5 * 2**14.
+SPLIT_CHUNK_SIZE = 1 << 14
+
 # Corner-angle keys within this of the best are evaluated exactly where the
 # key is ill-conditioned (see _AngleExtreme).
 _KEY_SLACK = 1e-12
@@ -1166,7 +1172,7 @@ def summary_path(mesh) -> str:
 
 
 def summary_of_mesh(mesh, *, poor_threshold: float = 0.2,
-                    chunk_size: int = SUMMARY_CHUNK_SIZE) -> dict:
+                    chunk_size: int | None = None) -> dict:
     """``summary(metrics(mesh.points, mesh.quads))`` of a :class:`QuadMesh`,
     using what refine knows.
 
@@ -1184,9 +1190,13 @@ def summary_of_mesh(mesh, *, poor_threshold: float = 0.2,
     mesh) takes the fused pass's arithmetic on its quads, their nodes
     recomputed bit for bit from the triangles' corners (3 gathers of P
     points, not 12 of 3 P): the same values as :func:`summary_of` but the
-    mean's last bits.  Which path ran: :func:`summary_path`.
+    mean's last bits.  Which path ran: :func:`summary_path`.  ``chunk_size``
+    (quads per chunk) defaults to :data:`SPLIT_CHUNK_SIZE` on the split
+    path, :data:`SUMMARY_CHUNK_SIZE` on the others.
     """
     path = summary_path(mesh)
+    if chunk_size is None:
+        chunk_size = SPLIT_CHUNK_SIZE if path == "split" else SUMMARY_CHUNK_SIZE
     if path == "fused":
         return summary_of(mesh.points, mesh.quads, poor_threshold=poor_threshold,
                           chunk_size=chunk_size)
