@@ -125,3 +125,43 @@ def test_split_kernel_only_for_triangles_at_two_divisions():
     # the blocks scheme meshes the same triangles otherwise
     blocks = mesher.refine(topo, scheme="blocks")
     assert blocks.n_quads == 3 * topo.n_patches and blocks.exact is None
+
+
+# --------------------------------------------------------------------------- #
+# the topology's edge sort: keys with direction and payload packed, or argsorted
+# --------------------------------------------------------------------------- #
+
+BAD = Path(__file__).resolve().parent / "bad_cases"
+
+
+@PROPERTY
+@given(triangle_meshes())
+def test_packed_and_argsorted_edge_keys_give_one_topology(imported):
+    from quadmesh.errors import QuadmeshError
+    from quadmesh.topology import checks
+    from quadmesh.topology.convert import mesh_topology
+    try:
+        packed = mesh_topology(imported.case())
+    except QuadmeshError:
+        return
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(checks, "PACKED_KEY_BITS", 0)
+        sorted_ = mesh_topology(imported.case())
+    for name in ("edges", "edge_divisions", "patch_edges", "patch_edge_forward",
+                 "boundary_edges", "boundary_loop", "boundary_sides"):
+        a, b = getattr(packed, name), getattr(sorted_, name)
+        assert a.dtype == b.dtype and np.array_equal(a, b), name
+
+
+@pytest.mark.parametrize("name", ["same-side-of-edge", "edge-in-three-patches"])
+@pytest.mark.parametrize("bits", [64, 0])
+def test_edge_errors_on_both_key_paths(name, bits):
+    from quadmesh.errors import CaseError
+    from quadmesh.topology import checks
+    case = load_case(BAD / f"{name}.yaml")
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(checks, "PACKED_KEY_BITS", bits)
+        with pytest.raises(CaseError) as info:
+            coarse_topology(case)
+    want = "same side of edge (1, 2)" if name == "same-side-of-edge" else "is used by 3 patches"
+    assert want in str(info.value)

@@ -30,6 +30,11 @@ PAIR_CHUNK = 1 << 20
 #: Sorted edge keys made per pass in ``unique_edges`` (bounds memory).
 KEY_CHUNK = 1 << 20
 
+#: ``unique_edges`` sorts the side keys with their direction and payload
+#: packed in when all fit in this many bits (an unsigned 64-bit key), else
+#: argsorts the keys alone (the tests lower it to check that path).
+PACKED_KEY_BITS = 64
+
 
 class _Checker:
     """The validation steps, sharing the case for error locations."""
@@ -266,6 +271,8 @@ class _Checker:
             rows.append(None if real.all() else np.flatnonzero(real))
         offset = np.cumsum([0] + [n_p if r is None else r.size for r in rows])
         keys = np.empty(int(offset[-1]), dtype=np.int64)
+        side_bits = max(1, int(4 * n_p - 1).bit_length())
+        packed = 2 * bits + 1 + side_bits <= PACKED_KEY_BITS
         small = _index_dtype(4 * n_p)
         side = np.empty(keys.size, dtype=small)          # 4 p + k of each key
         forward = np.empty((n_p, 4), dtype=bool)
@@ -289,21 +296,31 @@ class _Checker:
             np.minimum(a, b, out=key)
             key <<= bits
             key |= np.maximum(a, b)
+            if packed:                               # then the side's direction
+                key <<= 1
+                key |= np.greater(a, b)
         # Structured generators number the sides in long increasing runs,
         # which timsort (kind="stable") merges in near-linear time; other
         # orders sort faster with numpy's default (SIMD) sort.
         descents = np.count_nonzero(keys[1:] < keys[:-1])
         kind = "stable" if descents < keys.size >> 10 else None
-        side_bits = max(1, int(4 * n_p - 1).bit_length())
-        if 2 * bits + side_bits <= 63:
-            # The payload fits under the key (up to ~2M triangles): sort the
-            # keys themselves, which numpy's SIMD sort does ~6x faster than
-            # it argsorts them, and no order to gather through.
-            keys <<= side_bits
-            keys |= side
-            keys.sort(kind=kind)
-            np.bitwise_and(keys, (1 << side_bits) - 1, out=side, casting="unsafe")
-            keys >>= side_bits
+        same_direction = False
+        if packed:
+            # The direction and the payload fit under the key (up to ~2M
+            # triangles; unsigned, all 64 bits): sort the keys themselves,
+            # which numpy's SIMD sort does ~6x faster than it argsorts them,
+            # and no order to gather through.  An edge's forward side comes
+            # first; two sides of one direction are neighbours.
+            packed_keys = keys.view(np.uint64)
+            packed_keys <<= side_bits
+            np.bitwise_or(packed_keys, side, out=packed_keys, dtype=np.uint64,
+                          casting="unsafe")
+            packed_keys.sort(kind=kind)
+            np.bitwise_and(packed_keys, (1 << side_bits) - 1, out=side, casting="unsafe")
+            packed_keys >>= side_bits
+            same_direction = bool((packed_keys[1:] == packed_keys[:-1]).any())
+            packed_keys >>= 1
+            del packed_keys
             order = None
         else:
             order = np.argsort(keys, kind=kind)
@@ -359,15 +376,16 @@ class _Checker:
         flat[first] = index
         flat[last] = index
         del index
-        flat_forward = forward.ravel()
-        same_side = shared & (flat_forward[first] == flat_forward[last])
-        bad = np.flatnonzero(same_side)
-        if bad.size:
+        if packed and not same_direction:           # no edge on one side twice
+            bad = ()
+        else:
+            flat_forward = forward.ravel()
+            bad = np.flatnonzero(shared & (flat_forward[first] == flat_forward[last]))
+        if len(bad):
             e = int(bad[0])
             p, q = int(first[e] >> 2), int(last[e] >> 2)
             raise self.error_at(q, f"{self.label(p)} and {self.label(q)} lie on the "
                                    f"same side of edge {edge_name(e)} (they overlap)")
-        del same_side
         first_div = self.side_divisions(first)
         if self.uniform is None or self.uniform[0] != self.uniform[1]:
             # (one count for every real side cannot mismatch)
