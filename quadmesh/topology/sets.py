@@ -284,20 +284,21 @@ def _case_boundary(topo, named, rank: np.ndarray) -> np.ndarray:
     lo, hi = ends.min(axis=1), ends.max(axis=1)
     key = lo * n_v + hi
     # int64: the vertex indices may be int32, their keys need not fit
-    edge_keys = topo.edges[:, 0].astype(np.int64) * n_v + topo.edges[:, 1]
-    at = np.minimum(np.searchsorted(edge_keys, key), edge_keys.size - 1)
-    missing = np.flatnonzero(edge_keys[at] != key)
-    if missing.size:
-        i = int(missing[0])
-        a, b = named.ids[i].tolist()
-        raise topo.case.error(f"no coarse edge joins points {a} and {b} (an edge is a "
-                              f"side of a patch)", named.key + (i,))
     bnd = topo.boundary_edges
     bnd_keys = bnd.min(axis=1).astype(np.int64) * n_v + bnd.max(axis=1)
     order = np.argsort(bnd_keys)
     found = order[np.minimum(np.searchsorted(bnd_keys, key, sorter=order), bnd.shape[0] - 1)]
     inside = np.flatnonzero(bnd_keys[found] != key)
     if inside.size:
+        # (only then all the edges' keys: millions for a converted mesh)
+        edge_keys = topo.edges[:, 0].astype(np.int64) * n_v + topo.edges[:, 1]
+        at = np.minimum(np.searchsorted(edge_keys, key), edge_keys.size - 1)
+        missing = np.flatnonzero(edge_keys[at] != key)
+        if missing.size:
+            i = int(missing[0])
+            a, b = named.ids[i].tolist()
+            raise topo.case.error(f"no coarse edge joins points {a} and {b} (an edge is a "
+                                  f"side of a patch)", named.key + (i,))
         i = int(inside[0])
         a, b = named.ids[i].tolist()
         patches = np.flatnonzero((topo.patch_edges == at[i]).any(axis=1))
