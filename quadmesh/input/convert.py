@@ -142,8 +142,10 @@ def mesh_case(mesh: ImportedMesh) -> Case:
     """The :class:`Case` of ``mesh`` at ``n = DEFAULT_DIVISIONS`` (see :meth:`ImportedMesh.case`)."""
     n = DEFAULT_DIVISIONS
     tri = mesh.triangles
-    apex = tri[:, 2]
-    entry = Entry(kind="fan", n1=tri[:, 0], n2=tri[:, 1], n3=apex, cut3=apex, cut4=apex,
+    # contiguous columns: the topology reads each one whole, a few times
+    # (strided, its id look-ups take three times as long)
+    n1, n2, apex = (np.ascontiguousarray(tri[:, k]) for k in range(3))
+    entry = Entry(kind="fan", n1=n1, n2=n2, n3=apex, cut3=apex, cut4=apex,
                   divisions=n, layers=n, key=("triangles",), form="cells",
                   regions=mesh.regions, patch_region=mesh.triangle_region)
     entries = (entry,) if tri.shape[0] else ()
