@@ -864,6 +864,12 @@ class _AngleExtreme:
         # an all-short chunk (every key inf) holds only the initial value
         return best < math.inf and best <= self.best_key + _KEY_SLACK
 
+    def may_improve_on(self, extreme: float) -> bool:
+        """:meth:`may_improve` of keys whose extreme (their min, or their
+        max for the largest angle) is ``extreme``."""
+        best = extreme if self.sign > 0 else -extreme
+        return best < math.inf and best <= self.best_key + _KEY_SLACK
+
     def offer(self, key: np.ndarray, terms: _ChunkTerms) -> None:
         k = key if self.sign > 0 else -key
         i = int(np.argmin(k))
@@ -1093,6 +1099,30 @@ def _fused_stats(t: _ChunkTerms, loads, m: int, k: int, thr: float, c: int) -> d
                 min_angle.offer_values(res["min_angle"])
                 max_angle.offer_values(res["max_angle"])
                 ar_max = max(ar_max, float(res["aspect_ratio"].max()))
+            elif float(l.min()) >= DBL_MIN and float(J.min()) >= DBL_MIN:
+                # the usual chunk: no short edge, every corner area positive
+                # -- the branch below without its masks (the same values)
+                np.multiply(0.5, e1, out=e1)
+                np.add.reduce(l, axis=0, out=e2)
+                np.multiply(e1, e2, out=e1)
+                np.abs(J[1], out=e2)
+                np.abs(J[3], out=e3)
+                np.add(e2, e3, out=e2)
+                np.divide(e1, e2, out=e1)
+                ar_max = max(ar_max, float(np.minimum(e1, DBL_MAX, out=e1).max()))
+                # the angle keys: per element only where the chunk's extreme
+                # key may improve the mesh's (it is the extreme of the corners')
+                np.divide(t.dot, t.den, out=tmp)
+                if min_angle.may_improve_on(float(tmp.min())):
+                    np.minimum.reduce(tmp, axis=0, out=e1)
+                    min_angle.offer(e1, t)
+                if max_angle.may_improve_on(float(tmp.max())):
+                    np.maximum.reduce(tmp, axis=0, out=e1)
+                    max_angle.offer(e1, t)
+                np.divide(J, t.den, out=tmp)
+                sj = e3
+                np.minimum.reduce(tmp, axis=0, out=sj)
+                np.clip(sj, -1.0, 1.0, out=sj)
             else:
                 short = np.minimum.reduce(l, axis=0) < DBL_MIN
                 anyneg = np.minimum.reduce(J, axis=0) < 0.0      # some alpha_i < 0
