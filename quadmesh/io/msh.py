@@ -139,9 +139,17 @@ def _write_41(fh: BinaryIO, mesh: QuadMesh, groups: list[PhysicalGroup],
         return np.array([lo[0], lo[1], 0.0, hi[0], hi[1], 0.0])
 
     def whole_bbox() -> np.ndarray:
-        # column by column: xy.min(axis=0) on (N, 2) is ten times slower
-        x, y = xy[:, 0], xy[:, 1]
-        return np.array([x.min(), y.min(), 0.0, x.max(), y.max(), 0.0])
+        # xy.min(axis=0) on (N, 2) crawls, a strided column is read twice:
+        # rows of 512 points reduce along axis 0 in one contiguous pass each
+        # for the minima and the maxima, then 512 candidates per coordinate
+        k = 512
+        body = xy[:xy.shape[0] // k * k].reshape(-1, 2 * k)
+        lo, hi = xy[body.size // 2:], xy[body.size // 2:]
+        if body.size:
+            lo = np.concatenate([np.minimum.reduce(body, axis=0).reshape(k, 2), lo])
+            hi = np.concatenate([np.maximum.reduce(body, axis=0).reshape(k, 2), hi])
+        return np.array([lo[:, 0].min(), lo[:, 1].min(), 0.0,
+                         hi[:, 0].max(), hi[:, 1].max(), 0.0])
 
     # $Entities: points, curves, surfaces (each with its physical tags)
     out = [np.array([len(points), len(curves), n_regions, 0], dtype=size_t).tobytes()]
@@ -203,9 +211,12 @@ def _write_41(fh: BinaryIO, mesh: QuadMesh, groups: list[PhysicalGroup],
         rows = np.empty((min(_CHUNK, index.size), 1 + nodes.shape[1]), dtype=size_t)
         for lo in range(0, index.size, _CHUNK):
             block = rows[:min(_CHUNK, index.size - lo)]
-            block[:, 0] = index[lo:lo + _CHUNK]
-            block[:, 1:] = nodes[lo:lo + _CHUNK]
-            block += np.uint64(1)
+            # 1-based tags, each column in one pass (no second pass adding 1)
+            if isinstance(index, _AllRows):
+                block[:, 0] = np.arange(lo + 1, lo + 1 + block.shape[0], dtype=size_t)
+            else:
+                np.add(index[lo:lo + _CHUNK], 1, out=block[:, 0], casting="unsafe")
+            np.add(nodes[lo:lo + _CHUNK], 1, out=block[:, 1:], casting="unsafe")
             fh.write(memoryview(block).cast("B"))
             if dim == 2:
                 progress(block.shape[0])
