@@ -315,7 +315,11 @@ class _Checker:
             packed_keys <<= side_bits
             np.bitwise_or(packed_keys, side, out=packed_keys, dtype=np.uint64,
                           casting="unsafe")
-            packed_keys.sort(kind=kind)
+            # (numpy sorts int64 ~15 % faster than uint64: flipping the top
+            # bit maps the unsigned order onto the signed one)
+            packed_keys ^= np.uint64(1 << 63)
+            keys.sort(kind=kind)
+            packed_keys ^= np.uint64(1 << 63)
             np.bitwise_and(packed_keys, (1 << side_bits) - 1, out=side, casting="unsafe")
             packed_keys >>= side_bits
             same_direction = bool((packed_keys[1:] == packed_keys[:-1]).any())
