@@ -165,3 +165,33 @@ def test_edge_errors_on_both_key_paths(name, bits):
             coarse_topology(case)
     want = "same side of edge (1, 2)" if name == "same-side-of-edge" else "is used by 3 patches"
     assert want in str(info.value)
+
+
+# --------------------------------------------------------------------------- #
+# the .msh writer's curves: boundary sides grouped by the sets they are in
+# --------------------------------------------------------------------------- #
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 5))
+def test_msh_curves_group_sides_by_their_sets(seed, n_sets):
+    from types import SimpleNamespace
+    from quadmesh.io.msh import _curves
+    rng = np.random.default_rng(seed)
+    pool = np.stack([rng.permutation(40)[:30], rng.integers(0, 4, 30)], axis=1)
+    sets = {f"s{i}": pool[np.sort(rng.choice(30, rng.integers(1, 30), replace=False))]
+            for i in range(n_sets)}
+    tags = [10 + i for i in range(n_sets)]
+    curves = _curves(SimpleNamespace(boundary_sets=sets), tags)
+    # brute force: each side's sets, sides in order of first appearance
+    seen, member = [], {}
+    for i, sides in enumerate(sets.values()):
+        for side in map(tuple, sides.tolist()):
+            if side not in member:
+                seen.append(side)
+            member.setdefault(side, set()).add(tags[i])
+    groups = {}
+    for side in seen:
+        groups.setdefault(frozenset(member[side]), []).append(side)
+    want = [(sides, sorted(key)) for key, sides in groups.items()]
+    got = [(list(map(tuple, sides.tolist())), sorted(t)) for sides, t in curves]
+    assert got == want

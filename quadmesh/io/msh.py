@@ -240,7 +240,14 @@ def _curves(mesh: QuadMesh, tags: list[int]) -> list[tuple[np.ndarray, list[int]
     uniq, first, inverse = np.unique(key, return_index=True, return_inverse=True)
     member = np.zeros((uniq.size, len(sets)), dtype=bool)
     member[inverse.ravel(), which] = True
-    signatures, curve_of = np.unique(member, axis=0, return_inverse=True)
+    if len(sets) <= 62:
+        # each side's sets as the bits of one integer: a 1-D unique (the
+        # rows' unique, axis=0, sorts them as opaque records, ~20x slower)
+        code = member.astype(np.int64) @ (np.int64(1) << np.arange(len(sets), dtype=np.int64))
+        codes, curve_of = np.unique(code, return_inverse=True)
+        signatures = (codes[:, None] >> np.arange(len(sets))) & 1 == 1
+    else:
+        signatures, curve_of = np.unique(member, axis=0, return_inverse=True)
     curve_of = curve_of.ravel()
     # order curves, and sides on a curve, by where a side first appears
     order = np.argsort(first, kind="stable")
