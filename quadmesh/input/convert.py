@@ -579,9 +579,9 @@ def _side_counts(triangles: np.ndarray, n_points: int, lines: np.ndarray,
     """
     on_line = np.zeros(n_points, dtype=np.int8)
     on_line[lines.ravel()] = 1
-    hits = on_line[triangles[:, 0]]
-    hits += on_line[triangles[:, 1]]
-    hits += on_line[triangles[:, 2]]
+    marks = on_line.take(triangles)                # (T, 3): one gather, contiguous
+    hits = marks[:, 0] + marks[:, 1]
+    hits += marks[:, 2]
     near = triangles[hits >= 2]
     sides = np.concatenate([near[:, [0, 1]], near[:, [1, 2]], near[:, [2, 0]]])
     if quads is not None and quads.shape[0]:
