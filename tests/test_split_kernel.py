@@ -195,3 +195,34 @@ def test_msh_curves_group_sides_by_their_sets(seed, n_sets):
     want = [(sides, sorted(key)) for key, sides in groups.items()]
     got = [(list(map(tuple, sides.tolist())), sorted(t)) for sides, t in curves]
     assert got == want
+
+
+# --------------------------------------------------------------------------- #
+# the fused summary's convex-chunk branch: angle keys only at small sines
+# --------------------------------------------------------------------------- #
+
+@settings(max_examples=120, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 40), st.floats(0.0, 0.49),
+       st.sampled_from([1e-3, 1.0, 1e4]))
+def test_fused_summary_of_convex_quads_in_many_chunks(seed, chunk, jitter, scale):
+    """Jittered grids (every quad convex, so every chunk takes the branch
+    without masks): the summary is summary(metrics) -- the extreme angles
+    found although most chunks make no angle keys."""
+    from quadmesh.measure import quality as Q
+    rng = np.random.default_rng(seed)
+    k = int(rng.integers(3, 12))
+    x, y = np.meshgrid(np.arange(k, dtype=float), np.arange(k, dtype=float))
+    pts = np.stack([x.ravel(), y.ravel()], axis=1)
+    pts += rng.uniform(-jitter, jitter, pts.shape) * rng.uniform(0, 1, (pts.shape[0], 1))
+    pts = pts * scale + rng.uniform(-10, 10, 2)
+    i, j = np.meshgrid(np.arange(k - 1), np.arange(k - 1))
+    a = (j * k + i).ravel()
+    quads = np.stack([a, a + 1, a + k + 1, a + k], axis=1)[rng.permutation(a.size)]
+    quads = np.roll(quads, int(rng.integers(0, 4)), axis=1)     # any first corner
+    ref = Q.summary(Q.metrics(pts, quads))
+    got = Q.summary_of(pts, quads, chunk_size=chunk)
+    for key, want in ref.items():
+        if isinstance(want, float):
+            assert abs(got[key] - want) <= 1e-12 * abs(want), (key, got[key], want)
+        else:
+            assert got[key] == want, key

@@ -391,6 +391,8 @@ class _ChunkTerms:
     def __init__(self, c: int) -> None:
         self.c = c
         self._buffers = self._made(c)
+        #: make ``dot`` on load (else :meth:`make_dot` or :meth:`corner_dot`)
+        self.with_dot = True
 
     @staticmethod
     def _made(c: int) -> dict[str, np.ndarray]:
@@ -435,15 +437,29 @@ class _ChunkTerms:
         np.multiply(pex, ey, out=J)
         np.multiply(pey, ex, out=tmp)
         np.subtract(J, tmp, out=J)
-        np.multiply(pex, ex, out=dot)
-        np.multiply(pey, ey, out=tmp)
-        np.add(dot, tmp, out=dot)
         np.multiply(L[1:], L[:4], out=den)
         self.k = k
         self.ex, self.ey, self.pex, self.pey = ex, ey, pex, pey
         self.l2, self.lp2, self.l, self.lp = L2[1:], L2[:4], L[1:], L[:4]
         self.J, self.dot, self.den, self.tmp = J, dot, den, tmp
         self.e1, self.e2, self.e3 = b["e1"], b["e2"], b["e3"]
+        self.dot_made = False
+        if self.with_dot:
+            self.make_dot()
+
+    def make_dot(self) -> None:
+        """``dot`` (``L_{i-1} . L_i``) of every corner of the loaded chunk."""
+        if not self.dot_made:
+            np.multiply(self.pex, self.ex, out=self.dot)
+            np.multiply(self.pey, self.ey, out=self.tmp)
+            np.add(self.dot, self.tmp, out=self.dot)
+            self.dot_made = True
+
+    def corner_dot(self, i: np.ndarray, e: np.ndarray) -> np.ndarray:
+        """``dot`` of corners ``i`` of elements ``e`` (the same operations)."""
+        dot = self.pex[i, e] * self.ex[i, e]
+        dot += self.pey[i, e] * self.ey[i, e]
+        return dot
 
     def corners(self) -> tuple[np.ndarray, np.ndarray]:
         """(4, k) x and y of the corners (copies), for :func:`_block`."""
@@ -891,6 +907,24 @@ class _AngleExtreme:
             self._take(values)
 
 
+#: Angles (degrees) and sines within these of the limits in
+#: :func:`_sine_limit`: far above the rounding of a corner's sine (a few
+#: ulp of 1) and of the angle keys' ties (``_KEY_SLACK``).
+_ANGLE_MARGIN = 1e-6
+_SINE_MARGIN = 1e-12
+
+
+def _sine_limit(smallest: float, largest: float) -> float:
+    """The sine at or below which a convex corner's angle may be within
+    :data:`_ANGLE_MARGIN` of, or beyond, ``smallest`` (the smallest angle
+    so far, degrees) or ``largest`` (the largest): an acute angle is above
+    ``smallest`` when its sine is above ``sin(smallest)``, an obtuse one below
+    ``largest`` when its sine is above ``sin(largest)``."""
+    low = math.radians(min(smallest + _ANGLE_MARGIN, 90.0))
+    high = math.radians(max(largest - _ANGLE_MARGIN, 90.0))
+    return max(math.sin(low), math.sin(high)) + _SINE_MARGIN
+
+
 class _Smallest:
     """The ``k`` smallest values of a stream, in O(k) memory (no full sort).
 
@@ -1088,6 +1122,7 @@ def _fused_stats(t: _ChunkTerms, loads, m: int, k: int, thr: float, c: int) -> d
     sj_min, ar_max = math.inf, -math.inf
     min_angle = _AngleExtreme(+1.0, "min_angle", 360.0)
     max_angle = _AngleExtreme(-1.0, "max_angle", 0.0)
+    t.with_dot = False                      # made where the angle keys need it
 
     with np.errstate(all="ignore"):
         for _ in loads:
@@ -1110,20 +1145,28 @@ def _fused_stats(t: _ChunkTerms, loads, m: int, k: int, thr: float, c: int) -> d
                 np.add(e2, e3, out=e2)
                 np.divide(e1, e2, out=e1)
                 ar_max = max(ar_max, float(np.minimum(e1, DBL_MAX, out=e1).max()))
-                # the angle keys: per element only where the chunk's extreme
-                # key may improve the mesh's (it is the extreme of the corners')
-                np.divide(t.dot, t.den, out=tmp)
-                if min_angle.may_improve_on(float(tmp.min())):
-                    np.minimum.reduce(tmp, axis=0, out=e1)
-                    min_angle.offer(e1, t)
-                if max_angle.may_improve_on(float(tmp.max())):
-                    np.maximum.reduce(tmp, axis=0, out=e1)
-                    max_angle.offer(e1, t)
-                np.divide(J, t.den, out=tmp)
+                np.divide(J, t.den, out=tmp)                     # corner sines
                 sj = e3
                 np.minimum.reduce(tmp, axis=0, out=sj)
+                # the angle keys (-cos) only at corners whose sine is small
+                # enough for their angle to be the mesh's smallest or largest
+                # so far (every corner is convex here: 0 < angle < 180)
+                limit = _sine_limit(min_angle.value, max_angle.value)
+                if float(sj.min()) <= limit:
+                    i, e = np.divmod(np.flatnonzero(tmp <= limit), t.k)
+                    key = t.corner_dot(i, e)
+                    key /= t.den[i, e]
+                    e1.fill(np.inf)
+                    np.minimum.at(e1, e, key)
+                    if min_angle.may_improve(e1):
+                        min_angle.offer(e1, t)
+                    e1.fill(-np.inf)
+                    np.maximum.at(e1, e, key)
+                    if max_angle.may_improve(e1):
+                        max_angle.offer(e1, t)
                 np.clip(sj, -1.0, 1.0, out=sj)
             else:
+                t.make_dot()
                 short = np.minimum.reduce(l, axis=0) < DBL_MIN
                 anyneg = np.minimum.reduce(J, axis=0) < 0.0      # some alpha_i < 0
                 # aspect ratio, as _block: .5 Lmax (sum L) / (|J_1| + |J_3|)
