@@ -226,3 +226,40 @@ def test_fused_summary_of_convex_quads_in_many_chunks(seed, chunk, jitter, scale
             assert abs(got[key] - want) <= 1e-12 * abs(want), (key, got[key], want)
         else:
             assert got[key] == want, key
+
+
+# --------------------------------------------------------------------------- #
+# short sides looked for only in triangles of small area
+# --------------------------------------------------------------------------- #
+
+@settings(max_examples=100, deadline=None)
+@given(triangle_meshes(), st.floats(0.05, 40.0), st.integers(0, 2**16))
+def test_short_sides_by_area_find_what_the_full_check_finds(imported, factor, pick):
+    """One point moved to about ``factor`` times the tolerance from a
+    neighbour: the shortcut reports the same side (or the same other error,
+    or none) as the check of every side."""
+    from dataclasses import replace as with_
+    from quadmesh.errors import QuadmeshError
+    from quadmesh.topology import checks
+    from quadmesh.topology.convert import mesh_topology
+    from quadmesh.topology.geometry import COINCIDENT
+    xy = imported.point_xy.copy()
+    tri = imported.triangles - 1
+    t = tri[pick % tri.shape[0]]
+    a, b = int(t[0]), int(t[1])
+    size = max(float(np.ptp(xy[:, 0])), float(np.ptp(xy[:, 1])))
+    direction = (xy[b] - xy[a]) / np.hypot(*(xy[b] - xy[a]))
+    xy[b] = xy[a] + direction * factor * COINCIDENT * size
+    moved = with_(imported, point_xy=xy)
+
+    def outcome():
+        try:
+            mesh_topology(moved.case())
+        except QuadmeshError as exc:
+            return str(exc)
+        return None
+
+    fast = outcome()
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(checks, "SHORT_SIDES_BY_AREA", False)
+        assert outcome() == fast

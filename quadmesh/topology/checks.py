@@ -30,6 +30,10 @@ PAIR_CHUNK = 1 << 20
 #: Sorted edge keys made per pass in ``unique_edges`` (bounds memory).
 KEY_CHUNK = 1 << 20
 
+#: ``check_overlaps`` looks for short sides only in triangles of small area
+#: (and four-corner patches); the tests turn it off to compare.
+SHORT_SIDES_BY_AREA = True
+
 #: ``unique_edges`` sorts the side keys with their direction and payload
 #: packed in when all fit in this many bits (an unsigned 64-bit key), else
 #: argsorts the keys alone (the tests lower it to check that path).
@@ -43,6 +47,7 @@ class _Checker:
         self.case = case
         self.pt = pt
         self.warnings: list[str] = []
+        self.areas = None                 # the patches' signed areas, from orient
         shapes = {(e.divisions, e.layers) for e in case.entries}
         self.uniform = next(iter(shapes)) if len(shapes) == 1 else None
         #: quad patches (shape (n, 0)) have n divisions on all four sides
@@ -190,7 +195,8 @@ class _Checker:
             raise self.error_at(p, f"{kind} ({shown}) has zero area (its corners are "
                                    f"{why})")
         clockwise = area < 0
-        del area, tiny
+        self.areas = area               # (their signs before turning: only |area| is used)
+        del tiny
         self.reoriented = clockwise
         if clockwise.any():
             point_of_corner = point_of_corner.copy()
@@ -508,8 +514,24 @@ class _Checker:
         patches' corner coordinates (:class:`_Geometry`).  ``covered_once``
         (:meth:`covers_once`) skips step 2, which it implies.
         """
-        tol = COINCIDENT * _domain_size(vertex_xy)
-        short = geometry.first_short_side(corners, tol)
+        size = _domain_size(vertex_xy)
+        tol = COINCIDENT * size
+        # A triangle with a side at most tol long has an area of at most
+        # tol times its height over 2, and its height is at most the domain's
+        # diagonal, sqrt(2) size; its computed area is off by less than
+        # 32 eps M^2 (M: the largest |coordinate|).  So only triangles of
+        # smaller |area| (and every four-corner patch) may have a short side.
+        areas, self.areas = self.areas, None
+        rows = None
+        if SHORT_SIDES_BY_AREA and areas is not None and geometry.moderate and size > 1e-100:
+            big = float(np.abs(vertex_xy).max())
+            bound = tol * size + 32 * np.finfo(float).eps * big * big
+            may = ~(np.abs(areas) > bound)
+            if not geometry.all_triangles:
+                may |= ~geometry.triangle
+            rows = np.flatnonzero(may)
+        del areas
+        short = geometry.first_short_side(corners, tol, rows)
         if short is not None:
             p, k, length = short
             ends = vertex_ids[[corners[p, k], corners[p, (k + 1) % 4]]]

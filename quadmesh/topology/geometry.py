@@ -110,25 +110,34 @@ class _Geometry:
                 np.maximum(hi[:, axis], c[k], out=hi[:, axis])
         return lo, hi
 
-    def first_short_side(self, corners: np.ndarray, tol: float):
+    def first_short_side(self, corners: np.ndarray, tol: float,
+                         rows: np.ndarray | None = None):
         """``(p, k, length)`` of the first side, row by row, at most ``tol`` long, or None.
 
         A triangle's collapsed top side (N4 = N3, the same id) has length 0 by
         design and is skipped.  Lengths are np.hypot's; a side with a
         coordinate difference over 2 tol is longer than tol whatever the
-        rounding, and needs none.
+        rounding, and needs none.  ``rows`` (increasing), when given, are
+        the only patches that may have a short side.
         """
         found = []
         for k in range(4):
             if k == 2 and self.all_triangles:
                 continue
-            dx, dy = self.side(k)
+            if rows is None:
+                dx, dy = self.side(k)
+            else:
+                j = (k + 1) % 4
+                dx = self.x[j][rows] - self.x[k][rows]
+                dy = self.y[j][rows] - self.y[k][rows]
             maybe = np.flatnonzero(~(np.maximum(np.abs(dx), np.abs(dy)) > 2 * tol))
-            maybe = maybe[corners[maybe, (k + 1) % 4] != corners[maybe, k]]
+            at = maybe if rows is None else rows[maybe]
+            keep = corners[at, (k + 1) % 4] != corners[at, k]
+            maybe, at = maybe[keep], at[keep]
             length = np.hypot(dx[maybe], dy[maybe])
             short = np.flatnonzero(length <= tol)
             if short.size:
-                found.append((int(maybe[short[0]]), k, float(length[short[0]])))
+                found.append((int(at[short[0]]), k, float(length[short[0]])))
         return min(found) if found else None
 
 
