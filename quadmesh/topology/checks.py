@@ -8,7 +8,7 @@ import numpy as np
 
 from ..errors import CaseError
 from ..input.model import Case
-from .geometry import COINCIDENT, _domain_size, _fmt_xy, _Geometry, _index_dtype
+from .geometry import COINCIDENT, _domain_size, _extents, _fmt_xy, _Geometry, _index_dtype
 
 if TYPE_CHECKING:
     from .coarse import _IdLookup, _Patches
@@ -181,7 +181,8 @@ class _Checker:
         pt = self.pt
         geometry = _Geometry(xy, point_of_corner)
         area = geometry.areas()
-        box = float(np.ptp(xy[:, 0]) * np.ptp(xy[:, 1]))   # of all the case's points
+        width, height = _extents(xy) if xy.shape[0] else (0.0, 0.0)
+        box = width * height                            # of all the case's points
         tiny = np.abs(area) <= DEGENERATE_AREA * max(box, np.finfo(float).tiny)
         bad = np.flatnonzero(tiny)
         if bad.size:
@@ -763,7 +764,7 @@ def _wraps(corners: np.ndarray, vertex_xy: np.ndarray, geometry: "_Geometry"):
     n_v, n_p = vertex_xy.shape[0], corners.shape[0]
     wraps = np.zeros(n_v, dtype=np.int64)
     doubtful = np.zeros(n_v, dtype=bool)
-    reach = float(np.ptp(vertex_xy[:, 0]) + np.ptp(vertex_xy[:, 1])) if n_v else 0.0
+    reach = sum(_extents(vertex_xy)) if n_v else 0.0
     if not reach < 1e100 or 4 * n_p >= 6e8:
         doubtful[:] = True
         return wraps, doubtful

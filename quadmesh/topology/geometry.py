@@ -141,9 +141,24 @@ class _Geometry:
         return min(found) if found else None
 
 
+def _extents(xy: np.ndarray) -> tuple[float, float]:
+    """``(np.ptp(x), np.ptp(y))`` of (N, 2) points, N > 0.
+
+    A reduction over an axis of length 2 crawls and a strided column is
+    read twice: rows of 512 points reduce along axis 0 in one contiguous
+    pass for the minima and one for the maxima (the same values).
+    """
+    k = 512
+    body = xy[:xy.shape[0] // k * k].reshape(-1, 2 * k)
+    lo, hi = xy[body.size // 2:], xy[body.size // 2:]
+    if body.size:
+        lo = np.concatenate([np.minimum.reduce(body, axis=0).reshape(k, 2), lo])
+        hi = np.concatenate([np.maximum.reduce(body, axis=0).reshape(k, 2), hi])
+    return (float(hi[:, 0].max() - lo[:, 0].min()), float(hi[:, 1].max() - lo[:, 1].min()))
+
+
 def _domain_size(xy: np.ndarray) -> float:
-    # column by column: a reduction over an axis of length 2 crawls
-    return float(np.maximum(np.ptp(xy[:, 0]), np.ptp(xy[:, 1]))) if xy.shape[0] else 0.0
+    return max(_extents(xy)) if xy.shape[0] else 0.0
 
 
 def _fmt_xy(p) -> str:
