@@ -337,46 +337,52 @@ class _Checker:
             order = np.argsort(keys, kind=kind)
             side = side[order]                       # sides by edge
         # The first side of each edge in sorted order, and the edges' keys,
-        # from the sorted keys a chunk at a time: a whole sorted copy next to
-        # the keys and the order would be the memory peak of the topology.
+        # from the sorted keys (through the order a chunk at a time: a whole
+        # sorted copy next to the keys and the order would be the memory
+        # peak of the topology).
         n_keys = keys.size
         first_mask = np.empty(n_keys, dtype=bool)
-        uniq = []
-        before = None                                # the previous chunk's last key
-        for lo in range(0, n_keys, KEY_CHUNK):
-            chunk = keys[lo:lo + KEY_CHUNK] if order is None else \
-                keys[order[lo:lo + KEY_CHUNK]]
-            at = first_mask[lo:lo + chunk.size]
-            at[0] = before is None or chunk[0] != before
-            np.not_equal(chunk[1:], chunk[:-1], out=at[1:])
-            uniq.append(chunk[at])
-            before = chunk[-1]
-        del keys, order
-        last_mask = np.empty_like(first_mask)
-        last_mask[:-1] = first_mask[1:]
-        last_mask[-1:] = True
-        edges = np.empty((sum(u.size for u in uniq), 2), dtype=_index_dtype(n_v))
-        lo = 0
-        for u in uniq:
-            np.right_shift(u, bits, out=edges[lo:lo + u.size, 0])
-            np.bitwise_and(u, (1 << bits) - 1, out=edges[lo:lo + u.size, 1])
-            lo += u.size
+        if order is None:
+            first_mask[:1] = True
+            np.not_equal(keys[1:], keys[:-1], out=first_mask[1:])
+            starts = np.flatnonzero(first_mask)
+            uniq = keys[starts]
+        else:
+            uniq = []
+            before = None                            # the previous chunk's last key
+            for lo in range(0, n_keys, KEY_CHUNK):
+                chunk = keys[order[lo:lo + KEY_CHUNK]]
+                at = first_mask[lo:lo + chunk.size]
+                at[0] = before is None or chunk[0] != before
+                np.not_equal(chunk[1:], chunk[:-1], out=at[1:])
+                uniq.append(chunk[at])
+                before = chunk[-1]
+            uniq = np.concatenate(uniq)
+            starts = np.flatnonzero(first_mask)
+        del keys, order, first_mask
+        edges = np.empty((uniq.size, 2), dtype=_index_dtype(n_v))
+        np.right_shift(uniq, bits, out=edges[:, 0])
+        np.bitwise_and(uniq, (1 << bits) - 1, out=edges[:, 1])
         del uniq
+        # the last side of each edge: just before the next edge's first
+        ends = np.empty_like(starts)
+        ends[:-1] = starts[1:]
+        ends[-1:] = n_keys
+        ends -= 1
 
         def edge_name(e: int) -> str:
             return f"({vertex_ids[edges[e, 0]]}, {vertex_ids[edges[e, 1]]})"
 
-        if not (first_mask | last_mask).all():       # a side between the two
-            starts = np.flatnonzero(first_mask)
-            counts = np.diff(starts, append=n_keys)
+        if starts.size and int((ends - starts).max()) > 1:     # a side between the two
+            counts = ends - starts + 1
             e = int(np.flatnonzero(counts > 2)[0])
             ps = np.unique(side[starts[e]:starts[e] + counts[e]] >> 2).tolist()
             raise self.error_at(ps[-1], f"edge {edge_name(e)} is used by {counts[e]} "
                                         f"patches ({', '.join(self.label(p) for p in ps)}); "
                                         f"an edge belongs to at most two")
         # For each edge: the two sides (or the one) mentioning it, in patch order.
-        first, last = side[first_mask], side[last_mask]
-        del side, first_mask, last_mask
+        first, last = side[starts], side[ends]
+        del side, starts, ends
         shared = first != last
         # (in the index dtype of ``side``: int32 up to 2^29 patches)
         first, last = np.minimum(first, last), np.maximum(first, last)
