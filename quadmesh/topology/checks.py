@@ -138,12 +138,20 @@ class _Checker:
         pt = self.pt
         ring = pt.is_ring
         point_of_corner = np.empty((pt.n1.size, 4), dtype=lookup.dtype)
-        n1, n2 = lookup(pt.n1, point_of_corner[:, 0]), lookup(pt.n2, point_of_corner[:, 1])
-        n3 = lookup(pt.n3)
+        known = set()                     # fields whose every id was found
+
+        def look(field, values, out=None):
+            index = lookup(values, out)
+            if lookup.all_known:
+                known.add(field)
+            return index
+
+        n1, n2 = look("n1", pt.n1, point_of_corner[:, 0]), look("n2", pt.n2, point_of_corner[:, 1])
+        n3 = look("n3", pt.n3)
         # A fan's cut vertices repeat its n3: one look-up serves all three.
         same = lambda values: values is pt.n3 or np.array_equal(values, pt.n3)  # noqa: E731
-        c3 = n3 if same(pt.c3) else lookup(pt.c3)
-        c4 = n3 if same(pt.c4) else lookup(pt.c4)
+        c3 = n3 if same(pt.c3) else look("N3", pt.c3)
+        c4 = n3 if same(pt.c4) else look("N4", pt.c4)
         any_ring = bool(ring.any())
         # Cut vertices first: their message says how to give them coordinates.
         for field, values, index, applies in (
@@ -151,7 +159,7 @@ class _Checker:
             ("n1", pt.n1, n1, None), ("n2", pt.n2, n2, None),
             ("n3", pt.n3, n3, (~ring | (pt.n3 >= 0)) if any_ring else None),
         ):
-            if field in ("N3", "N4") and not any_ring:
+            if field in ("N3", "N4") and not any_ring or field in known:
                 continue
             unknown = index < 0
             if applies is not None:

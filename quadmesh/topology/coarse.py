@@ -201,6 +201,7 @@ class _IdLookup:
 
     def __init__(self, ids: np.ndarray) -> None:
         self.ids, self.table = ids, None
+        self.all_known = False
         self.dtype = _index_dtype(ids.size)
         if ids.size:
             low, high = int(ids[0]), int(ids[-1])
@@ -211,11 +212,16 @@ class _IdLookup:
                 self.table[ids - low] = np.arange(ids.size)
 
     def __call__(self, values: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-        """Indices (``self.dtype``, shaped like ``values``), into ``out`` if given."""
+        """Indices (``self.dtype``, shaped like ``values``), into ``out`` if given.
+
+        Sets ``all_known``: True when every value was found (no -1).
+        """
+        self.all_known = False
         if self.table is not None and self.span == self.ids.size and np.size(values) \
                 and self.low <= int(values.min()) and int(values.max()) < self.low + self.span:
             # consecutive ids (a mesh file's 1..N) and every value one of them:
             # the index is the offset, no table to gather from
+            self.all_known = True
             if out is None:
                 out = np.empty(np.shape(values), dtype=self.dtype)
             np.subtract(values, self.low, out=out, casting="unsafe")
