@@ -1140,11 +1140,9 @@ def _fused_stats(t: _ChunkTerms, loads, m: int, k: int, thr: float, c: int) -> d
                 np.multiply(0.5, e1, out=e1)
                 np.add.reduce(l, axis=0, out=e2)
                 np.multiply(e1, e2, out=e1)
-                np.abs(J[1], out=e2)
-                np.abs(J[3], out=e3)
-                np.add(e2, e3, out=e2)
+                np.add(J[1], J[3], out=e2)                       # both positive
                 np.divide(e1, e2, out=e1)
-                ar_max = max(ar_max, float(np.minimum(e1, DBL_MAX, out=e1).max()))
+                ar_max = max(ar_max, min(float(e1.max()), DBL_MAX))
                 np.divide(J, t.den, out=tmp)                     # corner sines
                 sj = e3
                 np.minimum.reduce(tmp, axis=0, out=sj)
