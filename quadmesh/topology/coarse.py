@@ -266,7 +266,8 @@ def coarse_topology(case: Case) -> Topology:
         corners = (np.cumsum(used, dtype=_index_dtype(vertex_ids.size)) - 1)[point_of_corner]
     warnings = checker.warnings
     referenced = used.copy()
-    referenced[apex[pt.is_ring & (pt.n3 >= 0)]] = True
+    if pt.is_ring.any():                # (fans only: every apex is a corner)
+        referenced[apex[pt.is_ring & (pt.n3 >= 0)]] = True
     unused = ids[~referenced]
     if unused.size:
         shown = ", ".join(map(str, unused[:10].tolist())) + (" ..." if unused.size > 10 else "")
