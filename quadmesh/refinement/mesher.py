@@ -99,8 +99,10 @@ def _shape_counts(scheme: str, n: np.ndarray, L: np.ndarray):
 
 def counts(topo: Topology, scheme: str | None = None) -> Counts:
     """Closed-form node and quad counts of the mesh of ``topo``."""
-    interior, centroids, quads = (int(a.sum()) for a in patch_counts(topo, scheme))
-    edge_nodes = int((topo.edge_divisions - 1).sum())
+    # (one count broadcast to every patch or edge: its sum is a product)
+    total = lambda a: int(a[0]) * a.size if a.size and a.strides == (0,) else int(a.sum())  # noqa: E731
+    interior, centroids, quads = (total(a) for a in patch_counts(topo, scheme))
+    edge_nodes = total(topo.edge_divisions) - topo.edge_divisions.size
     v = int(topo.vertex_ids.size)
     return Counts(nodes=v + edge_nodes + interior + centroids,
                   quads=quads, vertices=v, edge_nodes=edge_nodes,
