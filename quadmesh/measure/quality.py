@@ -455,10 +455,11 @@ class _ChunkTerms:
             np.add(self.dot, self.tmp, out=self.dot)
             self.dot_made = True
 
-    def corner_dot(self, i: np.ndarray, e: np.ndarray) -> np.ndarray:
-        """``dot`` of corners ``i`` of elements ``e`` (the same operations)."""
-        dot = self.pex[i, e] * self.ex[i, e]
-        dot += self.pey[i, e] * self.ey[i, e]
+    def element_dot(self, e: np.ndarray) -> np.ndarray:
+        """(4, len(e)) ``dot`` of the corners of elements ``e`` (the same
+        operations as :meth:`make_dot`)."""
+        dot = self.pex[:, e] * self.ex[:, e]
+        dot += self.pey[:, e] * self.ey[:, e]
         return dot
 
     def corners(self) -> tuple[np.ndarray, np.ndarray]:
@@ -1146,20 +1147,20 @@ def _fused_stats(t: _ChunkTerms, loads, m: int, k: int, thr: float, c: int) -> d
                 np.divide(J, t.den, out=tmp)                     # corner sines
                 sj = e3
                 np.minimum.reduce(tmp, axis=0, out=sj)
-                # the angle keys (-cos) only at corners whose sine is small
-                # enough for their angle to be the mesh's smallest or largest
-                # so far (every corner is convex here: 0 < angle < 180)
+                # the angle keys (-cos) only of elements with a corner whose
+                # sine is small enough for its angle to be the mesh's smallest
+                # or largest so far (every corner is convex here: 0 < angle < 180)
                 limit = _sine_limit(min_angle.value, max_angle.value)
                 if float(sj.min()) <= limit:
-                    i, e = np.divmod(np.flatnonzero(tmp <= limit), t.k)
-                    key = t.corner_dot(i, e)
-                    key /= t.den[i, e]
+                    e = np.flatnonzero(sj <= limit)
+                    key = t.element_dot(e)
+                    key /= t.den[:, e]
                     e1.fill(np.inf)
-                    np.minimum.at(e1, e, key)
+                    e1[e] = np.minimum.reduce(key, axis=0)
                     if min_angle.may_improve(e1):
                         min_angle.offer(e1, t)
                     e1.fill(-np.inf)
-                    np.maximum.at(e1, e, key)
+                    e1[e] = np.maximum.reduce(key, axis=0)
                     if max_angle.may_improve(e1):
                         max_angle.offer(e1, t)
                 np.clip(sj, -1.0, 1.0, out=sj)
