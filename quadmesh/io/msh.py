@@ -209,11 +209,12 @@ def _write_41(fh: BinaryIO, mesh: QuadMesh, groups: list[PhysicalGroup],
                  + np.array([index.size], size_t).tobytes())
         # rows (tag, node tags...) as size_t, filled in place chunk by chunk
         rows = np.empty((min(_CHUNK, index.size), 1 + nodes.shape[1]), dtype=size_t)
+        first_tags = np.arange(1, rows.shape[0] + 1, dtype=size_t)
         for lo in range(0, index.size, _CHUNK):
             block = rows[:min(_CHUNK, index.size - lo)]
             # 1-based tags, each column in one pass (no second pass adding 1)
             if isinstance(index, _AllRows):
-                block[:, 0] = np.arange(lo + 1, lo + 1 + block.shape[0], dtype=size_t)
+                np.add(first_tags[:block.shape[0]], np.uint64(lo), out=block[:, 0])
             else:
                 np.add(index[lo:lo + _CHUNK], 1, out=block[:, 0], casting="unsafe")
             np.add(nodes[lo:lo + _CHUNK], 1, out=block[:, 1:], casting="unsafe")
