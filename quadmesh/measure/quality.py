@@ -391,6 +391,8 @@ class _ChunkTerms:
     def __init__(self, c: int) -> None:
         self.c = c
         self._buffers = self._made(c)
+        #: make ``dot`` on load (else :meth:`make_dot` or :meth:`corner_dot`)
+        self.with_dot = True
 
     @staticmethod
     def _made(c: int) -> dict[str, np.ndarray]:
@@ -435,15 +437,30 @@ class _ChunkTerms:
         np.multiply(pex, ey, out=J)
         np.multiply(pey, ex, out=tmp)
         np.subtract(J, tmp, out=J)
-        np.multiply(pex, ex, out=dot)
-        np.multiply(pey, ey, out=tmp)
-        np.add(dot, tmp, out=dot)
         np.multiply(L[1:], L[:4], out=den)
         self.k = k
         self.ex, self.ey, self.pex, self.pey = ex, ey, pex, pey
         self.l2, self.lp2, self.l, self.lp = L2[1:], L2[:4], L[1:], L[:4]
         self.J, self.dot, self.den, self.tmp = J, dot, den, tmp
         self.e1, self.e2, self.e3 = b["e1"], b["e2"], b["e3"]
+        self.dot_made = False
+        if self.with_dot:
+            self.make_dot()
+
+    def make_dot(self) -> None:
+        """``dot`` (``L_{i-1} . L_i``) of every corner of the loaded chunk."""
+        if not self.dot_made:
+            np.multiply(self.pex, self.ex, out=self.dot)
+            np.multiply(self.pey, self.ey, out=self.tmp)
+            np.add(self.dot, self.tmp, out=self.dot)
+            self.dot_made = True
+
+    def element_dot(self, e: np.ndarray) -> np.ndarray:
+        """(4, len(e)) ``dot`` of the corners of elements ``e`` (the same
+        operations as :meth:`make_dot`)."""
+        dot = self.pex[:, e] * self.ex[:, e]
+        dot += self.pey[:, e] * self.ey[:, e]
+        return dot
 
     def corners(self) -> tuple[np.ndarray, np.ndarray]:
         """(4, k) x and y of the corners (copies), for :func:`_block`."""
@@ -819,6 +836,12 @@ def histogram_text(
 #: 1.15 s with 2**13, 1.22 s with 2**14, 1.32 s with 2**12, 2.6 s with 2**10.
 SUMMARY_CHUNK_SIZE = 1 << 13
 
+#: Quads per chunk of the split path (:func:`_split_part`), whose chunks
+#: cost less memory traffic a quad (no gathers of 12 nodes): there the
+#: per-chunk calls weigh more.  Measured on 3.4M quads (CPU, min of 3, one
+#: process): 0.34-0.35 s with 2**13, 0.31 s with 2**14, 0.33 s with 1.5 * 2**14.
+SPLIT_CHUNK_SIZE = 1 << 14
+
 # Corner-angle keys within this of the best are evaluated exactly where the
 # key is ill-conditioned (see _AngleExtreme).
 _KEY_SLACK = 1e-12
@@ -858,6 +881,12 @@ class _AngleExtreme:
         # an all-short chunk (every key inf) holds only the initial value
         return best < math.inf and best <= self.best_key + _KEY_SLACK
 
+    def may_improve_on(self, extreme: float) -> bool:
+        """:meth:`may_improve` of keys whose extreme (their min, or their
+        max for the largest angle) is ``extreme``."""
+        best = extreme if self.sign > 0 else -extreme
+        return best < math.inf and best <= self.best_key + _KEY_SLACK
+
     def offer(self, key: np.ndarray, terms: _ChunkTerms) -> None:
         k = key if self.sign > 0 else -key
         i = int(np.argmin(k))
@@ -877,6 +906,24 @@ class _AngleExtreme:
         """Reference values of a whole chunk (the overflow fallback)."""
         if values.size:
             self._take(values)
+
+
+#: Angles (degrees) and sines within these of the limits in
+#: :func:`_sine_limit`: far above the rounding of a corner's sine (a few
+#: ulp of 1) and of the angle keys' ties (``_KEY_SLACK``).
+_ANGLE_MARGIN = 1e-6
+_SINE_MARGIN = 1e-12
+
+
+def _sine_limit(smallest: float, largest: float) -> float:
+    """The sine at or below which a convex corner's angle may be within
+    :data:`_ANGLE_MARGIN` of, or beyond, ``smallest`` (the smallest angle
+    so far, degrees) or ``largest`` (the largest): an acute angle is above
+    ``smallest`` when its sine is above ``sin(smallest)``, an obtuse one below
+    ``largest`` when its sine is above ``sin(largest)``."""
+    low = math.radians(min(smallest + _ANGLE_MARGIN, 90.0))
+    high = math.radians(max(largest - _ANGLE_MARGIN, 90.0))
+    return max(math.sin(low), math.sin(high)) + _SINE_MARGIN
 
 
 class _Smallest:
@@ -1076,6 +1123,7 @@ def _fused_stats(t: _ChunkTerms, loads, m: int, k: int, thr: float, c: int) -> d
     sj_min, ar_max = math.inf, -math.inf
     min_angle = _AngleExtreme(+1.0, "min_angle", 360.0)
     max_angle = _AngleExtreme(-1.0, "max_angle", 0.0)
+    t.with_dot = False                      # made where the angle keys need it
 
     with np.errstate(all="ignore"):
         for _ in loads:
@@ -1087,7 +1135,37 @@ def _fused_stats(t: _ChunkTerms, loads, m: int, k: int, thr: float, c: int) -> d
                 min_angle.offer_values(res["min_angle"])
                 max_angle.offer_values(res["max_angle"])
                 ar_max = max(ar_max, float(res["aspect_ratio"].max()))
+            elif float(l.min()) >= DBL_MIN and float(J.min()) >= DBL_MIN:
+                # the usual chunk: no short edge, every corner area positive
+                # -- the branch below without its masks (the same values)
+                np.multiply(0.5, e1, out=e1)
+                np.add.reduce(l, axis=0, out=e2)
+                np.multiply(e1, e2, out=e1)
+                np.add(J[1], J[3], out=e2)                       # both positive
+                np.divide(e1, e2, out=e1)
+                ar_max = max(ar_max, min(float(e1.max()), DBL_MAX))
+                np.divide(J, t.den, out=tmp)                     # corner sines
+                sj = e3
+                np.minimum.reduce(tmp, axis=0, out=sj)
+                # the angle keys (-cos) only of elements with a corner whose
+                # sine is small enough for its angle to be the mesh's smallest
+                # or largest so far (every corner is convex here: 0 < angle < 180)
+                limit = _sine_limit(min_angle.value, max_angle.value)
+                if float(sj.min()) <= limit:
+                    e = np.flatnonzero(sj <= limit)
+                    key = t.element_dot(e)
+                    key /= t.den[:, e]
+                    e1.fill(np.inf)
+                    e1[e] = np.minimum.reduce(key, axis=0)
+                    if min_angle.may_improve(e1):
+                        min_angle.offer(e1, t)
+                    e1.fill(-np.inf)
+                    e1[e] = np.maximum.reduce(key, axis=0)
+                    if max_angle.may_improve(e1):
+                        max_angle.offer(e1, t)
+                np.clip(sj, -1.0, 1.0, out=sj)
             else:
+                t.make_dot()
                 short = np.minimum.reduce(l, axis=0) < DBL_MIN
                 anyneg = np.minimum.reduce(J, axis=0) < 0.0      # some alpha_i < 0
                 # aspect ratio, as _block: .5 Lmax (sum L) / (|J_1| + |J_3|)
@@ -1166,7 +1244,7 @@ def summary_path(mesh) -> str:
 
 
 def summary_of_mesh(mesh, *, poor_threshold: float = 0.2,
-                    chunk_size: int = SUMMARY_CHUNK_SIZE) -> dict:
+                    chunk_size: int | None = None) -> dict:
     """``summary(metrics(mesh.points, mesh.quads))`` of a :class:`QuadMesh`,
     using what refine knows.
 
@@ -1184,9 +1262,13 @@ def summary_of_mesh(mesh, *, poor_threshold: float = 0.2,
     mesh) takes the fused pass's arithmetic on its quads, their nodes
     recomputed bit for bit from the triangles' corners (3 gathers of P
     points, not 12 of 3 P): the same values as :func:`summary_of` but the
-    mean's last bits.  Which path ran: :func:`summary_path`.
+    mean's last bits.  Which path ran: :func:`summary_path`.  ``chunk_size``
+    (quads per chunk) defaults to :data:`SPLIT_CHUNK_SIZE` on the split
+    path, :data:`SUMMARY_CHUNK_SIZE` on the others.
     """
     path = summary_path(mesh)
+    if chunk_size is None:
+        chunk_size = SPLIT_CHUNK_SIZE if path == "split" else SUMMARY_CHUNK_SIZE
     if path == "fused":
         return summary_of(mesh.points, mesh.quads, poor_threshold=poor_threshold,
                           chunk_size=chunk_size)

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..errors import CaseError
 from ..input.model import Case
-from .geometry import COINCIDENT, _domain_size, _fmt_xy, _Geometry, _index_dtype
+from .geometry import COINCIDENT, _domain_size, _extents, _fmt_xy, _Geometry, _index_dtype
 
 if TYPE_CHECKING:
     from .coarse import _IdLookup, _Patches
@@ -30,6 +30,15 @@ PAIR_CHUNK = 1 << 20
 #: Sorted edge keys made per pass in ``unique_edges`` (bounds memory).
 KEY_CHUNK = 1 << 20
 
+#: ``check_overlaps`` looks for short sides only in triangles of small area
+#: (and four-corner patches); the tests turn it off to compare.
+SHORT_SIDES_BY_AREA = True
+
+#: ``unique_edges`` sorts the side keys with their direction and payload
+#: packed in when all fit in this many bits (an unsigned 64-bit key), else
+#: argsorts the keys alone (the tests lower it to check that path).
+PACKED_KEY_BITS = 64
+
 
 class _Checker:
     """The validation steps, sharing the case for error locations."""
@@ -38,6 +47,7 @@ class _Checker:
         self.case = case
         self.pt = pt
         self.warnings: list[str] = []
+        self.areas = None                 # the patches' signed areas, from orient
         shapes = {(e.divisions, e.layers) for e in case.entries}
         self.uniform = next(iter(shapes)) if len(shapes) == 1 else None
         #: quad patches (shape (n, 0)) have n divisions on all four sides
@@ -128,12 +138,20 @@ class _Checker:
         pt = self.pt
         ring = pt.is_ring
         point_of_corner = np.empty((pt.n1.size, 4), dtype=lookup.dtype)
-        n1, n2 = lookup(pt.n1, point_of_corner[:, 0]), lookup(pt.n2, point_of_corner[:, 1])
-        n3 = lookup(pt.n3)
+        known = set()                     # fields whose every id was found
+
+        def look(field, values, out=None):
+            index = lookup(values, out)
+            if lookup.all_known:
+                known.add(field)
+            return index
+
+        n1, n2 = look("n1", pt.n1, point_of_corner[:, 0]), look("n2", pt.n2, point_of_corner[:, 1])
+        n3 = look("n3", pt.n3)
         # A fan's cut vertices repeat its n3: one look-up serves all three.
         same = lambda values: values is pt.n3 or np.array_equal(values, pt.n3)  # noqa: E731
-        c3 = n3 if same(pt.c3) else lookup(pt.c3)
-        c4 = n3 if same(pt.c4) else lookup(pt.c4)
+        c3 = n3 if same(pt.c3) else look("N3", pt.c3)
+        c4 = n3 if same(pt.c4) else look("N4", pt.c4)
         any_ring = bool(ring.any())
         # Cut vertices first: their message says how to give them coordinates.
         for field, values, index, applies in (
@@ -141,7 +159,7 @@ class _Checker:
             ("n1", pt.n1, n1, None), ("n2", pt.n2, n2, None),
             ("n3", pt.n3, n3, (~ring | (pt.n3 >= 0)) if any_ring else None),
         ):
-            if field in ("N3", "N4") and not any_ring:
+            if field in ("N3", "N4") and not any_ring or field in known:
                 continue
             unknown = index < 0
             if applies is not None:
@@ -171,7 +189,8 @@ class _Checker:
         pt = self.pt
         geometry = _Geometry(xy, point_of_corner)
         area = geometry.areas()
-        box = float(np.ptp(xy[:, 0]) * np.ptp(xy[:, 1]))   # of all the case's points
+        width, height = _extents(xy) if xy.shape[0] else (0.0, 0.0)
+        box = width * height                            # of all the case's points
         tiny = np.abs(area) <= DEGENERATE_AREA * max(box, np.finfo(float).tiny)
         bad = np.flatnonzero(tiny)
         if bad.size:
@@ -185,7 +204,8 @@ class _Checker:
             raise self.error_at(p, f"{kind} ({shown}) has zero area (its corners are "
                                    f"{why})")
         clockwise = area < 0
-        del area, tiny
+        self.areas = area               # (their signs before turning: only |area| is used)
+        del tiny
         self.reoriented = clockwise
         if clockwise.any():
             point_of_corner = point_of_corner.copy()
@@ -266,6 +286,8 @@ class _Checker:
             rows.append(None if real.all() else np.flatnonzero(real))
         offset = np.cumsum([0] + [n_p if r is None else r.size for r in rows])
         keys = np.empty(int(offset[-1]), dtype=np.int64)
+        side_bits = max(1, int(4 * n_p - 1).bit_length())
+        packed = 2 * bits + 1 + side_bits <= PACKED_KEY_BITS
         small = _index_dtype(4 * n_p)
         side = np.empty(keys.size, dtype=small)          # 4 p + k of each key
         forward = np.empty((n_p, 4), dtype=bool)
@@ -289,66 +311,86 @@ class _Checker:
             np.minimum(a, b, out=key)
             key <<= bits
             key |= np.maximum(a, b)
+            if packed:                               # then the side's direction
+                key <<= 1
+                key |= np.greater(a, b)
         # Structured generators number the sides in long increasing runs,
         # which timsort (kind="stable") merges in near-linear time; other
         # orders sort faster with numpy's default (SIMD) sort.
         descents = np.count_nonzero(keys[1:] < keys[:-1])
         kind = "stable" if descents < keys.size >> 10 else None
-        side_bits = max(1, int(4 * n_p - 1).bit_length())
-        if 2 * bits + side_bits <= 63:
-            # The payload fits under the key (up to ~2M triangles): sort the
-            # keys themselves, which numpy's SIMD sort does ~6x faster than
-            # it argsorts them, and no order to gather through.
-            keys <<= side_bits
-            keys |= side
+        same_direction = False
+        if packed:
+            # The direction and the payload fit under the key (up to ~2M
+            # triangles; unsigned, all 64 bits): sort the keys themselves,
+            # which numpy's SIMD sort does ~6x faster than it argsorts them,
+            # and no order to gather through.  An edge's forward side comes
+            # first; two sides of one direction are neighbours.
+            packed_keys = keys.view(np.uint64)
+            packed_keys <<= side_bits
+            np.bitwise_or(packed_keys, side, out=packed_keys, dtype=np.uint64,
+                          casting="unsafe")
+            # (numpy sorts int64 ~15 % faster than uint64: flipping the top
+            # bit maps the unsigned order onto the signed one)
+            packed_keys ^= np.uint64(1 << 63)
             keys.sort(kind=kind)
-            np.bitwise_and(keys, (1 << side_bits) - 1, out=side, casting="unsafe")
-            keys >>= side_bits
+            packed_keys ^= np.uint64(1 << 63)
+            np.bitwise_and(packed_keys, (1 << side_bits) - 1, out=side, casting="unsafe")
+            packed_keys >>= side_bits
+            same_direction = bool((packed_keys[1:] == packed_keys[:-1]).any())
+            packed_keys >>= 1
+            del packed_keys
             order = None
         else:
             order = np.argsort(keys, kind=kind)
             side = side[order]                       # sides by edge
         # The first side of each edge in sorted order, and the edges' keys,
-        # from the sorted keys a chunk at a time: a whole sorted copy next to
-        # the keys and the order would be the memory peak of the topology.
+        # from the sorted keys (through the order a chunk at a time: a whole
+        # sorted copy next to the keys and the order would be the memory
+        # peak of the topology).
         n_keys = keys.size
         first_mask = np.empty(n_keys, dtype=bool)
-        uniq = []
-        before = None                                # the previous chunk's last key
-        for lo in range(0, n_keys, KEY_CHUNK):
-            chunk = keys[lo:lo + KEY_CHUNK] if order is None else \
-                keys[order[lo:lo + KEY_CHUNK]]
-            at = first_mask[lo:lo + chunk.size]
-            at[0] = before is None or chunk[0] != before
-            np.not_equal(chunk[1:], chunk[:-1], out=at[1:])
-            uniq.append(chunk[at])
-            before = chunk[-1]
-        del keys, order
-        last_mask = np.empty_like(first_mask)
-        last_mask[:-1] = first_mask[1:]
-        last_mask[-1:] = True
-        edges = np.empty((sum(u.size for u in uniq), 2), dtype=_index_dtype(n_v))
-        lo = 0
-        for u in uniq:
-            np.right_shift(u, bits, out=edges[lo:lo + u.size, 0])
-            np.bitwise_and(u, (1 << bits) - 1, out=edges[lo:lo + u.size, 1])
-            lo += u.size
+        if order is None:
+            first_mask[:1] = True
+            np.not_equal(keys[1:], keys[:-1], out=first_mask[1:])
+            starts = np.flatnonzero(first_mask)
+            uniq = keys[starts]
+        else:
+            uniq = []
+            before = None                            # the previous chunk's last key
+            for lo in range(0, n_keys, KEY_CHUNK):
+                chunk = keys[order[lo:lo + KEY_CHUNK]]
+                at = first_mask[lo:lo + chunk.size]
+                at[0] = before is None or chunk[0] != before
+                np.not_equal(chunk[1:], chunk[:-1], out=at[1:])
+                uniq.append(chunk[at])
+                before = chunk[-1]
+            uniq = np.concatenate(uniq)
+            starts = np.flatnonzero(first_mask)
+        del keys, order, first_mask
+        edges = np.empty((uniq.size, 2), dtype=_index_dtype(n_v))
+        np.right_shift(uniq, bits, out=edges[:, 0])
+        np.bitwise_and(uniq, (1 << bits) - 1, out=edges[:, 1])
         del uniq
+        # the last side of each edge: just before the next edge's first
+        ends = np.empty_like(starts)
+        ends[:-1] = starts[1:]
+        ends[-1:] = n_keys
+        ends -= 1
 
         def edge_name(e: int) -> str:
             return f"({vertex_ids[edges[e, 0]]}, {vertex_ids[edges[e, 1]]})"
 
-        if not (first_mask | last_mask).all():       # a side between the two
-            starts = np.flatnonzero(first_mask)
-            counts = np.diff(starts, append=n_keys)
+        if starts.size and int((ends - starts).max()) > 1:     # a side between the two
+            counts = ends - starts + 1
             e = int(np.flatnonzero(counts > 2)[0])
             ps = np.unique(side[starts[e]:starts[e] + counts[e]] >> 2).tolist()
             raise self.error_at(ps[-1], f"edge {edge_name(e)} is used by {counts[e]} "
                                         f"patches ({', '.join(self.label(p) for p in ps)}); "
                                         f"an edge belongs to at most two")
         # For each edge: the two sides (or the one) mentioning it, in patch order.
-        first, last = side[first_mask], side[last_mask]
-        del side, first_mask, last_mask
+        first, last = side[starts], side[ends]
+        del side, starts, ends
         shared = first != last
         # (in the index dtype of ``side``: int32 up to 2^29 patches)
         first, last = np.minimum(first, last), np.maximum(first, last)
@@ -359,15 +401,16 @@ class _Checker:
         flat[first] = index
         flat[last] = index
         del index
-        flat_forward = forward.ravel()
-        same_side = shared & (flat_forward[first] == flat_forward[last])
-        bad = np.flatnonzero(same_side)
-        if bad.size:
+        if packed and not same_direction:           # no edge on one side twice
+            bad = ()
+        else:
+            flat_forward = forward.ravel()
+            bad = np.flatnonzero(shared & (flat_forward[first] == flat_forward[last]))
+        if len(bad):
             e = int(bad[0])
             p, q = int(first[e] >> 2), int(last[e] >> 2)
             raise self.error_at(q, f"{self.label(p)} and {self.label(q)} lie on the "
                                    f"same side of edge {edge_name(e)} (they overlap)")
-        del same_side
         first_div = self.side_divisions(first)
         if self.uniform is None or self.uniform[0] != self.uniform[1]:
             # (one count for every real side cannot mismatch)
@@ -486,8 +529,24 @@ class _Checker:
         patches' corner coordinates (:class:`_Geometry`).  ``covered_once``
         (:meth:`covers_once`) skips step 2, which it implies.
         """
-        tol = COINCIDENT * _domain_size(vertex_xy)
-        short = geometry.first_short_side(corners, tol)
+        size = _domain_size(vertex_xy)
+        tol = COINCIDENT * size
+        # A triangle with a side at most tol long has an area of at most
+        # tol times its height over 2, and its height is at most the domain's
+        # diagonal, sqrt(2) size; its computed area is off by less than
+        # 32 eps M^2 (M: the largest |coordinate|).  So only triangles of
+        # smaller |area| (and every four-corner patch) may have a short side.
+        areas, self.areas = self.areas, None
+        rows = None
+        if SHORT_SIDES_BY_AREA and areas is not None and geometry.moderate and size > 1e-100:
+            big = float(np.abs(vertex_xy).max())
+            bound = tol * size + 32 * np.finfo(float).eps * big * big
+            may = ~(np.abs(areas) > bound)
+            if not geometry.all_triangles:
+                may |= ~geometry.triangle
+            rows = np.flatnonzero(may)
+        del areas
+        short = geometry.first_short_side(corners, tol, rows)
         if short is not None:
             p, k, length = short
             ends = vertex_ids[[corners[p, k], corners[p, (k + 1) % 4]]]
@@ -719,7 +778,7 @@ def _wraps(corners: np.ndarray, vertex_xy: np.ndarray, geometry: "_Geometry"):
     n_v, n_p = vertex_xy.shape[0], corners.shape[0]
     wraps = np.zeros(n_v, dtype=np.int64)
     doubtful = np.zeros(n_v, dtype=bool)
-    reach = float(np.ptp(vertex_xy[:, 0]) + np.ptp(vertex_xy[:, 1])) if n_v else 0.0
+    reach = sum(_extents(vertex_xy)) if n_v else 0.0
     if not reach < 1e100 or 4 * n_p >= 6e8:
         doubtful[:] = True
         return wraps, doubtful

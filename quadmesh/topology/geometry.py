@@ -110,31 +110,55 @@ class _Geometry:
                 np.maximum(hi[:, axis], c[k], out=hi[:, axis])
         return lo, hi
 
-    def first_short_side(self, corners: np.ndarray, tol: float):
+    def first_short_side(self, corners: np.ndarray, tol: float,
+                         rows: np.ndarray | None = None):
         """``(p, k, length)`` of the first side, row by row, at most ``tol`` long, or None.
 
         A triangle's collapsed top side (N4 = N3, the same id) has length 0 by
         design and is skipped.  Lengths are np.hypot's; a side with a
         coordinate difference over 2 tol is longer than tol whatever the
-        rounding, and needs none.
+        rounding, and needs none.  ``rows`` (increasing), when given, are
+        the only patches that may have a short side.
         """
         found = []
         for k in range(4):
             if k == 2 and self.all_triangles:
                 continue
-            dx, dy = self.side(k)
+            if rows is None:
+                dx, dy = self.side(k)
+            else:
+                j = (k + 1) % 4
+                dx = self.x[j][rows] - self.x[k][rows]
+                dy = self.y[j][rows] - self.y[k][rows]
             maybe = np.flatnonzero(~(np.maximum(np.abs(dx), np.abs(dy)) > 2 * tol))
-            maybe = maybe[corners[maybe, (k + 1) % 4] != corners[maybe, k]]
+            at = maybe if rows is None else rows[maybe]
+            keep = corners[at, (k + 1) % 4] != corners[at, k]
+            maybe, at = maybe[keep], at[keep]
             length = np.hypot(dx[maybe], dy[maybe])
             short = np.flatnonzero(length <= tol)
             if short.size:
-                found.append((int(maybe[short[0]]), k, float(length[short[0]])))
+                found.append((int(at[short[0]]), k, float(length[short[0]])))
         return min(found) if found else None
 
 
+def _extents(xy: np.ndarray) -> tuple[float, float]:
+    """``(np.ptp(x), np.ptp(y))`` of (N, 2) points, N > 0.
+
+    A reduction over an axis of length 2 crawls and a strided column is
+    read twice: rows of 512 points reduce along axis 0 in one contiguous
+    pass for the minima and one for the maxima (the same values).
+    """
+    k = 512
+    body = xy[:xy.shape[0] // k * k].reshape(-1, 2 * k)
+    lo, hi = xy[body.size // 2:], xy[body.size // 2:]
+    if body.size:
+        lo = np.concatenate([np.minimum.reduce(body, axis=0).reshape(k, 2), lo])
+        hi = np.concatenate([np.maximum.reduce(body, axis=0).reshape(k, 2), hi])
+    return (float(hi[:, 0].max() - lo[:, 0].min()), float(hi[:, 1].max() - lo[:, 1].min()))
+
+
 def _domain_size(xy: np.ndarray) -> float:
-    # column by column: a reduction over an axis of length 2 crawls
-    return float(np.maximum(np.ptp(xy[:, 0]), np.ptp(xy[:, 1]))) if xy.shape[0] else 0.0
+    return max(_extents(xy)) if xy.shape[0] else 0.0
 
 
 def _fmt_xy(p) -> str:
