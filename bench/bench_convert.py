@@ -139,6 +139,41 @@ def _quality_seconds(mesh) -> float:
     return CPU() - t
 
 
+def run_wall(source: Path, repeat: int, folder: Path) -> dict:
+    """Wall seconds (min of ``repeat``, interleaved) of the default command's
+    pipeline -- ``quadmesh convert SOURCE -o OUT``, its quality summary on
+    (computed beside the write on a machine with two cores or more) -- and of
+    meshio's read of the input plus write of the quads; CPU seconds of both
+    too (the summary's thread adds its CPU to the process's)."""
+    import meshio
+    from quadmesh.pipeline import pipeline
+
+    best: dict[str, float] = {}
+
+    def keep(key, value):
+        best[key] = min(best.get(key, math.inf), value)
+
+    for _ in range(repeat):
+        t, c = time.perf_counter(), CPU()
+        result = pipeline(source, convert=True, outputs=[folder / "quadmesh.msh"])
+        keep("quadmesh_wall", time.perf_counter() - t)
+        keep("quadmesh_cpu", CPU() - c)
+        keep("quality_wait", result.seconds.get("quality", 0.0))
+        quads_out = meshio.Mesh(result.mesh.points, [("quad", result.mesh.quads)])
+        del result
+        t, c = time.perf_counter(), CPU()
+        meshio.read(source)
+        meshio.write(folder / "meshio.msh", quads_out, file_format="gmsh", binary=True)
+        keep("meshio_wall", time.perf_counter() - t)
+        keep("meshio_cpu", CPU() - c)
+        del quads_out
+    best["ratio_wall"] = best["quadmesh_wall"] / best["meshio_wall"]
+    best["cores"] = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") \
+        else os.cpu_count()
+    best["load"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
+    return best
+
+
 def run_startup(repeat: int) -> dict:
     """CPU seconds (user + system, min of ``repeat``) of fresh interpreters
     that only import: nothing, meshio, and quadmesh's command line (both
@@ -341,7 +376,8 @@ def main(argv=None) -> int:
 
         prefer_small_pages()                 # as the CLI does
         with tempfile.TemporaryDirectory(dir=ROOT) as folder:
-            run = {"times": run_times, "gmsh": run_gmsh, "bound": run_bound}.get(what)
+            run = {"times": run_times, "gmsh": run_gmsh, "bound": run_bound,
+                   "wall": run_wall}.get(what)
             if run is not None:
                 out = run(Path(source), int(repeat), Path(folder))
             elif what == "memory":
@@ -380,6 +416,12 @@ def _report(source: Path, args, gmsh: bool) -> dict:
     print(f"    quadmesh / meshio = {c['ratio']:.2f}  (goal <= 2)")
     print(f"    + quality summary {c['quality']:.3f} s (the default; --no-quality skips it): "
           f"{c['total'] + c['quality']:.3f} s = {c['ratio_with_quality']:.2f}x meshio")
+    w = _child("wall", source, args.repeat)
+    print(f"  wall seconds of the default command's pipeline (quality on), min of "
+          f"{args.repeat}, interleaved ({w['cores']} cores, load {w['load']:.1f}): quadmesh "
+          f"{w['quadmesh_wall']:.3f} (CPU {w['quadmesh_cpu']:.3f}; the summary beside the "
+          f"write, {w['quality_wait']:.3f} s left to wait for), meshio read+write "
+          f"{w['meshio_wall']:.3f} = {w['ratio_wall']:.2f}x  (goal <= 2)")
     print(f"  peak memory {memory['peak_gb']:.3f} GB = {memory['peak_over_output']:.2f}x the "
           f"output arrays ({memory['output_gb']:.3f} GB; goal <= 3)")
     bound = _child("bound", source, args.repeat)
@@ -399,7 +441,7 @@ def _report(source: Path, args, gmsh: bool) -> dict:
     profile = _child("profile", source, 1)
     print("  cProfile of one conversion (CPU timer, by own time):")
     print("\n".join("    " + line for line in profile.splitlines()))
-    return {"times": times, "memory": memory, "bound": bound, "gmsh": gmsh_row,
+    return {"times": times, "wall": w, "memory": memory, "bound": bound, "gmsh": gmsh_row,
             "profile": profile}
 
 

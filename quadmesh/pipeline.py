@@ -299,31 +299,32 @@ def pipeline(
         band = {"before": before, "after": after}
         clock.lap("renumber")
 
-    summary_q = fields = None
+    summary_q = fields = pending = None
     if quality:
         from .measure import quality as Q
         if quality_fields:
             metrics = Q.metrics(mesh.points, mesh.quads)
             summary_q, fields = Q.summary(metrics), metrics.as_dict()
+        elif outputs and mesh.n_quads >= OVERLAP_QUADS and _cores() > 1:
+            # the summary only reads the mesh and no output waits for it, so it
+            # runs beside the writes (numpy and file writes release the GIL)
+            from concurrent.futures import ThreadPoolExecutor
+            pool = ThreadPoolExecutor(1, thread_name_prefix="quadmesh-quality")
+            pending = pool.submit(Q.summary_of_mesh, mesh)
+            pool.shutdown(wait=False)
         else:
             summary_q = Q.summary_of_mesh(mesh)   # refine's exact patches + one fused pass
         clock.lap("quality")
 
-    area, sets = _summarise(mesh)
-    clock.lap("summary")
-
-    written: list[str] = []
-    if outputs:
-        rows = mesh.n_nodes + mesh.n_quads
-        for out in outputs:
-            if fields and Path(out).suffix.lower() not in io.CELL_DATA_FORMATS:
-                warn(f"{out}: the format has no per-element data; written without "
-                     f"the quality fields")
-            callback = None if progress is None else progress(f"writing {out}", rows)
-            written += [str(p) for p in io.write(out, mesh, element_type=element_type,
-                                                 msh_version=msh_version, cell_data=fields,
-                                                 progress=callback)]
-        clock.lap("write")
+    try:
+        written = _summarise_and_write(mesh, outputs, fields, clock, warn, progress,
+                                       element_type=element_type, msh_version=msh_version)
+    finally:
+        if pending is not None:
+            summary_q = pending.result()          # what the writes did not hide
+            clock.lap("quality")
+    clock.seconds = {k: clock.seconds[k] for k in PHASES if k in clock.seconds}
+    area, sets = written.pop()
     if plot is not None:
         from .plot import plot_mesh
         written.append(str(plot_mesh(mesh, plot)))
@@ -337,6 +338,43 @@ def pipeline(
                    "triangles": topo.n_patches - int(topo.is_quad.sum()),
                    "quads": int(topo.is_quad.sum()),
                    "nodes": int(case.point_ids.size)})
+
+
+#: Meshes of at least this many quads compute the quality summary in a thread
+#: beside the writes (where the process may use two cores or more); below it
+#: the thread's start costs more than it hides.
+OVERLAP_QUADS = 200_000
+
+
+def _cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:                        # not Linux
+        return os.cpu_count() or 1
+
+
+def _summarise_and_write(mesh, outputs, fields, clock, warn, progress, *,
+                         element_type, msh_version) -> list:
+    """The summary and the writes; the written paths, then ``(area, sets)`` last."""
+    from . import io
+
+    area, sets = _summarise(mesh)
+    clock.lap("summary")
+
+    written: list = []
+    if outputs:
+        rows = mesh.n_nodes + mesh.n_quads
+        for out in outputs:
+            if fields and Path(out).suffix.lower() not in io.CELL_DATA_FORMATS:
+                warn(f"{out}: the format has no per-element data; written without "
+                     f"the quality fields")
+            callback = None if progress is None else progress(f"writing {out}", rows)
+            written += [str(p) for p in io.write(out, mesh, element_type=element_type,
+                                                 msh_version=msh_version, cell_data=fields,
+                                                 progress=callback)]
+        clock.lap("write")
+    written.append((area, sets))
+    return written
 
 
 def check(case: Case | str | os.PathLike, *, divisions: int | None = None,

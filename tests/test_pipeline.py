@@ -3,6 +3,7 @@ stages hand each other what they need as data, and the seconds name their phase.
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
 from pathlib import Path
@@ -113,6 +114,34 @@ def test_seconds_name_their_phases_and_add_up(tmp_path):
     plain = pipeline(CASES / "unit-square.yaml", quality=False)
     assert set(plain.seconds) == {"load", "topology", "mesh", "summary"}
 
+
+
+def test_quality_beside_the_writes_is_the_serial_summary(tmp_path, monkeypatch):
+    """The summary a thread computes while the files are written is the one the
+    serial pipeline computes; its wait is timed as the quality phase, in order;
+    a write that fails still fails with its own error, the thread awaited."""
+    P = importlib.import_module("quadmesh.pipeline")   # the package exports the function
+    gmsh_plate = CASES / "plate-gmsh.msh"
+    monkeypatch.setattr(P, "_cores", lambda: 2)
+    monkeypatch.setattr(P, "OVERLAP_QUADS", 10 ** 12)
+    serial = pipeline(gmsh_plate, convert=True, outputs=[tmp_path / "a.msh"])
+    monkeypatch.setattr(P, "OVERLAP_QUADS", 0)
+    beside = pipeline(gmsh_plate, convert=True, outputs=[tmp_path / "b.msh"])
+    assert beside.quality == serial.quality and beside.quality is not None
+    assert list(beside.seconds) == [p for p in PHASES if p in beside.seconds]
+    assert "quality" in beside.seconds
+    assert (tmp_path / "a.msh").read_bytes() == (tmp_path / "b.msh").read_bytes()
+    import quadmesh.io
+
+    def disk_full(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(quadmesh.io, "write", disk_full)
+    with pytest.raises(OSError, match="No space left"):
+        pipeline(gmsh_plate, convert=True, outputs=[tmp_path / "c.msh"])
+    monkeypatch.undo()
+    no_outputs = pipeline(gmsh_plate, convert=True)       # nothing to hide it behind
+    assert no_outputs.quality == serial.quality
 
 def test_options_are_checked_before_any_work(tmp_path):
     out = tmp_path / "m.inp"
