@@ -201,7 +201,12 @@ FLOOR = 0.64
 
 def _coarse_angles(topo) -> np.ndarray:
     """Every angle (T, 3) of the coarse triangles, degrees."""
-    xy = topo.vertex_xy[topo.corners[:, :3]]
+    return _triangle_angles(topo.vertex_xy, topo.corners[:, :3])
+
+
+def _triangle_angles(points, tri) -> np.ndarray:
+    """Every angle (T, 3) of triangles ``tri`` (T, 3) of ``points``, degrees."""
+    xy = points[tri]
     e = np.roll(xy, -1, axis=1) - xy
     f = np.roll(xy, 1, axis=1) - xy
     return np.degrees(np.arctan2(np.abs(e[..., 0] * f[..., 1] - e[..., 1] * f[..., 0]),
@@ -260,7 +265,8 @@ def test_random_outlines_keep_the_floor(seed):
 #: pass (0.621, 0.675, 0.686; now 0.706, 0.703, 0.702), and three that still
 #: missed it after (0.691, 0.698, 0.687) before the crowded vertices beside
 #: them were split (:func:`quadmesh.input.triangulate._split_crowded`):
-#: 141 and 77 now 0.744 and 0.703, 146 still 0.698.
+#: 141 and 77 now 0.744 and 0.703, 146 still 0.698 (0.754 since an arc
+#: edge turns at most 20 degrees, :data:`quadmesh.input.outline.ARC_STEP`).
 MISSED_BEFORE = [159, 260, 269, 141, 77, 146]
 #: Of those, the seeds with a boundary point in two triangles (each taking
 #: 90 or 104 degrees of its angle) beside an interior vertex in seven.
@@ -284,13 +290,65 @@ def test_no_boundary_point_is_starved_beside_a_crowded_vertex(seed):
     assert not crowded.any(), cm.points[beside[crowded]]
 
 
+def _tangent_angles(cm) -> np.ndarray:
+    """The coarse triangles' angles (T, 3) degrees as their quads take them:
+    at the ends of an edge on a hole's circle, half the edge's turn less
+    than the chord angle (the mesh's nodes lie on the circle)."""
+    bs = cm.boundary
+    n_b = bs.points.shape[0]
+    turn = np.zeros(bs.edges.shape[0])
+    for s, segment in enumerate(bs.segments):
+        if segment.kind == "arc":
+            sel = (bs.segment == s) & (bs.loop > 0)            # (holes bend inwards)
+            turn[sel] = np.degrees(np.abs((bs.t1[sel] - bs.t0[sel])
+                                          * (segment.theta1 - segment.theta0)))
+    half = {tuple(sorted(e)): 0.5 * t for e, t in zip(bs.edges.tolist(), turn)
+            if t > 0}
+    angles = _triangle_angles(cm.points, cm.triangles)
+    for i, t in enumerate(cm.triangles.tolist()):
+        for c in range(3):
+            for d in (1, 2):
+                e = tuple(sorted((t[c], t[(c + d) % 3])))
+                if e[1] < n_b and e in half:
+                    angles[i, c] -= half[e]
+    return angles
+
+
+def test_a_small_circle_turns_at_most_20_degrees_an_edge():
+    # a hole of a tenth of the spacing's radius: 18 edges (12 at 30 degrees)
+    d = domain_from_data({"outer": [[-2, -2], [2, -2], [2, 2], [-2, 2]],
+                          "holes": [{"circle": {"center": [0, 0], "radius": 0.1}}]}, 1.0)
+    bs = triangulate.sample_boundary(d, 1.0)
+    hole = bs.loop == 1
+    assert hole.sum() == 18
+    assert np.allclose(360.0 * (bs.t1[hole] - bs.t0[hole]), 20.0)
+
+
+#: Seeds of the fresh sample 300-599 whose worst quads sat at a small
+#: circle's edge triangle (chord angles 34-41 degrees, 19-20 at the tangents
+#: the quads take: min SJ 0.670, 0.693 while a circle's edge turned up to 30
+#: degrees; at 20: 0.76, 0.72; smallest tangent angle now 35), and 146
+#: (21 degrees, 0.698 -> 0.754).
+TANGENT_SEEDS = [450, 440, 146]
+
+
+@pytest.mark.parametrize("seed", TANGENT_SEEDS)
+def test_small_circles_edge_triangles_keep_their_tangent_angles(seed):
+    data = star_outline(np.random.default_rng(seed), kind="quality")
+    case = case_from_data(data)
+    domain = domain_from_data(data["domain"], data["size"])
+    cm = triangulate.triangulate(domain, case.divisions * domain.size)
+    assert _tangent_angles(cm).min() >= 30.0
+
+
 def test_random_outlines_nearly_all_reach_the_target():
     # seeds 0-19: all 20 reach it (9 before the small-mesh smoothing), and
-    # three that missed it; a margin of two for another machine's rounding
-    # near 0.70
+    # the ones that missed it: all of them since a circle's edges turn at
+    # most 20 degrees (146 was the one left, 0.698 -> 0.754; the closest now
+    # 77 at 0.703); a margin of one for another machine's rounding near 0.70
     missed = []
-    for seed in list(range(20)) + MISSED_BEFORE:
+    for seed in list(range(20)) + MISSED_BEFORE + TANGENT_SEEDS + [482]:
         low, target = _min_sj_and_target(seed)
         if low < target:
             missed.append((seed, round(low, 3)))
-    assert len(missed) <= 2, missed
+    assert len(missed) <= 1, missed

@@ -31,6 +31,13 @@ SAME_POINT = 1e-9
 #: the arc's sagitta below ~6.5% of the chord so bending the edge onto the
 #: curve cannot fold the triangle behind it.
 MAX_ARC_STEP = math.radians(30.0)
+#: ... and an arc's edge at most this.  The mesh's nodes on a circle give the
+#: quads at its points the tangents' angle: the triangle on an edge gets
+#: half the edge's turn less than its chord angle at both ends, 15 degrees
+#: at 30 a step, 10 at 20 (random quality outlines: every one below min SJ
+#: 0.70 of seeds 0-599 had a circle of 0.75-2 spacings' radius, its worst
+#: quads at such a triangle; bench/bench_random_outlines.py).
+ARC_STEP = math.radians(20.0)
 #: Chords per full turn used only for the crossing and containment checks.
 CHECK_CHORDS = 256
 
@@ -691,8 +698,8 @@ def sample_boundary(domain: Domain, spacing: float, field=None) -> BoundarySampl
     """Cut every segment into near-equal pieces of about ``spacing``.
 
     A line gets ``max(1, round(length / spacing))`` pieces; an arc at least
-    enough that none spans more than :data:`MAX_ARC_STEP` (so a full circle
-    has at least 12); a curve as many that none is longer than the spacing
+    enough that none spans more than :data:`ARC_STEP` (so a full circle
+    has at least 18); a curve as many that none is longer than the spacing
     or turns more than :data:`MAX_ARC_STEP` (:func:`_curve_parameters`).  Pieces are equal in length (equal in angle on arcs).
     With a ``field`` (a callable giving the spacing (K,) at points (K, 2),
     e.g. :meth:`quadmesh.sizes.SizeField.coarse`) the pieces follow it
@@ -712,7 +719,7 @@ def sample_boundary(domain: Domain, spacing: float, field=None) -> BoundarySampl
             else:
                 m = max(1, round(s.length / spacing))
             if s.kind == "arc":
-                m_arc = math.ceil(abs(s.theta1 - s.theta0) / MAX_ARC_STEP - 1e-9)
+                m_arc = math.ceil(abs(s.theta1 - s.theta0) / ARC_STEP - 1e-9)
                 if m_arc > m:
                     m = m_arc
                     t = np.arange(m) / m if field is None else _graded_parameters(s, field, m)[0]
