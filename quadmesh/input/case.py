@@ -405,7 +405,6 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name,
         # from the layers' outer edges (quadmesh.layers)
         from .layers import offset_domain, parse_layers
         layers = parse_layers(v, top["boundary_layers"], outline=True)
-        domain = domain.curves_as_chords()   # the layers offset lines and arcs
         meshed, layer_segments = offset_domain(v, domain, layers)
         if field is not None:           # the moved-in domain is meshed to the same field
             meshed = replace(meshed, sizes=field)

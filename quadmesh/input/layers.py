@@ -132,6 +132,9 @@ def _tangent(s, at_end: bool) -> np.ndarray:
     if s.kind == "line":
         d = s.end - s.start
         return d / np.hypot(*d)
+    if s.kind == "curve":
+        d = s.points[-1] - s.points[-2] if at_end else s.points[1] - s.points[0]
+        return d / np.hypot(*d)
     th = s.theta1 if at_end else s.theta0
     sgn = 1.0 if s.theta1 > s.theta0 else -1.0
     return sgn * np.array([-math.sin(th), math.cos(th)])
@@ -149,8 +152,119 @@ def _offset_radius(s, T: float) -> float:
     return s.radius - T if ccw else s.radius + T
 
 
+#: Where the boundary turns by less than this (degrees) it runs on smoothly: a
+#: drawing's flattened curve meets its tangent line or arc with a kink of the
+#: order of its polyline's (or its coarse edges' circles') own turn, and
+#: the moved sides of such a joint meet at the miter point, not by a
+#: (nearly tangent, ill-conditioned) intersection.
+SMOOTH_TURN = 3.0
+
+
+def _smooth_joint(n1, n2) -> bool:
+    """Whether unit normals ``n1``, ``n2`` turn by less than :data:`SMOOTH_TURN`."""
+    return bool(n1 @ n2 > math.cos(math.radians(SMOOTH_TURN)))
+
+
+def _curve_normals(points: np.ndarray, closed: bool) -> np.ndarray:
+    """Unit normals (K, 2) to the left of polyline ``points`` (K, 2): at a vertex
+    the perpendicular of the chord through its neighbours, at an open end of
+    its end piece."""
+    if closed:
+        ring = points[:-1]
+        d = np.roll(ring, -1, axis=0) - np.roll(ring, 1, axis=0)
+        d = np.concatenate([d, d[:1]])
+    else:
+        d = np.empty_like(points)
+        d[1:-1] = points[2:] - points[:-2]
+        d[0], d[-1] = points[1] - points[0], points[-1] - points[-2]
+    d = d / np.hypot(d[:, 0], d[:, 1])[:, None]
+    return np.stack([-d[:, 1], d[:, 0]], axis=1)
+
+
+def curve_radii(points: np.ndarray, closed: bool) -> np.ndarray:
+    """Signed radius of curvature (K,) at each vertex of polyline ``points``
+    (K, 2): the circle through a vertex and its neighbours, positive where the
+    polyline turns left (its centre on the left), inf where it runs straight
+    (and at an open curve's ends)."""
+    if closed:
+        ring = points[:-1]
+        a, b, c = np.roll(ring, 1, axis=0), ring, np.roll(ring, -1, axis=0)
+    else:
+        a, b, c = points[:-2], points[1:-1], points[2:]
+    u, w = b - a, c - b
+    cross = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]
+    lengths = np.hypot(*u.T) * np.hypot(*w.T) * np.hypot(*(c - a).T)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.where(cross != 0, lengths / (2 * np.where(cross != 0, cross, 1)), np.inf)
+    if closed:
+        return np.concatenate([r, r[:1]])
+    return np.concatenate([[np.inf], r, [np.inf]])
+
+
+def _curve_offset(s, T: float) -> np.ndarray:
+    """Curve ``s``'s polyline moved into the domain (its left) by ``T`` along
+    its normals (K, 2)."""
+    return s.points + T * _curve_normals(s.points, s.closed)
+
+
+def _extended(points: np.ndarray, reach: float) -> np.ndarray:
+    """Open polyline ``points`` with its end pieces prolonged by ``reach``."""
+    t0 = points[1] - points[0]
+    t1 = points[-1] - points[-2]
+    t0, t1 = t0 / np.hypot(*t0), t1 / np.hypot(*t1)
+    return np.concatenate([[points[0] - reach * t0], points, [points[-1] + reach * t1]])
+
+
+def _project(points: np.ndarray, q) -> float:
+    """Where ``q`` is nearest polyline ``points`` (K, 2): piece index + fraction."""
+    a, b = points[:-1], points[1:]
+    d = b - a
+    dd = np.maximum((d * d).sum(axis=1), np.finfo(float).tiny)
+    t = np.clip(((q - a) * d).sum(axis=1) / dd, 0.0, 1.0)
+    gap = np.hypot(*(a + t[:, None] * d - q).T)
+    i = int(np.argmin(gap))
+    return i + float(t[i])
+
+
+def _trim(points: np.ndarray, q0, q1) -> np.ndarray:
+    """The piece of polyline ``points`` from its point nearest ``q0`` to its
+    point nearest ``q1`` (in its direction), with ``q0`` and ``q1`` as ends
+    (None if ``q1`` does not come after ``q0``)."""
+    u0, u1 = _project(points, q0), _project(points, q1)
+    if u1 <= u0:
+        return None
+    i0, i1 = int(math.floor(u0)) + 1, int(math.ceil(u1))
+    inner = points[i0:i1] if i1 > i0 else points[:0]
+    # drop inner points that would sit on top of the new ends
+    tol = 1e-9 * max(float(np.ptp(points, axis=0).max()), np.finfo(float).tiny)
+    if inner.shape[0] and np.hypot(*(inner[0] - q0)) <= tol:
+        inner = inner[1:]
+    if inner.shape[0] and np.hypot(*(inner[-1] - q1)) <= tol:
+        inner = inner[:-1]
+    return np.concatenate([[q0], inner, [q1]])
+
+
+def _check_curvature(v, s, T: float, where: str, key) -> None:
+    """A layer of thickness ``T`` inside curve ``s``: the curve must not bend
+    round tighter than ``T`` on the domain's side (the moved curve would fold)."""
+    r = curve_radii(s.points, s.closed)
+    tight = np.flatnonzero((r > 0) & (r <= T))
+    if tight.size:
+        i = int(tight[np.argmin(r[tight])])
+        raise v.error(f"the layer (thickness {T:.6g}) is thicker than the curve it "
+                      f"follows allows: {where} bends round with a radius of "
+                      f"{r[i]:.6g} at {_fmt(s.points[i])} on the domain's side (its "
+                      f"moved edge would fold); make the layer thinner than the "
+                      f"smallest radius", key)
+
+
 def _line_hits(p, d, s, T_s):
     """Smallest u > 0 with ``p + u d`` on segment ``s`` moved in by ``T_s``."""
+    if s.kind == "curve":
+        moved = _extended(_curve_offset(s, T_s), 2 * T_s + s.length)
+        hits = [float((q - p) @ d) for q in _poly_meets(moved, ("line", p, d))]
+        pos = [u for u in hits if u > 1e-12 * max(1.0, s.length)]
+        return min(pos) if pos else None
     if s.kind == "line":
         n = _inward(s, False)
         q = s.start + T_s * n
@@ -232,7 +346,7 @@ def offset_domain(v, domain, layers):
             a, b = segs[i], segs[(i + 1) % m]
             ka, kb = int(own[i]), int(own[(i + 1) % m])
             p = a.end
-            if ka < 0 and kb < 0:
+            if (ka < 0 and kb < 0) or a.closed:
                 continue
             if ka >= 0 and kb >= 0:
                 q = _joint(v, a, b, p, layers, ka, kb, T)
@@ -250,8 +364,10 @@ def offset_domain(v, domain, layers):
                 q = None if u is None else p + u * d
                 short = u is None or u >= other.length * (1 - 1e-9)
             else:
-                q = _meet(_moved(layered, p, ka >= 0, T[k]),
-                          ("circle", other.center, other.radius), p + T[k] * d)
+                along = ("poly", other.points) if other.kind == "curve" else \
+                    ("circle", other.center, other.radius)
+                q = _meet(_moved(layered, p, ka >= 0, T[k]), along, p + T[k] * d,
+                          near=4 * T[k])
                 short = q is None or np.hypot(*(q - p)) >= 0.5 * other.length
             if short:
                 raise v.error(f"the layer (thickness {T[k]:.6g}) is thicker than the "
@@ -272,6 +388,13 @@ def offset_domain(v, domain, layers):
                                   f"segment {i} of {loop.label} ({s.length:.6g} long) "
                                   f"would vanish", key)
                 out.append(Segment("line", starts[i], ends[i], name=s.name, key=s.key))
+                continue
+            if s.kind == "curve":
+                out.append(_moved_curve(v, s, k, starts[i], ends[i], T, layers,
+                                        f"segment {i} of {loop.label}",
+                                        layers[k].key if k >= 0 else layers[
+                                            int(own[(i + 1) % m]) if own[(i + 1) % m] >= 0
+                                            else int(own[i - 1])].key))
                 continue
             if k < 0:
                 if np.array_equal(starts[i], s.start) and np.array_equal(ends[i], s.end):
@@ -311,6 +434,36 @@ def offset_domain(v, domain, layers):
     _check_offsets(v, domain, new_loops, owner, layers, _check_crossings, _check_nesting)
     offset = Domain(outer=new_loops[0], holes=tuple(new_loops[1:]), size=domain.size)
     return offset, chosen
+
+
+def _moved_curve(v, s, k: int, start, end, T, layers, where: str, key):
+    """Curve segment ``s`` from ``start`` to ``end``: moved in by its layer's
+    thickness (layer ``k``), or, where no layer follows it (``k < 0``), cut back
+    to where a layer next to it ends."""
+    from .outline import Segment
+
+    if k < 0:
+        if np.array_equal(start, s.start) and np.array_equal(end, s.end):
+            return s
+        points = _trim(s.points, start, end)
+    else:
+        _check_curvature(v, s, T[k], where, key)
+        moved = _curve_offset(s, T[k])
+        # (a stand-by for the radii: no piece of the moved polyline turns back)
+        if (np.einsum("ij,ij->i", np.diff(s.points, axis=0),
+                      np.diff(moved, axis=0)) <= 0).any():
+            raise v.error(f"the layer (thickness {T[k]:.6g}) is thicker than the curve "
+                          f"it follows allows: the moved {where} folds", key)
+        if s.closed:
+            moved[-1] = moved[0]
+            points = moved
+        else:
+            points = _trim(_extended(moved, 2 * T[k] + s.length), start, end)
+    if points is None or points.shape[0] < 2:
+        raise v.error(f"the layer is thicker than the feature it sits in: the curve "
+                      f"{where} would vanish", key)
+    return Segment("curve", points[0].copy(), points[-1].copy(), name=s.name, key=s.key,
+                   points=points)
 
 
 #: A convex corner of the domain sharper than this (degrees) gets a corner
@@ -356,7 +509,8 @@ def _joint(v, a, b, p, layers, ka, kb, T):
     n1, n2 = _inward(a, True), _inward(b, False)
     Ta, Tb = T[ka], T[kb]
     same = ka == kb
-    if abs(_cross(n1, n2)) < 1e-9 and n1 @ n2 > 0:
+    curve = a.kind == "curve" or b.kind == "curve"
+    if (abs(_cross(n1, n2)) < 1e-9 and n1 @ n2 > 0) or (curve and _smooth_joint(n1, n2)):
         if not same and not np.allclose(layers[ka].offsets(), layers[kb].offsets(),
                                         rtol=1e-12, atol=0):
             raise v.error(f"this layer meets {_label(layers[ka].key)} at {_fmt(p)}, where "
@@ -364,7 +518,7 @@ def _joint(v, a, b, p, layers, ka, kb, T):
                           f"up, so give both the same first, ratio and count (or make "
                           f"them one entry, along: [NAME, NAME])",
                           layers[kb].key + ("along",))
-        return p + Ta * n1
+        return p + Ta * (n1 + n2) / (1 + n1 @ n2) if curve else p + Ta * n1
     if 1 + n1 @ n2 < 1e-3:
         raise v.error(f"the boundary turns back at {_fmt(p)}; a layer "
                       f"cannot follow it round", layers[ka].key)
@@ -375,7 +529,8 @@ def _joint(v, a, b, p, layers, ka, kb, T):
         q = guess
         if a.kind != "line" or b.kind != "line":
             # where the two moved curves meet (near the miter point)
-            q = _meet(_moved(a, p, True, Ta), _moved(b, p, False, Tb), guess)
+            q = _meet(_moved(a, p, True, Ta), _moved(b, p, False, Tb), guess,
+                      near=4 * max(Ta, Tb))
             if q is None or np.hypot(*(q - guess)) > 2 * max(Ta, Tb):
                 raise v.error(f"the layer cannot turn the corner at {_fmt(p)}: "
                               f"its moved sides do not meet there", layers[ka].key)
@@ -393,16 +548,76 @@ def _joint(v, a, b, p, layers, ka, kb, T):
 
 
 def _moved(s, p, at_end: bool, T: float):
-    """Segment ``s`` moved into the domain by ``T``, as a curve for :func:`_meet`."""
+    """Segment ``s`` moved into the domain by ``T``, as a curve for :func:`_meet`
+    (a drawing's curve: its moved polyline, prolonged past its ends)."""
     if s.kind == "line":
         return ("line", p + T * _inward(s, at_end), _tangent(s, at_end))
+    if s.kind == "curve":
+        return ("poly", _extended(_curve_offset(s, T), 2 * T + s.length))
     return ("circle", s.center, _offset_radius(s, T))
 
 
-def _meet(c1, c2, guess):
+def _poly_meets(P: np.ndarray, c, guess=None, near: float = math.inf) -> list:
+    """Points where polyline ``P`` (K, 2) meets curve ``c`` (a line, circle or
+    polyline, as in :func:`_meet`), among its pieces within ``near`` of ``guess``."""
+    a, d = P[:-1], P[1:] - P[:-1]
+    if guess is not None and math.isfinite(near):
+        dd = np.maximum((d * d).sum(axis=1), np.finfo(float).tiny)
+        t = np.clip(((guess - a) * d).sum(axis=1) / dd, 0.0, 1.0)
+        keep = np.hypot(*(a + t[:, None] * d - guess).T) <= near
+        a, d = a[keep], d[keep]
+    if c[0] == "line":
+        q, e = np.asarray(c[1], float), np.asarray(c[2], float)
+        den = d[:, 0] * e[1] - d[:, 1] * e[0]
+        ok = np.abs(den) > 1e-15
+        w = q - a
+        t = np.where(ok, (w[:, 0] * e[1] - w[:, 1] * e[0]) / np.where(ok, den, 1), -1)
+        hit = ok & (t >= 0) & (t <= 1)
+        return list(a[hit] + t[hit, None] * d[hit])
+    if c[0] == "circle":
+        f = a - np.asarray(c[1], float)
+        A = (d * d).sum(axis=1)
+        B = (f * d).sum(axis=1)
+        C = (f * f).sum(axis=1) - float(c[2]) ** 2
+        disc = B * B - A * C
+        ok = (disc >= 0) & (A > 0)
+        root = np.sqrt(np.where(ok, disc, 0))
+        out = []
+        for sg in (-1.0, 1.0):
+            t = np.where(ok, (-B + sg * root) / np.where(A > 0, A, 1), -1)
+            hit = ok & (t >= 0) & (t <= 1)
+            out += list(a[hit] + t[hit, None] * d[hit])
+        return out
+    Q = np.asarray(c[1], float)
+    b, e = Q[:-1], Q[1:] - Q[:-1]
+    if guess is not None and math.isfinite(near):
+        ee = np.maximum((e * e).sum(axis=1), np.finfo(float).tiny)
+        t = np.clip(((guess - b) * e).sum(axis=1) / ee, 0.0, 1.0)
+        keep = np.hypot(*(b + t[:, None] * e - guess).T) <= near
+        b, e = b[keep], e[keep]
+    den = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]   # (A, B)
+    w = b[None, :, :] - a[:, None, :]
+    ok = np.abs(den) > 1e-15
+    safe = np.where(ok, den, 1)
+    t = (w[..., 0] * e[None, :, 1] - w[..., 1] * e[None, :, 0]) / safe
+    u = (w[..., 0] * d[:, None, 1] - w[..., 1] * d[:, None, 0]) / safe
+    hit = ok & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
+    i, _ = np.nonzero(hit)
+    return list(a[i] + t[hit][:, None] * d[i])
+
+
+def _meet(c1, c2, guess, near: float = math.inf):
     """The point where curves ``c1`` and ``c2`` meet nearest ``guess`` (None if
-    they do not).  A curve is ``("line", point, unit direction)`` or
-    ``("circle", centre, radius)``."""
+    they do not).  A curve is ``("line", point, unit direction)``,
+    ``("circle", centre, radius)`` or ``("poly", points (K, 2))`` (only its
+    pieces within ``near`` of ``guess`` are tried)."""
+    if c2[0] == "poly" and c1[0] != "poly":
+        c1, c2 = c2, c1
+    if c1[0] == "poly":
+        found = _poly_meets(np.asarray(c1[1], float), c2, np.asarray(guess, float), near)
+        if not found:
+            return None
+        return min(found, key=lambda z: float(np.hypot(*(z - guess))))
     if c1[0] == "circle" and c2[0] == "line":
         c1, c2 = c2, c1
     found = []
