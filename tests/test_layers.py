@@ -627,3 +627,199 @@ def test_random_convex_polygons_reach_the_corner_bound(data):
     bound = np.where(angles < 120, np.sin(a), np.sin(a / 2)).min()
     sj = scaled_jacobian(mesh.points, mesh.quads)
     assert sj[counts(topo).quads:].min() >= bound - 1e-6
+
+
+# --------------------------------------------------------------------------
+# layers along a drawing's flattened curves (issue 13 x 14): the curve's fine
+# polyline moves in along its normals, so the wall nodes stay on the curve
+
+ELLIPSE_PART = ('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 60">'
+                '<rect id="plate" x="0" y="0" width="100" height="60"/>'
+                '<ellipse id="hole" cx="50" cy="30" rx="20" ry="10"/></svg>')
+#: The ellipse in the mesh's coordinates (SVG's y runs down: the reader flips it).
+ELL_C, ELL_A, ELL_B = np.array([50.0, -30.0]), 20.0, 10.0
+
+
+def _ellipse_case(tmp_path, size, layer=None, svg=ELLIPSE_PART, name="case.yaml"):
+    (tmp_path / "part.svg").write_text(svg)
+    spec = {"along": "hole", "first": 0.2, "ratio": 1.2, "count": 5} | (layer or {})
+    path = tmp_path / name
+    path.write_text(f"domain: {{file: part.svg}}\nsize: {size}\nboundary_layers:\n"
+                    f"  - {spec}\n".replace("'", ""))
+    return path
+
+
+def _ellipse_gap(xy):
+    """Distance (K,) of points (K, 2) from the ellipse (to 1e-9: a fine sampling)."""
+    from scipy.spatial import cKDTree
+    th = np.linspace(0, 2 * np.pi, 600_001)
+    fine = ELL_C + np.stack([ELL_A * np.cos(th), ELL_B * np.sin(th)], axis=1)
+    return cKDTree(fine).query(xy)[0]
+
+
+#: The ellipse's largest curvature (at the ends of its major axis).
+ELL_KAPPA = ELL_A / ELL_B ** 2
+
+
+def test_layer_along_an_svg_ellipse_hole(tmp_path):
+    """The wall nodes lie on the ellipse (as the coarse edges' circles put an
+    unlayered curve's nodes: within CURVE_FIT of an element's sagitta), the
+    area is within the chord error of the exact area and falls with the
+    size, each row has its thickness along the ellipse's normal, the layer's
+    quads are near-rectangles.  (Curves had become chords of the size: at
+    size 4 the wall strayed 0.34 from the ellipse and the area error doubled.)"""
+    from quadmesh.input.outline import CURVE_FIT
+
+    exact = 6000 - math.pi * ELL_A * ELL_B
+    errors = []
+    for size in (4, 2, 1):
+        case = load_case(_ellipse_case(tmp_path, size))
+        result = pipeline(case, quality=False)
+        topo, mesh = result.topology, result.mesh
+        assert [s.kind for s in case.domain.holes[0].segments] == ["curve"]
+        check_layered_mesh(mesh, topo, exact, area_rtol=2e-3)
+        layer = case.boundary_layers[0]
+        interior = counts(topo).quads
+        q = _rows(mesh, topo, layer.count)
+        p = mesh.points
+        wall, top = p[q[:, 0, 0]], p[q[:, -1, 3]]          # row 0 and the interior's
+        bound = CURVE_FIT * size ** 2 * ELL_KAPPA / 8
+        gap = _ellipse_gap(wall)
+        assert gap.max() <= bound, (size, gap.max(), bound)
+        # the hole's set is the wall
+        hole = mesh.side_nodes(mesh.boundary_sets["hole"])[:, :2]
+        assert np.array_equal(np.unique(hole), np.unique(q[:, 0, :2]))
+        # the layer's outer row (the interior's boundary) is the ellipse moved out by T
+        np.testing.assert_allclose(_ellipse_gap(top), layer.thickness, rtol=0,
+                                   atol=bound + 1e-9)
+        # rows: first * ratio**j thick, along the ellipse's normal at the wall
+        thick = np.hypot(*(p[q[:, :, 3]] - p[q[:, :, 0]]).transpose(2, 0, 1))
+        np.testing.assert_allclose(thick, np.broadcast_to(
+            layer.first * layer.ratio ** np.arange(layer.count), thick.shape), rtol=1e-3)
+        ray = top - wall
+        normal = (wall - ELL_C) / np.array([ELL_A ** 2, ELL_B ** 2])
+        cos = (ray * normal).sum(1) / np.hypot(*ray.T) / np.hypot(*normal.T)
+        assert cos.min() >= math.cos(math.radians(2.0))
+        sj = scaled_jacobian(p, mesh.quads)
+        assert sj[interior:].min() >= 0.95
+        # the area: the polygon through the wall nodes, within its chords' error
+        a, b = p[hole[:, 0]], p[hole[:, 1]]
+        chord = np.hypot(*(b - a).T)
+        error = mesh.area - exact
+        assert abs(error) <= float((chord ** 3 * ELL_KAPPA / 12).sum()
+                                   + chord.sum() * gap.max())
+        errors.append(abs(error))
+    assert errors[1] < errors[0] / 3 and errors[2] < errors[1] / 3, errors
+
+
+def test_ellipse_layer_round_trips_smooths_and_elevates(tmp_path):
+    """``quadmesh decompose`` writes the layer's moved curve as circles of its
+    coarse edges: the explicit case meshes to the same mesh, smoothed and
+    second order; smoothing leaves the wall on the ellipse; the wall's
+    mid-side nodes lie on it as an unlayered curve's do."""
+    from quadmesh.input.outline import CURVE_FIT
+
+    size = 4
+    bound = CURVE_FIT * size ** 2 * ELL_KAPPA / 8
+    case = load_case(_ellipse_case(tmp_path, size))
+    for smooth in (True, False):
+        mesh = pipeline(case, quality=False, order=2, smooth=smooth).mesh
+        _round_trip_same(case, mesh, order=2, smooth=smooth)
+        sides = mesh.boundary_sets["hole"]
+        ends = mesh.side_nodes(sides)[:, :2].ravel()
+        mids = mesh.higher[sides[:, 0], sides[:, 1]]
+        assert _ellipse_gap(mesh.points[ends]).max() <= bound
+        assert _ellipse_gap(mesh.points[mids]).max() <= bound
+
+
+def _curve_gap(case, xy):
+    """Distance (K,) of points from the domain's curves' fine polylines, whether
+    each is on a line or an arc of it instead (K,) bool, and the curves'
+    largest curvature."""
+    from scipy.spatial import cKDTree
+    from quadmesh.input.layers import curve_radii
+
+    segments = [s for loop in case.domain.loops for s in loop.segments]
+    curves = [s for s in segments if s.kind == "curve"]
+    f = np.linspace(0, 1, 41)[:, None, None]
+    fine = np.concatenate([(s.points[:-1] + f * np.diff(s.points, axis=0)).reshape(-1, 2)
+                           for s in curves])
+    kappa = max(float(np.max(1 / np.abs(curve_radii(s.points, s.closed)))) for s in curves)
+    on_other = np.zeros(xy.shape[0], dtype=bool)
+    for s in segments:
+        if s.kind == "line":
+            d = s.end - s.start
+            t = np.clip(((xy - s.start) @ d) / (d @ d), 0, 1)
+            gap = np.hypot(*(s.start + t[:, None] * d - xy).T)
+        elif s.kind == "arc":
+            gap = np.abs(np.hypot(*(xy - s.center).T) - s.radius)   # (these arcs: < 90)
+            ang = np.arctan2(*(xy - s.center).T[::-1])
+            lo, hi = sorted((s.theta0, s.theta1))
+            inside = ((ang - lo) % (2 * np.pi)) <= hi - lo + 1e-9
+            gap = np.where(inside, gap, np.inf)
+        else:
+            continue
+        on_other |= gap <= 1e-9 * 100
+    return cKDTree(fine).query(xy)[0], on_other, kappa
+
+
+#: Outlines whose curves meet lines and arcs: a Bezier tangent to both lines
+#: at a rounded corner, one meeting the bottom at a sharp convex corner (a
+#: corner block), one bending into the domain between an arc and a line.
+CORNER_OUTLINES = {
+    "tangent": '<path id="rim" d="M0 0 H100 V40 C100 55 85 60 70 60 H0 Z"/>'
+               '<circle id="pin" cx="40" cy="30" r="8"/>',
+    "sharp": '<path id="rim" d="M0 0 H100 V60 C 60 50 30 30 0 0 Z"/>',
+    "concave-and-arc": '<path id="rim" d="M0 0 H100 V30 A 30 30 0 0 1 70 60 '
+                       'C 50 50 30 60 0 60 Z"/>',
+}
+
+
+@pytest.mark.parametrize("name", list(CORNER_OUTLINES))
+def test_layers_along_curves_turn_corners(tmp_path, name):
+    """A layer along a whole outline of lines, arcs and curves: valid, its wall
+    on the outline (the curves: within CURVE_FIT of an element's sagitta), the
+    corner blocks and miters as on lines and arcs."""
+    from quadmesh.input.outline import CURVE_FIT
+
+    size = 4
+    svg = ('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 60">'
+           + CORNER_OUTLINES[name] + '</svg>')
+    case = load_case(_ellipse_case(tmp_path, size, {"along": "outer", "count": 4}, svg))
+    result = pipeline(case, quality=False)
+    topo, mesh = result.topology, result.mesh
+    check_layered_mesh(mesh, topo, case.domain.area(), area_rtol=2e-3)
+    sides = mesh.boundary_sets["outer"]
+    wall = mesh.points[np.unique(mesh.side_nodes(sides)[:, :2])]
+    gap, on_other, kappa = _curve_gap(case, wall)
+    assert (~on_other).sum() >= 6
+    assert gap[~on_other].max() <= CURVE_FIT * size ** 2 * kappa / 8, gap[~on_other].max()
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    # the sharp corner (about 45 degrees) gets a block: sin(a) = 0.70
+    assert sj[counts(topo).quads:].min() >= (0.65 if name == "sharp" else 0.9)
+    _round_trip_same(case, mesh)
+
+
+def test_a_layer_too_thick_for_a_curve_is_one_located_error(tmp_path):
+    """Inside an ellipse (radius of curvature 5 at the ends of its major axis) a
+    layer 5.37 thick would fold: one located line, exit 2.  Outside it (a
+    hole) the same layer is fine."""
+    oval = ('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 60">'
+            '<ellipse id="hole" cx="50" cy="30" rx="20" ry="10"/></svg>')
+    path = _ellipse_case(tmp_path, 2, {"first": 1, "count": 4}, oval)
+    result = CliRunner().invoke(main, ["build", str(path), "-o", str(tmp_path / "m.vtu")])
+    assert result.exit_code == 2
+    lines = [line for line in result.stderr.splitlines() if line.startswith("Error")]
+    assert len(lines) == 1 and "Traceback" not in result.stderr
+    assert lines[0].startswith(f"Error: {path}:4: boundary_layers[0]: the layer (thickness "
+                               f"5.368) is thicker than the curve it follows allows")
+    assert "radius of 5" in lines[0]
+    assert not (tmp_path / "m.vtu").exists()
+    thin = _ellipse_case(tmp_path, 2, {"first": 0.2, "count": 4}, oval, name="thin.yaml")
+    case = load_case(thin)
+    result = pipeline(case, quality=False)
+    check_layered_mesh(result.mesh, result.topology, case.domain.area(), area_rtol=5e-3)
+    hole = _ellipse_case(tmp_path, 4, {"first": 1, "count": 4}, name="hole.yaml")
+    case = load_case(hole)
+    result = pipeline(case, quality=False)
+    check_layered_mesh(result.mesh, result.topology, case.domain.area(), area_rtol=2e-3)
