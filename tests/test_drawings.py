@@ -808,3 +808,63 @@ def test_random_ellipse_holes_mesh_at_their_n_on_the_curve(a, ratio, turn, dx):
     off = np.maximum(gap[:p.shape[0]], gap[p.shape[0]:])
     bound = float((chord ** 3 * kappa / 12).sum() + (chord * off).sum())
     assert abs(quad_area(mesh) - (8 - math.pi * a * b)) <= bound
+
+
+def test_layers_along_a_dxf_spline_edge_and_ellipse_hole(tmp_path):
+    """Boundary layers along the SPLINE top edge (ending on the side lines) and
+    the ELLIPSE hole: the wall nodes (and, second order, the wall's mid-side
+    nodes) lie on the curves as unlayered curve nodes do, the layer's outer
+    row is the curve moved in by the layer's thickness, the layer's quads are
+    sound, and the decomposed explicit case meshes to the same mesh."""
+    import yaml
+    from quadmesh import case_from_data
+    from quadmesh.input.decompose import dump_case
+    from quadmesh.input.outline import CURVE_FIT
+    from quadmesh.measure.quality import scaled_jacobian
+    from quadmesh.pipeline import pipeline
+    from quadmesh.refinement.mesher import counts
+    from invariants import check_layered_mesh
+    from scipy.spatial import cKDTree
+
+    curved_plate_dxf(tmp_path / "plate.dxf")
+    size, first, ratio, count = 0.1, 0.01, 1.2, 4
+    (tmp_path / "case.yaml").write_text(
+        f"domain: {{file: plate.dxf}}\nsize: {size}\nboundary_layers:\n"
+        f"  - {{along: top, first: {first}, ratio: {ratio}, count: {count}}}\n"
+        f"  - {{along: ell, first: {first}, ratio: {ratio}, count: {count}}}\n")
+    case = load_case(tmp_path / "case.yaml")
+    result = pipeline(case, quality=False, order=2)
+    mesh, topo = result.mesh, result.topology
+    used = np.unique(mesh.quads)
+    from dataclasses import replace
+    check_layered_mesh(replace(mesh, points=mesh.points[:used.size], higher=None), topo,
+                       curved_plate_area(), area_rtol=1e-3)
+    T = case.boundary_layers[0].thickness
+    th = np.linspace(0, 2 * np.pi, 400_001)
+    exact = {"ell": np.stack([ELL_C[0] + ELL_A * np.cos(th), ELL_C[1] + ELL_B * np.sin(th)],
+                             axis=1),
+             "top": _bezier(np.linspace(0, 1, 400_001))}
+    kappa = {"ell": ELL_A / ELL_B ** 2, "top": 3.0}
+    interior = counts(topo).quads
+    q = mesh.quads[interior:].reshape(-1, count, 4)            # (sides, rows, 4)
+    for name in ("top", "ell"):
+        tree = cKDTree(exact[name])
+        bound = CURVE_FIT * size ** 2 * kappa[name] / 8
+        sides = mesh.boundary_sets[name]
+        ends = mesh.side_nodes(sides)[:, :2].ravel()
+        mids = mesh.higher[sides[:, 0], sides[:, 1]]
+        assert tree.query(mesh.points[ends])[0].max() <= bound
+        assert tree.query(mesh.points[mids])[0].max() <= bound
+        # the layer's outer row: T from the curve (but the end columns, along
+        # the side lines, reach T / cos of the corner's turn)
+        mine = np.isin(q[:, 0, 0], ends)
+        top_row = mesh.points[q[mine, -1, 3]]
+        top_row = top_row[(top_row[:, 0] > 1e-9) & (top_row[:, 0] < 4 - 1e-9)]
+        assert top_row.shape[0] >= 20
+        np.testing.assert_allclose(tree.query(top_row)[0], T, atol=bound)
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    assert sj[interior:].min() >= 0.8
+    again = case_from_data(yaml.safe_load(dump_case(case)))
+    mesh2 = pipeline(again, quality=False, order=2).mesh
+    assert np.array_equal(mesh.points, mesh2.points)
+    assert np.array_equal(mesh.quads, mesh2.quads)
