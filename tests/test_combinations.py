@@ -55,6 +55,8 @@ SAMPLES = {
     # a mixed triangle/quad mesh (Gmsh recombined half of it): quad patches
     "plate-mixed-gmsh.msh": ((), "left-edge, 1, 2", "right-edge, P, -1.\nhole, P, 1."),
     "plate-hole-circle-graded": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
+    # a layer along a drawing's flattened curve (an SVG ellipse hole)
+    "outline-ellipse-hole-layers": ((), "plate, 1, 2", "hole, P, 1."),
     # CAD drawings given directly (examples/drawings/make_bracket.py)
     "../examples/drawings/bracket.dxf": (("--size", "4"), "bolt-holes, 1, 2", "slot, P, 1."),
     "../examples/drawings/bracket.svg": (("--size", "4"), "bolt-1, 1, 2\nbolt-2, 1, 2",
