@@ -868,3 +868,36 @@ def test_layers_along_a_dxf_spline_edge_and_ellipse_hole(tmp_path):
     mesh2 = pipeline(again, quality=False, order=2).mesh
     assert np.array_equal(mesh.points, mesh2.points)
     assert np.array_equal(mesh.quads, mesh2.quads)
+
+
+def test_layers_ending_on_a_spline_and_meeting_it(tmp_path):
+    """A layer along the side lines ends on the SPLINE (its end columns on the
+    curve); one along the spline meeting another along the lines at the
+    120.6-degree corners shares their miter column, so different counts there
+    are one located error."""
+    from quadmesh.pipeline import pipeline
+    from invariants import check_layered_mesh
+    from scipy.spatial import cKDTree
+
+    curved_plate_dxf(tmp_path / "plate.dxf")
+    head = "domain: {file: plate.dxf}\nsize: 0.1\nboundary_layers:\n"
+    (tmp_path / "ends.yaml").write_text(
+        head + "  - {along: layer-0, first: 0.01, ratio: 1.2, count: 4}\n")
+    case = load_case(tmp_path / "ends.yaml")
+    result = pipeline(case, quality=False)
+    mesh = result.mesh
+    check_layered_mesh(mesh, result.topology, curved_plate_area(), area_rtol=1e-3)
+    top = mesh.side_nodes(mesh.boundary_sets["top"])[:, :2].ravel()
+    gap = cKDTree(_bezier(np.linspace(0, 1, 400_001))).query(mesh.points[top])[0]
+    assert gap.max() <= 0.5 * 0.1 ** 2 * 3.0 / 8           # the end columns' nodes too
+    (tmp_path / "counts.yaml").write_text(
+        head + "  - {along: top, first: 0.01, ratio: 1.2, count: 4}\n"
+               "  - {along: layer-0, first: 0.005, ratio: 1.3, count: 3}\n")
+    result = CliRunner().invoke(main, ["build", str(tmp_path / "counts.yaml"),
+                                       "-o", str(tmp_path / "m.vtu")])
+    assert result.exit_code == 2
+    errors = [line for line in result.stderr.splitlines() if line.startswith("Error")]
+    assert len(errors) == 1 and "Traceback" not in result.stderr
+    assert errors[0].startswith(f"Error: {tmp_path / 'counts.yaml'}:4: "
+                                f"boundary_layers[0].count: this layer (4 rows) meets "
+                                f"boundary_layers[1] (3 rows) at (4, 2), a corner of 120.6")

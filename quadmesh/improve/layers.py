@@ -11,15 +11,21 @@ Design (docs/case-format.md, "Boundary layers"):
   a whole loop ``outer`` / ``hole-K``) is offset into the domain by ``T``
   (:func:`offset_domain`): lines shift along their normal, corners between
   two layered lines take the miter point, arcs become concentric arcs
-  (``r -/+ T``), and a segment that the layer ends on (a straight one) is
-  trimmed to where the offset curve meets it.  The outline triangulator meshes
+  (``r -/+ T``), a drawing's flattened curve (kind ``"curve"``) becomes its
+  fine polyline moved along its normals (a curve again, so its coarse edges
+  follow circles through their ends and middles like any curve's), and a
+  segment that the layer ends on is trimmed to where the offset curve meets
+  it.  A curve bending round on the domain's side more tightly than ``T``
+  would fold: one located error.  The outline triangulator meshes
   the offset domain; the layer's coarse edges are the offset boundary's
   coarse edges, and ``quadmesh decompose`` writes them as an explicit
   ``boundary_layers: [{edges: [[a, b], ...], first, ratio, count}]`` entry.
 - **The mesh** (:func:`attach`, after refinement and smoothing): every mesh
   node ``x`` on the layer's coarse edges gets its wall point ``W = x + T m``:
   ``m`` is the edge's outward normal (a curved edge's radial direction, so
-  rows are concentric circles), the miter ``(n1 + n2) / (1 + n1 . n2)`` at a
+  rows are concentric circles; on a moved drawing curve the circle of each
+  coarse edge, so the wall nodes lie on the circle ``T`` further out, which
+  follows the drawn curve as closely as an unlayered curve's edge circles), the miter ``(n1 + n2) / (1 + n1 . n2)`` at a
   corner between two layered edges, and at the end of a layer the direction
   of the boundary edge it ends on, scaled to reach the wall.  Row ``j`` nodes
   are ``W + (D_j / T) (x - W)`` with ``D_j`` the summed thicknesses of the

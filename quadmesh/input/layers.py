@@ -287,7 +287,9 @@ def _line_hits(p, d, s, T_s):
 
 
 def offset_domain(v, domain, layers):
-    """The domain with every layer's wall moved inwards by its thickness.
+    """The domain with every layer's wall moved inwards by its thickness
+    (a line along its normal, an arc to a concentric arc, a drawing's curve
+    as its fine polyline along its normals: :func:`_moved_curve`).
 
     Returns ``(offset, segments)``: the offset :class:`~quadmesh.outline.Domain`
     (same loops and segments, in the same order: a segment keeps its index)
@@ -493,6 +495,10 @@ def _tangent_at(s, q) -> np.ndarray:
     ``s`` moved in (a concentric arc)."""
     if s.kind == "line":
         return _tangent(s, False)
+    if s.kind == "curve":                # the piece of its polyline nearest q
+        i = min(int(_project(s.points, np.asarray(q, float))), s.points.shape[0] - 2)
+        d = s.points[i + 1] - s.points[i]
+        return d / np.hypot(*d)
     r = np.asarray(q, float) - s.center
     r = r / np.hypot(*r)
     sgn = 1.0 if s.theta1 > s.theta0 else -1.0

@@ -101,17 +101,6 @@ class Segment:
         step = np.hypot(*np.diff(self.points, axis=0).T)
         return np.concatenate([[0.0], np.cumsum(step)])
 
-    def chords(self, size: float) -> tuple["Segment", ...]:
-        """A curve as straight segments of about ``size`` (equal in length along
-        it, at least 3 for a closed one); a line or arc is itself."""
-        if self.kind != "curve":
-            return (self,)
-        m = max(3 if self.closed else 1, math.ceil(self.length / size - 1e-9))
-        p = self.at(np.arange(m + 1) / m)
-        p[0], p[-1] = self.start, self.end
-        return tuple(Segment("line", p[i], p[i + 1], name=self.name, key=self.key)
-                     for i in range(m))
-
     def at(self, t: np.ndarray) -> np.ndarray:
         """Points (K, 2) at parameters ``t`` (K,) in [0, 1] along the segment."""
         t = np.asarray(t, dtype=np.float64)
@@ -171,17 +160,6 @@ class Domain:
     def extent(self) -> float:
         xy = self.outer.polyline()
         return float(np.ptp(xy, axis=0).max())
-
-    def curves_as_chords(self) -> "Domain":
-        """This domain with every curve cut into straight segments of about the
-        size (for what follows lines and arcs only: boundary layers)."""
-        from dataclasses import replace
-
-        if not any(s.kind == "curve" for loop in self.loops for s in loop.segments):
-            return self
-        loops = [Loop(tuple(c for s in loop.segments for c in s.chords(self.size)),
-                      loop.key, loop.label) for loop in self.loops]
-        return replace(self, outer=loops[0], holes=tuple(loops[1:]))
 
 
 def _loop_area(loop: Loop) -> float:
