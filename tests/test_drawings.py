@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from hypothesis import given, settings, strategies as st
+from hypothesis import Phase, given, settings, strategies as st
 
 from quadmesh.input.case import load_case
 from quadmesh.cli import main
@@ -901,3 +901,70 @@ def test_layers_ending_on_a_spline_and_meeting_it(tmp_path):
     assert errors[0].startswith(f"Error: {tmp_path / 'counts.yaml'}:4: "
                                 f"boundary_layers[0].count: this layer (4 rows) meets "
                                 f"boundary_layers[1] (3 rows) at (4, 2), a corner of 120.6")
+
+
+@settings(max_examples=8, deadline=None, phases=[Phase.explicit, Phase.generate])
+@given(a=st.floats(0.35, 0.8), ratio=st.floats(0.3, 0.95), turn=st.floats(0, 180),
+       fraction=st.floats(0.05, 1.5), count=st.integers(1, 6), growth=st.floats(1, 1.5),
+       outer=st.booleans())
+def test_random_ellipses_with_layers_follow_the_curve_or_refuse(a, ratio, turn, fraction,
+                                                                 count, growth, outer):
+    """Any ELLIPSE, as a hole in a plate or as the outline itself, with a layer
+    ``fraction`` times its smallest radius of curvature ``b**2 / a`` thick:
+    inside the ellipse a layer at least that thick is refused with the
+    curvature message; otherwise the mesh passes every invariant, the wall
+    nodes lie on the ellipse within CURVE_FIT of an element's sagitta and
+    the layer's quads are sound (or the input is refused for a stated
+    reason)."""
+    from quadmesh.errors import CaseError
+    from quadmesh.input.outline import CURVE_FIT
+    from quadmesh.measure.quality import scaled_jacobian
+    from quadmesh.pipeline import pipeline
+    from quadmesh.refinement.mesher import counts
+    from invariants import check_layered_mesh
+    from scipy.spatial import cKDTree
+
+    b, centre = a * ratio, np.array([2.0, 1.0])
+    rho = b * b / a
+    T = fraction * rho
+    first = T * (growth - 1) / (growth ** count - 1) if growth > 1 else T / count
+    size = 0.08 if not outer else a / 6
+    phi = math.radians(turn)
+    axis = a * np.array([math.cos(phi), math.sin(phi)])
+    with tempfile.TemporaryDirectory() as tmp:
+        doc = ezdxf.new()
+        msp = doc.modelspace()
+        if not outer:
+            msp.add_lwpolyline([(0, 0), (4, 0), (4, 2), (0, 2)], close=True)
+        msp.add_ellipse(centre, major_axis=axis, ratio=ratio, dxfattribs={"layer": "ell"})
+        doc.saveas(Path(tmp) / "e.dxf")
+        (Path(tmp) / "c.yaml").write_text(
+            f"domain: {{file: e.dxf}}\nsize: {size!r}\nboundary_layers:\n"
+            f"  - {{along: ell, first: {first!r}, ratio: {growth!r}, count: {count}}}\n")
+        try:
+            case = load_case(Path(tmp) / "c.yaml")
+            result = pipeline(case, quality=False)
+        except CaseError as exc:
+            if outer and T >= rho * (1 + 1e-3):
+                assert "is thicker than the curve it follows allows" in str(exc), str(exc)
+            else:
+                assert any(w in str(exc) for w in ("thicker", "folds")), str(exc)
+                assert outer or fraction > 0.5, str(exc)   # a hole's layer: room enough
+            return
+    assert not (outer and T >= rho * (1 + 1e-3)), "a layer thicker than the radius"
+    mesh, topo = result.mesh, result.topology
+    area = (8 - math.pi * a * b) if not outer else math.pi * a * b
+    check_layered_mesh(mesh, topo, area, area_rtol=0.05)
+    th = np.linspace(0, 2 * np.pi, 400_001)
+    rot = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
+    exact = centre + np.stack([a * np.cos(th), b * np.sin(th)], axis=1) @ rot.T
+    ends = mesh.side_nodes(mesh.boundary_sets["ell"])[:, :2]
+    gap = cKDTree(exact).query(mesh.points[ends.ravel()])[0]
+    kappa = a / b ** 2
+    assert gap.max() <= CURVE_FIT * size ** 2 * kappa / 8
+    # the area: the polygon through the wall nodes, within its chords' error
+    chord = np.hypot(*(mesh.points[ends[:, 1]] - mesh.points[ends[:, 0]]).T)
+    bound = float((chord ** 3 * kappa / 12).sum() + chord.sum() * gap.max())
+    assert abs(mesh.area - area) <= bound
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    assert sj[counts(topo).quads:].min() >= 0.5
