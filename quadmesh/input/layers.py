@@ -215,13 +215,27 @@ def _extended(points: np.ndarray, reach: float) -> np.ndarray:
     return np.concatenate([[points[0] - reach * t0], points, [points[-1] + reach * t1]])
 
 
-def _project(points: np.ndarray, q) -> float:
-    """Where ``q`` is nearest polyline ``points`` (K, 2): piece index + fraction."""
-    a, b = points[:-1], points[1:]
-    d = b - a
+def _to_pieces(a: np.ndarray, d: np.ndarray, q):
+    """For pieces ``a + t d`` (K, 2) of a polyline: the ``t`` (K,) of the point of
+    each nearest ``q`` and its distance (K,) from ``q``."""
     dd = np.maximum((d * d).sum(axis=1), np.finfo(float).tiny)
     t = np.clip(((q - a) * d).sum(axis=1) / dd, 0.0, 1.0)
-    gap = np.hypot(*(a + t[:, None] * d - q).T)
+    return t, np.hypot(*(a + t[:, None] * d - q).T)
+
+
+def _near_pieces(P: np.ndarray, guess, near: float):
+    """The pieces ``(a, d)`` (start, step; (K, 2) each) of polyline ``P`` within
+    ``near`` of ``guess`` (all of them without a guess)."""
+    a, d = P[:-1], P[1:] - P[:-1]
+    if guess is not None and math.isfinite(near):
+        keep = _to_pieces(a, d, guess)[1] <= near
+        a, d = a[keep], d[keep]
+    return a, d
+
+
+def _project(points: np.ndarray, q) -> float:
+    """Where ``q`` is nearest polyline ``points`` (K, 2): piece index + fraction."""
+    t, gap = _to_pieces(points[:-1], np.diff(points, axis=0), q)
     i = int(np.argmin(gap))
     return i + float(t[i])
 
@@ -566,12 +580,7 @@ def _moved(s, p, at_end: bool, T: float):
 def _poly_meets(P: np.ndarray, c, guess=None, near: float = math.inf) -> list:
     """Points where polyline ``P`` (K, 2) meets curve ``c`` (a line, circle or
     polyline, as in :func:`_meet`), among its pieces within ``near`` of ``guess``."""
-    a, d = P[:-1], P[1:] - P[:-1]
-    if guess is not None and math.isfinite(near):
-        dd = np.maximum((d * d).sum(axis=1), np.finfo(float).tiny)
-        t = np.clip(((guess - a) * d).sum(axis=1) / dd, 0.0, 1.0)
-        keep = np.hypot(*(a + t[:, None] * d - guess).T) <= near
-        a, d = a[keep], d[keep]
+    a, d = _near_pieces(P, guess, near)
     if c[0] == "line":
         q, e = np.asarray(c[1], float), np.asarray(c[2], float)
         den = d[:, 0] * e[1] - d[:, 1] * e[0]
@@ -594,13 +603,7 @@ def _poly_meets(P: np.ndarray, c, guess=None, near: float = math.inf) -> list:
             hit = ok & (t >= 0) & (t <= 1)
             out += list(a[hit] + t[hit, None] * d[hit])
         return out
-    Q = np.asarray(c[1], float)
-    b, e = Q[:-1], Q[1:] - Q[:-1]
-    if guess is not None and math.isfinite(near):
-        ee = np.maximum((e * e).sum(axis=1), np.finfo(float).tiny)
-        t = np.clip(((guess - b) * e).sum(axis=1) / ee, 0.0, 1.0)
-        keep = np.hypot(*(b + t[:, None] * e - guess).T) <= near
-        b, e = b[keep], e[keep]
+    b, e = _near_pieces(np.asarray(c[1], float), guess, near)
     den = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]   # (A, B)
     w = b[None, :, :] - a[:, None, :]
     ok = np.abs(den) > 1e-15
