@@ -14,7 +14,7 @@ import meshio
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from hypothesis import given, settings, strategies as st
+from hypothesis import Phase, given, settings, strategies as st
 
 from quadmesh.input.case import load_case
 from quadmesh.cli import main
@@ -831,3 +831,163 @@ def test_random_ellipse_holes_mesh_at_their_n_on_the_curve(a, ratio, turn, dx):
     off = np.maximum(gap[:p.shape[0]], gap[p.shape[0]:])
     bound = float((chord ** 3 * kappa / 12).sum() + (chord * off).sum())
     assert abs(quad_area(mesh) - (8 - math.pi * a * b)) <= bound
+
+
+def test_layers_along_a_dxf_spline_edge_and_ellipse_hole(tmp_path):
+    """Boundary layers along the SPLINE top edge (ending on the side lines) and
+    the ELLIPSE hole: the wall nodes (and, second order, the wall's mid-side
+    nodes) lie on the curves as unlayered curve nodes do, the layer's outer
+    row is the curve moved in by the layer's thickness, the layer's quads are
+    sound, and the decomposed explicit case meshes to the same mesh."""
+    import yaml
+    from quadmesh import case_from_data
+    from quadmesh.input.decompose import dump_case
+    from quadmesh.input.outline import CURVE_FIT
+    from quadmesh.measure.quality import scaled_jacobian
+    from quadmesh.pipeline import pipeline
+    from quadmesh.refinement.mesher import counts
+    from invariants import check_layered_mesh
+    from scipy.spatial import cKDTree
+
+    curved_plate_dxf(tmp_path / "plate.dxf")
+    size, first, ratio, count = 0.1, 0.01, 1.2, 4
+    (tmp_path / "case.yaml").write_text(
+        f"domain: {{file: plate.dxf}}\nsize: {size}\nboundary_layers:\n"
+        f"  - {{along: top, first: {first}, ratio: {ratio}, count: {count}}}\n"
+        f"  - {{along: ell, first: {first}, ratio: {ratio}, count: {count}}}\n")
+    case = load_case(tmp_path / "case.yaml")
+    result = pipeline(case, quality=False, order=2)
+    mesh, topo = result.mesh, result.topology
+    used = np.unique(mesh.quads)
+    from dataclasses import replace
+    check_layered_mesh(replace(mesh, points=mesh.points[:used.size], higher=None), topo,
+                       curved_plate_area(), area_rtol=1e-3)
+    T = case.boundary_layers[0].thickness
+    th = np.linspace(0, 2 * np.pi, 400_001)
+    exact = {"ell": np.stack([ELL_C[0] + ELL_A * np.cos(th), ELL_C[1] + ELL_B * np.sin(th)],
+                             axis=1),
+             "top": _bezier(np.linspace(0, 1, 400_001))}
+    kappa = {"ell": ELL_A / ELL_B ** 2, "top": 3.0}
+    interior = counts(topo).quads
+    q = mesh.quads[interior:].reshape(-1, count, 4)            # (sides, rows, 4)
+    for name in ("top", "ell"):
+        tree = cKDTree(exact[name])
+        bound = CURVE_FIT * size ** 2 * kappa[name] / 8
+        sides = mesh.boundary_sets[name]
+        ends = mesh.side_nodes(sides)[:, :2].ravel()
+        mids = mesh.higher[sides[:, 0], sides[:, 1]]
+        assert tree.query(mesh.points[ends])[0].max() <= bound
+        assert tree.query(mesh.points[mids])[0].max() <= bound
+        # the layer's outer row: T from the curve (but the end columns, along
+        # the side lines, reach T / cos of the corner's turn)
+        mine = np.isin(q[:, 0, 0], ends)
+        top_row = mesh.points[q[mine, -1, 3]]
+        top_row = top_row[(top_row[:, 0] > 1e-9) & (top_row[:, 0] < 4 - 1e-9)]
+        assert top_row.shape[0] >= 20
+        np.testing.assert_allclose(tree.query(top_row)[0], T, atol=bound)
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    assert sj[interior:].min() >= 0.8
+    again = case_from_data(yaml.safe_load(dump_case(case)))
+    mesh2 = pipeline(again, quality=False, order=2).mesh
+    assert np.array_equal(mesh.points, mesh2.points)
+    assert np.array_equal(mesh.quads, mesh2.quads)
+
+
+def test_layers_ending_on_a_spline_and_meeting_it(tmp_path):
+    """A layer along the side lines ends on the SPLINE (its end columns on the
+    curve); one along the spline meeting another along the lines at the
+    120.6-degree corners shares their miter column, so different counts there
+    are one located error."""
+    from quadmesh.pipeline import pipeline
+    from invariants import check_layered_mesh
+    from scipy.spatial import cKDTree
+
+    curved_plate_dxf(tmp_path / "plate.dxf")
+    head = "domain: {file: plate.dxf}\nsize: 0.1\nboundary_layers:\n"
+    (tmp_path / "ends.yaml").write_text(
+        head + "  - {along: layer-0, first: 0.01, ratio: 1.2, count: 4}\n")
+    case = load_case(tmp_path / "ends.yaml")
+    result = pipeline(case, quality=False)
+    mesh = result.mesh
+    check_layered_mesh(mesh, result.topology, curved_plate_area(), area_rtol=1e-3)
+    top = mesh.side_nodes(mesh.boundary_sets["top"])[:, :2].ravel()
+    gap = cKDTree(_bezier(np.linspace(0, 1, 400_001))).query(mesh.points[top])[0]
+    assert gap.max() <= 0.5 * 0.1 ** 2 * 3.0 / 8           # the end columns' nodes too
+    (tmp_path / "counts.yaml").write_text(
+        head + "  - {along: top, first: 0.01, ratio: 1.2, count: 4}\n"
+               "  - {along: layer-0, first: 0.005, ratio: 1.3, count: 3}\n")
+    result = CliRunner().invoke(main, ["build", str(tmp_path / "counts.yaml"),
+                                       "-o", str(tmp_path / "m.vtu")])
+    assert result.exit_code == 2
+    errors = [line for line in result.stderr.splitlines() if line.startswith("Error")]
+    assert len(errors) == 1 and "Traceback" not in result.stderr
+    assert errors[0].startswith(f"Error: {tmp_path / 'counts.yaml'}:4: "
+                                f"boundary_layers[0].count: this layer (4 rows) meets "
+                                f"boundary_layers[1] (3 rows) at (4, 2), a corner of 120.6")
+
+
+@settings(max_examples=8, deadline=None, phases=[Phase.explicit, Phase.generate])
+@given(a=st.floats(0.35, 0.8), ratio=st.floats(0.3, 0.95), turn=st.floats(0, 180),
+       fraction=st.floats(0.05, 1.5), count=st.integers(1, 6), growth=st.floats(1, 1.5),
+       outer=st.booleans())
+def test_random_ellipses_with_layers_follow_the_curve_or_refuse(a, ratio, turn, fraction,
+                                                                 count, growth, outer):
+    """Any ELLIPSE, as a hole in a plate or as the outline itself, with a layer
+    ``fraction`` times its smallest radius of curvature ``b**2 / a`` thick:
+    inside the ellipse a layer at least that thick is refused with the
+    curvature message; otherwise the mesh passes every invariant, the wall
+    nodes lie on the ellipse within CURVE_FIT of an element's sagitta and
+    the layer's quads are sound (or the input is refused for a stated
+    reason)."""
+    from quadmesh.errors import CaseError
+    from quadmesh.input.outline import CURVE_FIT
+    from quadmesh.measure.quality import scaled_jacobian
+    from quadmesh.pipeline import pipeline
+    from quadmesh.refinement.mesher import counts
+    from invariants import check_layered_mesh
+    from scipy.spatial import cKDTree
+
+    b, centre = a * ratio, np.array([2.0, 1.0])
+    rho = b * b / a
+    T = fraction * rho
+    first = T * (growth - 1) / (growth ** count - 1) if growth > 1 else T / count
+    size = 0.08 if not outer else a / 6
+    phi = math.radians(turn)
+    axis = a * np.array([math.cos(phi), math.sin(phi)])
+    with tempfile.TemporaryDirectory() as tmp:
+        doc = ezdxf.new()
+        msp = doc.modelspace()
+        if not outer:
+            msp.add_lwpolyline([(0, 0), (4, 0), (4, 2), (0, 2)], close=True)
+        msp.add_ellipse(centre, major_axis=axis, ratio=ratio, dxfattribs={"layer": "ell"})
+        doc.saveas(Path(tmp) / "e.dxf")
+        (Path(tmp) / "c.yaml").write_text(
+            f"domain: {{file: e.dxf}}\nsize: {size!r}\nboundary_layers:\n"
+            f"  - {{along: ell, first: {first!r}, ratio: {growth!r}, count: {count}}}\n")
+        try:
+            case = load_case(Path(tmp) / "c.yaml")
+            result = pipeline(case, quality=False)
+        except CaseError as exc:
+            if outer and T >= rho * (1 + 1e-3):
+                assert "is thicker than the curve it follows allows" in str(exc), str(exc)
+            else:
+                assert any(w in str(exc) for w in ("thicker", "folds")), str(exc)
+                assert outer or fraction > 0.5, str(exc)   # a hole's layer: room enough
+            return
+    assert not (outer and T >= rho * (1 + 1e-3)), "a layer thicker than the radius"
+    mesh, topo = result.mesh, result.topology
+    area = (8 - math.pi * a * b) if not outer else math.pi * a * b
+    check_layered_mesh(mesh, topo, area, area_rtol=0.05)
+    th = np.linspace(0, 2 * np.pi, 400_001)
+    rot = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
+    exact = centre + np.stack([a * np.cos(th), b * np.sin(th)], axis=1) @ rot.T
+    ends = mesh.side_nodes(mesh.boundary_sets["ell"])[:, :2]
+    gap = cKDTree(exact).query(mesh.points[ends.ravel()])[0]
+    kappa = a / b ** 2
+    assert gap.max() <= CURVE_FIT * size ** 2 * kappa / 8
+    # the area: the polygon through the wall nodes, within its chords' error
+    chord = np.hypot(*(mesh.points[ends[:, 1]] - mesh.points[ends[:, 0]]).T)
+    bound = float((chord ** 3 * kappa / 12).sum() + chord.sum() * gap.max())
+    assert abs(mesh.area - area) <= bound
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    assert sj[counts(topo).quads:].min() >= 0.5
