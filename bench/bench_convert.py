@@ -153,7 +153,15 @@ def run_wall(source: Path, repeat: int, folder: Path) -> dict:
     def keep(key, value):
         best[key] = min(best.get(key, math.inf), value)
 
+    synced = os.fsync
     for _ in range(repeat):
+        # the output is fsynced before it replaces the target (a crash never
+        # leaves a truncated mesh); meshio does not sync, so time it both ways
+        os.fsync = lambda fd: None
+        t = time.perf_counter()
+        pipeline(source, convert=True, outputs=[folder / "quadmesh.msh"])
+        keep("quadmesh_wall_unsynced", time.perf_counter() - t)
+        os.fsync = synced
         t, c = time.perf_counter(), CPU()
         result = pipeline(source, convert=True, outputs=[folder / "quadmesh.msh"])
         keep("quadmesh_wall", time.perf_counter() - t)
@@ -168,6 +176,7 @@ def run_wall(source: Path, repeat: int, folder: Path) -> dict:
         keep("meshio_cpu", CPU() - c)
         del quads_out
     best["ratio_wall"] = best["quadmesh_wall"] / best["meshio_wall"]
+    best["ratio_wall_unsynced"] = best["quadmesh_wall_unsynced"] / best["meshio_wall"]
     best["cores"] = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") \
         else os.cpu_count()
     best["load"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
@@ -421,7 +430,9 @@ def _report(source: Path, args, gmsh: bool) -> dict:
           f"{args.repeat}, interleaved ({w['cores']} cores, load {w['load']:.1f}): quadmesh "
           f"{w['quadmesh_wall']:.3f} (CPU {w['quadmesh_cpu']:.3f}; the summary beside the "
           f"write, {w['quality_wait']:.3f} s left to wait for), meshio read+write "
-          f"{w['meshio_wall']:.3f} = {w['ratio_wall']:.2f}x  (goal <= 2)")
+          f"{w['meshio_wall']:.3f} = {w['ratio_wall']:.2f}x  (goal <= 2); without the "
+          f"fsync before the output replaces its target (meshio does not sync): "
+          f"{w['quadmesh_wall_unsynced']:.3f} = {w['ratio_wall_unsynced']:.2f}x")
     print(f"  peak memory {memory['peak_gb']:.3f} GB = {memory['peak_over_output']:.2f}x the "
           f"output arrays ({memory['output_gb']:.3f} GB; goal <= 3)")
     bound = _child("bound", source, args.repeat)
