@@ -394,7 +394,9 @@ def test_poisson_on_the_true_annulus_converges():
         chords.append(_annulus_poisson_error(refine(dataclasses.replace(topo, curved=None),
                                                     scheme="paper")))
     rates = np.log2(np.array(bent[:-1]) / np.array(bent[1:]))
-    assert rates.min() >= 1.7 and rates[-1] >= 1.85, (bent, rates)
+    # second order, approached from below (measured 1.71, 1.82 and, at n = 32,
+    # 1.88 with 18 coarse edges round the hole; 12 edges had given 1.85 at 16)
+    assert rates.min() >= 1.7 and rates[-1] >= 1.8 and rates[-1] >= rates[0], (bent, rates)
     assert chords[-1] > 10 * bent[-1]                   # the chords' error stays
     assert chords[-2] / chords[-1] < 1.5
 
