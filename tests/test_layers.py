@@ -256,7 +256,7 @@ def test_divisions_option_keeps_the_rows():
 # random inputs of the same kind as the bench domains
 
 
-from hypothesis import HealthCheck, Phase, given, settings  # noqa: E402
+from hypothesis import HealthCheck, Phase, example, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 from quadmesh.errors import CaseError  # noqa: E402
@@ -605,12 +605,90 @@ def _corner_angles(outer) -> np.ndarray:
                                         -1, 1)))
 
 
+def _bent_miter_bound(p_in, p, p_out, rows_in, rows_out) -> float:
+    """What the quads beside a miter column reach at corner ``p`` of a convex
+    polygon (walls ``p_in -> p`` and ``p -> p_out``, row lines at ``rows_in``
+    and ``rows_out`` from them): the column's node ``j`` is where the row
+    lines ``j`` cross; each piece of the column makes with each wall's rows
+    (parallel to the wall) an angle whose sine its trapezium's corners have.
+    ``-inf`` when the counts differ."""
+    if len(rows_in) != len(rows_out):
+        return -math.inf
+    t_in, t_out = p - p_in, p_out - p
+    t_in, t_out = t_in / np.hypot(*t_in), t_out / np.hypot(*t_out)
+
+    def node(d, g):                   # on the row line d of the entering wall
+        n_in, n_out = np.array([-t_in[1], t_in[0]]), np.array([-t_out[1], t_out[0]])
+        a = p + d * n_in              # a point on that row line, along t_in
+        s = (g - (a - p) @ n_out) / (t_in @ n_out)
+        return a + s * t_in
+
+    nodes = np.array([node(d, g) for d, g in zip(rows_in, rows_out)])
+    e = np.diff(nodes, axis=0)
+    length = np.hypot(*e.T)
+    sines = [np.abs(e[:, 0] * t[1] - e[:, 1] * t[0]) / length for t in (t_in, t_out)]
+    return float(np.minimum(*sines).min())
+
+
+def _corner_bounds(data, case) -> np.ndarray:
+    """Per corner of the polygon, what the layer reaches there (the README's
+    "Corners"): the same rows, sin a below 120 degrees (a block) and
+    sin(a / 2) above (a miter); rows that differ, the better of a block's
+    sin a and the bent miter's :func:`_bent_miter_bound`."""
+    outer = data["domain"]["outer"]
+    p = np.array([s["line"][0] for s in outer])
+    a = np.radians(_corner_angles(outer))
+    same = np.where(a < np.radians(120), np.sin(a), np.sin(a / 2))
+    layers = case.boundary_layers
+    if len(layers) == 1:
+        return same
+    k = len(p)
+    out = same.copy()
+    for i in range(k):                 # corner i: side i - 1 enters, side i leaves
+        r_in, r_out = layers[(i - 1) % 2].offsets(), layers[i % 2].offsets()
+        if r_in.shape == r_out.shape and np.allclose(r_in, r_out, rtol=1e-12, atol=0):
+            continue
+        out[i] = max(math.sin(a[i]), _bent_miter_bound(p[i - 1], p[i], p[(i + 1) % k],
+                                                       r_in, r_out))
+    return out
+
+
+def _alternating_polygon(p, size, layer_a, layer_b):
+    k = len(p)
+    outer = [{"line": [list(map(float, p[i])), list(map(float, p[(i + 1) % k]))],
+              "name": f"side-{i}"} for i in range(k)]
+    return {"domain": {"outer": outer}, "size": size, "boundary_layers": [
+        {"along": [f"side-{i}" for i in range(0, k, 2)]} | layer_a,
+        {"along": [f"side-{i}" for i in range(1, k, 2)]} | layer_b]}
+
+
+def _regular(k):
+    t = np.linspace(0, 2 * np.pi, k, endpoint=False)
+    return np.stack([np.cos(t), np.sin(t)], axis=1)
+
+
+#: Found by hypothesis (issue 13): different rows meeting at 120 degrees bent
+#: the miter column (layer min 0.5 against the block's sin 120 = 0.866).
+HEXAGON_ROWS = _alternating_polygon(_regular(6), 0.0625,
+                                    {"first": 0.00390625, "ratio": 1.0, "count": 1},
+                                    {"first": 0.001953125, "ratio": 1.0, "count": 1})
+#: Rows that differ by 0.5 %: at the flattened hexagon's corners of 139
+#: degrees the bent miter (0.935) beats a block (sin 139 = 0.656) and stays.
+NEAR_ROWS = _alternating_polygon(_regular(6) * [1.0, 0.5], 0.05,
+                                 {"first": 0.002, "ratio": 1.2, "count": 4},
+                                 {"first": 0.00201, "ratio": 1.2, "count": 4})
+
+
 @settings(max_examples=10, deadline=None, phases=[Phase.explicit, Phase.generate],
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(layered_convex_polygons())
+@example(HEXAGON_ROWS)
+@example(NEAR_ROWS)
 def test_random_convex_polygons_reach_the_corner_bound(data):
     """Every corner of angle a gives the layer sin(a) below 120 degrees (a
-    block) and sin(a / 2) above (a miter); the layer's minimum is the
+    block) and sin(a / 2) above (a miter) where the two walls' rows are the
+    same; where they differ, the better of sin a (a block) and the bent miter
+    column's bound (:func:`_bent_miter_bound`). The layer's minimum is the
     smallest of those, or the input is refused for a stated reason."""
     angles = _corner_angles(data["domain"]["outer"])
     p = np.array([s["line"][0] for s in data["domain"]["outer"]])
@@ -619,22 +697,79 @@ def test_random_convex_polygons_reach_the_corner_bound(data):
     assume(np.hypot(*(np.roll(p, -1, axis=0) - p).T).min() >= 0.3)
     try:
         case, topo, mesh = built(data)
-    except CaseError as exc:
-        assert any(w in str(exc) for w in ("thicker", "folds", "the same count")), str(exc)
+    except CaseError as exc:       # (different counts meet only at convex corners: blocks)
+        assert any(w in str(exc) for w in ("thicker", "folds")), str(exc)
         return
     check_layered_mesh(mesh, topo, abs(case.domain.area()))
-    a = np.radians(angles)
-    bound = np.where(angles < 120, np.sin(a), np.sin(a / 2)).min()
-    layers = case.boundary_layers
-    # a miter column between two entries whose rows differ bends to where the
-    # rows cross (docs/case-format.md, "Corners"): no sin(a / 2) is claimed
-    # there, only validity (found: first rows 0.008 and 0.0031, ratios 1.05
-    # and 1.29, at corners of 120-135 degrees: 0.379)
-    bends = len(layers) == 2 and (angles >= 120).any() and \
-        not np.allclose(layers[0].offsets(), layers[1].offsets())
+    bound = _corner_bounds(data, case).min()
     sj = scaled_jacobian(mesh.points, mesh.quads)
-    if not bends:
-        assert sj[counts(topo).quads:].min() >= bound - 1e-6
+    assert sj[counts(topo).quads:].min() >= bound - 1e-6
+
+
+def _quads_at(mesh, xy) -> int:
+    at = np.flatnonzero(np.hypot(*(mesh.points - xy).T) < 1e-12)
+    assert at.size == 1
+    return int(np.isin(mesh.quads, at).any(axis=1).sum())
+
+
+@pytest.mark.parametrize("name", ["hexagon", "rhombus-45", "rhombus-10"])
+def test_differing_rows_at_obtuse_corners_get_blocks(name):
+    """Two entries whose rows differ, at corners of 120 degrees and more: a
+    miter column would bend to where the rows cross (the hexagon: 0.5; a
+    45/135 rhombus with the rows hypothesis found, 0.353 at 135 degrees), a
+    block keeps sin a there (0.866, 0.707). Blocks at every corner: one quad
+    at each wall corner, the walls' sets unbroken, the counts, the explicit
+    form's mesh bit for bit."""
+    if name == "hexagon":
+        data = HEXAGON_ROWS
+    else:
+        a = math.radians(int(name.split("-")[1]))
+        rhombus = np.array([[0, 0], [1, 0], [1 + math.cos(a), math.sin(a)],
+                            [math.cos(a), math.sin(a)]])
+        data = _alternating_polygon(rhombus, 0.05,
+                                    {"first": 0.008, "ratio": 1.05, "count": 4},
+                                    {"first": 0.0031, "ratio": 1.29, "count": 4})
+    case, topo, mesh = built(data)
+    check_layered_mesh(mesh, topo, abs(case.domain.area()))
+    bounds = _corner_bounds(data, case)
+    angles = _corner_angles(data["domain"]["outer"])
+    np.testing.assert_allclose(bounds, np.sin(np.radians(angles)), rtol=1e-12)
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    assert sj[counts(topo).quads:].min() >= bounds.min() - 1e-6
+    assert mesh.n_quads - counts(topo).quads == layer_counts(topo)[1]
+    la, lb = case.boundary_layers
+    k = len(data["domain"]["outer"])
+    assert layer_counts(topo)[1] == _column_quads(topo) + k * la.count * lb.count
+    p = np.array([s["line"][0] for s in data["domain"]["outer"]])
+    for i in range(k):
+        assert _quads_at(mesh, p[i]) == 1                 # a block's corner quad
+        ends = mesh.side_nodes(mesh.boundary_sets[f"side-{i}"])[:, :2]
+        assert np.array_equal(ends[1:, 0], ends[:-1, 1])  # one unbroken run
+        np.testing.assert_allclose(mesh.points[[ends[0, 0], ends[-1, 1]]],
+                                   p[[i, (i + 1) % k]], atol=1e-12)
+    _round_trip_same(case, mesh)
+
+
+def test_nearly_equal_rows_keep_the_bent_miter_where_it_is_better():
+    """Rows 0.5 % apart: at the flattened hexagon's four corners of 139
+    degrees the bent miter (two quads at the wall corner; 0.935, below the
+    straight miter's sin 69.6 = 0.937) beats a block (0.656), and the layer
+    reaches the bent miter's bound there; at the two corners of 82 degrees,
+    blocks."""
+    case, topo, mesh = built(NEAR_ROWS)
+    check_layered_mesh(mesh, topo, abs(case.domain.area()))
+    outer = NEAR_ROWS["domain"]["outer"]
+    p = np.array([s["line"][0] for s in outer])
+    angles = _corner_angles(outer)
+    bounds = _corner_bounds(NEAR_ROWS, case)
+    miter = bounds > np.sin(np.radians(angles)) + 1e-9
+    assert miter.sum() == 4 and (angles[miter] > 120).all()
+    assert (bounds[miter] < np.sin(np.radians(angles[miter]) / 2)).all()   # bent
+    for i in range(len(p)):
+        assert _quads_at(mesh, p[i]) == (2 if miter[i] else 1)
+    sj = scaled_jacobian(mesh.points, mesh.quads)
+    assert sj[counts(topo).quads:].min() >= bounds.min() - 1e-6
+    _round_trip_same(case, mesh)
 
 
 # --------------------------------------------------------------------------

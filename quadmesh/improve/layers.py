@@ -37,12 +37,15 @@ Design (docs/case-format.md, "Boundary layers"):
   layer's coarse edges move to the wall; a layer's end columns join the sets
   of the boundary edge the layer ends on.
 - **Corners** (:func:`_plan`): where two layered sides meet at a convex
-  corner below 120 degrees, a *corner block*: each side's rows end on a
-  column along the other side's moved edge, and ``count_a x count_b`` quads
-  on the grid of both layers' row lines fill the corner (:func:`_attach_blocks`;
-  scaled Jacobian ``sin a`` against the miter's ``sin(a / 2)``).  Elsewhere a
-  *miter column* shared by both sides; two entries sharing one form a group
-  (one ``count``) attached together (:func:`_attach_group`).
+  corner, a *corner block* if its worst quad beats the miter column's
+  (:func:`quadmesh.input.layers.joins_by_block`: below 120 degrees where the
+  rows are the same, ``sin a`` against the miter's ``sin(a / 2)``; where the
+  rows differ, against the bent column's :func:`~quadmesh.input.layers.miter_quality`):
+  each side's rows end on a column along the other side's moved edge, and
+  ``count_a x count_b`` quads on the grid of both layers' row lines fill the
+  corner (:func:`_attach_blocks`).  Elsewhere a *miter column* shared by both
+  sides; two entries sharing one form a group (one ``count``) attached
+  together (:func:`_attach_group`).
 
 The kernel is array code over the layer's mesh sides and nodes; the only
 Python loops run over layer entries and division counts (a handful).
@@ -195,11 +198,11 @@ def _plan(topo):
 
     Every interior corner node where layer sides meet is a miter (the rows of
     both sides share one column: one group, one count) or, at a convex corner
-    below ``BLOCK_BELOW`` degrees (:func:`quadmesh.input.layers.corner_block`), a
+    where that is the better (:func:`quadmesh.input.layers.joins_by_block`), a
     corner block: each side's rows end on a column along the other side's
     edge, and a block of ``count_a x count_b`` quads fills the corner.
     """
-    from ..input.layers import corner_block
+    from ..input.layers import joins_by_block
 
     case = topo.case
     layers = tuple(getattr(case, "boundary_layers", ()) or ())
@@ -238,7 +241,9 @@ def _plan(topo):
     n_in, n_out = _normals_at(every, e, xy), _normals_at(every, l, xy)
     t_in = np.stack([-n_in[:, 1], n_in[:, 0]], axis=1)
     t_out = np.stack([-n_out[:, 1], n_out[:, 0]], axis=1)
-    block = corner_block(t_in, t_out)
+    offsets = [layer.offsets() for layer in layers]
+    block = [joins_by_block(t_in[c], t_out[c], offsets[lay[e[c]]], offsets[lay[l[c]]])
+             for c in range(corner.size)]               # corners: a handful
     parent = list(range(len(layers)))
 
     def root(k):
@@ -261,8 +266,8 @@ def _plan(topo):
             raise case.error(f"this layer ({layers[kb].count} rows) meets "
                              f"{_label(layers[ka].key)} ({layers[ka].count} rows) at {at}, "
                              f"where their rows share one miter column: give both the "
-                             f"same count (a convex corner below 120 degrees, which "
-                             f"gets a corner block, joins different counts)",
+                             f"same count (only a convex corner, which gets a "
+                             f"corner block, joins different counts)",
                              layers[kb].key + ("count",))
         straight = abs(t_in[c, 0] * t_out[c, 1] - t_in[c, 1] * t_out[c, 0]) < 1e-9
         if straight and not np.allclose(layers[ka].offsets(), layers[kb].offsets(),

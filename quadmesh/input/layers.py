@@ -504,6 +504,51 @@ def corner_block(t_in, t_out):
     return (cross > 0) & (dot < math.cos(math.radians(180 - BLOCK_BELOW)) - 1e-6)
 
 
+def miter_quality(t_in, t_out, rows_in, rows_out) -> float:
+    """The scaled Jacobian of the worst quad beside a miter column at a corner
+    turning from unit tangent ``t_in`` to ``t_out`` (the domain on the left)
+    between walls whose row lines lie at distances ``rows_in`` and ``rows_out``
+    (the layers' :meth:`BoundaryLayer.offsets`) from them; ``-inf`` when the
+    counts differ (no miter column can join them).
+
+    The column's node ``j`` is where the two walls' row lines ``j`` cross, so
+    its piece ``e_j`` from node ``j`` to ``j + 1`` rises by the rows'
+    thicknesses ``d_j`` and ``g_j`` above the two walls.  Beside it lies a
+    trapezium on each wall (its rows are parallel to the wall) whose corners at
+    the column have sine ``d_j / |e_j|`` (``g_j / |e_j|`` on the other wall):
+    ``sin(a / 2)`` where the rows are the same (the column is the bisector),
+    less where they differ and the column bends (a hexagon's 120-degree
+    corner, rows 0.0039 and 0.00195: 0.5).
+    """
+    rows_in, rows_out = np.asarray(rows_in, float), np.asarray(rows_out, float)
+    if rows_in.shape != rows_out.shape:
+        return -math.inf
+    n = np.array([[-t_in[1], t_in[0]], [-t_out[1], t_out[0]]], float)
+    d, g = np.diff(rows_in), np.diff(rows_out)
+    e = np.linalg.solve(n, np.stack([d, g]))
+    return float((np.minimum(d, g) / np.hypot(*e)).min())
+
+
+def joins_by_block(t_in, t_out, rows_in, rows_out) -> bool:
+    """Whether the corner turning from unit tangent ``t_in`` to ``t_out``
+    between walls with row lines at ``rows_in`` and ``rows_out`` (as in
+    :func:`miter_quality`) gets a corner block rather than a miter column:
+    whichever's worst quad is the better.
+
+    Where the rows are the same, :func:`corner_block` (a convex corner below
+    120 degrees: ``sin a`` against ``sin(a / 2)``).  Where they differ, a
+    convex corner (not one where the boundary runs straight on) gets a block
+    when its ``sin a`` beats :func:`miter_quality` of the bent column; with
+    different counts always, since no column can join them.
+    """
+    rows_in, rows_out = np.asarray(rows_in, float), np.asarray(rows_out, float)
+    if rows_in.shape == rows_out.shape and np.allclose(rows_in, rows_out, rtol=1e-12,
+                                                       atol=0):
+        return bool(corner_block(t_in, t_out))
+    sin_a = float(t_in[0] * t_out[1] - t_in[1] * t_out[0])
+    return sin_a > 1e-9 and sin_a > miter_quality(t_in, t_out, rows_in, rows_out) + 1e-9
+
+
 def _tangent_at(s, q) -> np.ndarray:
     """Unit tangent (in the segment's direction) at ``q`` of segment ``s`` or of
     ``s`` moved in (a concentric arc)."""
@@ -522,10 +567,10 @@ def _tangent_at(s, q) -> np.ndarray:
 def _joint(v, a, b, p, layers, ka, kb, T):
     """The corner where layered segments ``a`` (layer ``ka``) and ``b`` (layer
     ``kb``, maybe the same) meet at ``p``, moved in: where the two moved curves
-    meet.  Two different layers meet at any convex corner below
-    :data:`BLOCK_BELOW` (a corner block joins any two layers); elsewhere their
-    rows share one miter column, so they need the same ``count``, and where
-    the boundary runs straight on, the same rows."""
+    meet.  Two different layers meet at any convex corner with different
+    counts (a corner block joins any two layers, :func:`joins_by_block`);
+    elsewhere their rows share one miter column, so they need the same
+    ``count``, and where the boundary runs straight on, the same rows."""
     n1, n2 = _inward(a, True), _inward(b, False)
     Ta, Tb = T[ka], T[kb]
     same = ka == kb
@@ -555,15 +600,15 @@ def _joint(v, a, b, p, layers, ka, kb, T):
                 raise v.error(f"the layer cannot turn the corner at {_fmt(p)}: "
                               f"its moved sides do not meet there", layers[ka].key)
     if not same and layers[ka].count != layers[kb].count and \
-            not corner_block(_tangent_at(a, q), _tangent_at(b, q)):
+            not joins_by_block(_tangent_at(a, q), _tangent_at(b, q),
+                               layers[ka].offsets(), layers[kb].offsets()):
         t1, t2 = _tangent_at(a, q), _tangent_at(b, q)
         angle = 180 - math.degrees(math.atan2(_cross(t1, t2), float(t1 @ t2)))
         raise v.error(f"this layer ({layers[kb].count} rows) meets "
                       f"{_label(layers[ka].key)} ({layers[ka].count} rows) at {_fmt(p)}, "
                       f"a corner of {angle:.4g} degrees, where their rows share one "
-                      f"miter column: give both the same count (only a convex corner "
-                      f"below {BLOCK_BELOW:g} degrees, which gets a corner block, joins "
-                      f"different counts)", layers[kb].key + ("count",))
+                      f"miter column: give both the same count (only a convex corner, "
+                      f"which gets a corner block, joins different counts)", layers[kb].key + ("count",))
     return q
 
 
