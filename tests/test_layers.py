@@ -697,8 +697,11 @@ def test_random_convex_polygons_reach_the_corner_bound(data):
     assume(np.hypot(*(np.roll(p, -1, axis=0) - p).T).min() >= 0.3)
     try:
         case, topo, mesh = built(data)
-    except CaseError as exc:       # (different counts meet only at convex corners: blocks)
-        assert any(w in str(exc) for w in ("thicker", "folds")), str(exc)
+    except CaseError as exc:
+        counts_differ = len(data["boundary_layers"]) == 2 and \
+            len({layer["count"] for layer in data["boundary_layers"]}) == 2
+        reasons = ("thicker", "folds") + (("the same count",) if counts_differ else ())
+        assert any(w in str(exc) for w in reasons), str(exc)
         return
     check_layered_mesh(mesh, topo, abs(case.domain.area()))
     bound = _corner_bounds(data, case).min()

@@ -266,8 +266,8 @@ def _plan(topo):
             raise case.error(f"this layer ({layers[kb].count} rows) meets "
                              f"{_label(layers[ka].key)} ({layers[ka].count} rows) at {at}, "
                              f"where their rows share one miter column: give both the "
-                             f"same count (only a convex corner, which gets a "
-                             f"corner block, joins different counts)",
+                             f"same count (a convex corner below 120 degrees, which "
+                             f"gets a corner block, joins different counts)",
                              layers[kb].key + ("count",))
         straight = abs(t_in[c, 0] * t_out[c, 1] - t_in[c, 1] * t_out[c, 0]) < 1e-9
         if straight and not np.allclose(layers[ka].offsets(), layers[kb].offsets(),

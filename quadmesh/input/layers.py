@@ -483,7 +483,8 @@ def _moved_curve(v, s, k: int, start, end, T, layers, where: str, key):
 
 
 #: A convex corner of the domain sharper than this (degrees) gets a corner
-#: block (:func:`corner_block`); a wider one, or a concave one, a miter.
+#: block (:func:`corner_block`); a wider one, or a concave one, a miter --
+#: unless two entries' rows differ there (:func:`joins_by_block`).
 BLOCK_BELOW = 120.0
 
 
@@ -536,14 +537,16 @@ def joins_by_block(t_in, t_out, rows_in, rows_out) -> bool:
     whichever's worst quad is the better.
 
     Where the rows are the same, :func:`corner_block` (a convex corner below
-    120 degrees: ``sin a`` against ``sin(a / 2)``).  Where they differ, a
-    convex corner (not one where the boundary runs straight on) gets a block
-    when its ``sin a`` beats :func:`miter_quality` of the bent column; with
-    different counts always, since no column can join them.
+    120 degrees: ``sin a`` against ``sin(a / 2)``).  Where the counts are the
+    same and the rows differ, a convex corner (not one where the boundary runs
+    straight on) gets a block when its ``sin a`` beats :func:`miter_quality`
+    of the bent column.  Different counts, which no column joins, keep
+    :func:`corner_block`'s rule: a block below 120 degrees, a located error
+    (give both the same count) at a wider convex corner.
     """
     rows_in, rows_out = np.asarray(rows_in, float), np.asarray(rows_out, float)
-    if rows_in.shape == rows_out.shape and np.allclose(rows_in, rows_out, rtol=1e-12,
-                                                       atol=0):
+    if rows_in.shape != rows_out.shape or np.allclose(rows_in, rows_out, rtol=1e-12,
+                                                      atol=0):
         return bool(corner_block(t_in, t_out))
     sin_a = float(t_in[0] * t_out[1] - t_in[1] * t_out[0])
     return sin_a > 1e-9 and sin_a > miter_quality(t_in, t_out, rows_in, rows_out) + 1e-9
@@ -567,8 +570,9 @@ def _tangent_at(s, q) -> np.ndarray:
 def _joint(v, a, b, p, layers, ka, kb, T):
     """The corner where layered segments ``a`` (layer ``ka``) and ``b`` (layer
     ``kb``, maybe the same) meet at ``p``, moved in: where the two moved curves
-    meet.  Two different layers meet at any convex corner with different
-    counts (a corner block joins any two layers, :func:`joins_by_block`);
+    meet.  Two different layers meet at any convex corner below
+    :data:`BLOCK_BELOW` (a corner block joins any two layers; with the same
+    count and different rows at wider ones too, :func:`joins_by_block`);
     elsewhere their rows share one miter column, so they need the same
     ``count``, and where the boundary runs straight on, the same rows."""
     n1, n2 = _inward(a, True), _inward(b, False)
@@ -607,8 +611,9 @@ def _joint(v, a, b, p, layers, ka, kb, T):
         raise v.error(f"this layer ({layers[kb].count} rows) meets "
                       f"{_label(layers[ka].key)} ({layers[ka].count} rows) at {_fmt(p)}, "
                       f"a corner of {angle:.4g} degrees, where their rows share one "
-                      f"miter column: give both the same count (only a convex corner, "
-                      f"which gets a corner block, joins different counts)", layers[kb].key + ("count",))
+                      f"miter column: give both the same count (only a convex corner "
+                      f"below {BLOCK_BELOW:g} degrees, which gets a corner block, joins "
+                      f"different counts)", layers[kb].key + ("count",))
     return q
 
 
