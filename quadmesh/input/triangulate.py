@@ -244,7 +244,7 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
     sub.unload()
     if field is not None:
         sub.refine(h)       # what the smoothing's re-triangulation left below 30 degrees
-    bs, band = sub.bs, sub.band
+    bs, band, guard = sub.bs, sub.band, sub.guard
     n_b, n_band = bs.points.shape[0], band.shape[0]
     # band triangles: those touching a boundary or band point
     tri = sub.tri
@@ -317,6 +317,14 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
             break
     else:
         points = _lift_angles(points, local, free)
+    # what is still below MIN_ANGLE is held by boundary points (a short
+    # boundary edge beside a long one, a graded boundary's split): those
+    # inside a line or arc slide along it, with the interior moving too
+    if np.degrees(_angles(points, local).min(initial=180.0)) < MIN_ANGLE:
+        slide = np.zeros(n, dtype=bool)
+        slide[:n_b] = _slidable(bs)
+        points, bs = _lift_angles(points, local, free | (slide & whole),
+                                  target=MIN_ANGLE, slide=bs)
     tri = tri.copy()
     tri[region] = local
     return CoarseMesh(points=points, triangles=tri, boundary=bs)
@@ -456,7 +464,8 @@ def _corner_seeds(bs: BoundarySample, pts: np.ndarray):
 
     Returns the seed points (S, 2), which of ``pts`` (K, 2) to drop, the
     guard: the corner and flank triangles' circumcircles (centres (G, 2),
-    radii (G,)), where refinement and smoothing must not put a point later,
+    radii (G,), and each circle's corner (G,) int64, an index into the
+    corners), where refinement and smoothing must not put a point later,
     and the seeded corners' boundary indices (S,).
     """
     theta, nxt, prev = _interior_angles(bs)
@@ -464,7 +473,8 @@ def _corner_seeds(bs: BoundarySample, pts: np.ndarray):
                        & (theta <= np.radians(CORNER_MAX_ANGLE) + CORNER_ANGLE_TOL))
     clear = np.zeros(pts.shape[0], dtype=bool)
     if c.size == 0:
-        return np.zeros((0, 2)), clear, (np.zeros((0, 2)), np.zeros(0)), c
+        return (np.zeros((0, 2)), clear,
+                (np.zeros((0, 2)), np.zeros(0), np.zeros(0, dtype=np.int64)), c)
     p, b1, b2 = bs.points[c], bs.points[nxt[c]], bs.points[prev[c]]
     mid = 0.5 * (b1 + b2)
     chord = np.hypot(*(b1 - b2).T)
@@ -490,7 +500,10 @@ def _corner_seeds(bs: BoundarySample, pts: np.ndarray):
     s2 = np.concatenate([seed[room]] * 2)
     f_centre, f_radius = _circumcentres(np.concatenate([bs.points, s2]), np.concatenate(
         [flanks, bs.points.shape[0] + np.arange(s2.shape[0])[:, None]], axis=1))
-    guard = (np.concatenate([mid, f_centre]), np.concatenate([0.5 * chord, f_radius]))
+    # (the third array: each circle's corner, by index into the seeded corners)
+    room_at = np.flatnonzero(room)
+    guard = (np.concatenate([mid, f_centre]), np.concatenate([0.5 * chord, f_radius]),
+             np.concatenate([np.arange(c.size), room_at, room_at]))
     if seed.shape[0] and pts.shape[0]:
         from scipy.spatial import cKDTree
 
@@ -1380,7 +1393,7 @@ def _relax(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
 
 def _lift_angles(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
                  guard=None, rounds: int = LIFT_ROUNDS,
-                 target: float = LIFT_ANGLE) -> np.ndarray:
+                 target: float = LIFT_ANGLE, slide=None):
     """Move the ``movable`` vertices of triangles with an angle below
     ``target`` (degrees) to where the smallest angle of their star is largest, with
     the connectivity fixed; returns the points (V, 2).
@@ -1395,6 +1408,12 @@ def _lift_angles(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
     best that raises its star's smallest angle; a round moves only vertices
     that share no triangle (the worst star first), so every step is exact.
     Array code over the few vertices concerned, a few rounds.
+
+    With ``slide``, a :class:`BoundarySample`, its ``movable`` boundary
+    points (they must be :func:`_slidable`) try positions along their
+    segment instead, up to ``0.3`` of the way to either neighbour; then the
+    points and the boundary sample (its parameters moved with them) are
+    returned.
     """
     n = points.shape[0]
     steps = np.array([0.3, 0.12, 0.04])
@@ -1433,6 +1452,13 @@ def _lift_angles(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
                                 0.5 * (here + ideal)[:, None],
                                 here[:, None] + scale[:, None, None] * pattern[None]],
                                axis=1)                              # (C, Q, 2)
+        if slide is not None:
+            on = verts < slide.points.shape[0]
+            if on.any():
+                par = _slide_trials(slide, verts[on], trial.shape[1])
+                trial[on] = _curve_points(slide, verts[on], par)
+                t_trial = np.zeros(trial.shape[:2])
+                t_trial[on] = par
         slot = np.searchsorted(verts, v)                            # pair -> candidate
         x = trial[slot]                                             # (pairs, Q, 2)
         ab = np.broadcast_to(a[:, None], x.shape), np.broadcast_to(b[:, None], x.shape)
@@ -1466,7 +1492,74 @@ def _lift_angles(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
         new = points.copy()
         new[verts[sel]] = trial[np.flatnonzero(sel), best[sel]]
         points = new
+        if slide is not None and (sel & on).any():
+            w = np.flatnonzero(sel & on)
+            slide = _slid(slide, verts[w], t_trial[w, best[w]], points[verts[w]])
+    if slide is not None:
+        return points, slide
     return points
+
+
+#: Fractions of the way to a neighbour that a sliding boundary point tries.
+SLIDE_STEPS = (0.3, 0.25, 0.2, 0.16, 0.12, 0.09, 0.06, 0.04, 0.03, 0.02, 0.01, 0.005, 0.0025)
+
+
+def _slidable(bs: BoundarySample) -> np.ndarray:
+    """Boundary points (B,) bool that may slide along their segment: inside
+    one line or arc (both edges on it and meeting at one parameter), so the
+    domain's angle there stays 180 degrees and no input vertex moves."""
+    e_in = np.empty(bs.points.shape[0], dtype=np.int64)
+    e_out = np.empty_like(e_in)
+    e_in[bs.edges[:, 1]] = np.arange(bs.edges.shape[0])
+    e_out[bs.edges[:, 0]] = np.arange(bs.edges.shape[0])
+    kind = np.array([s.kind in ("line", "arc") for s in bs.segments], dtype=bool)
+    return ((bs.segment[e_in] == bs.segment[e_out]) & kind[bs.segment[e_out]]
+            & (bs.t1[e_in] == bs.t0[e_out]))
+
+
+def _slide_trials(bs: BoundarySample, v: np.ndarray, q: int) -> np.ndarray:
+    """Segment parameters (C, q) to try for boundary points ``v`` (C,):
+    their own first, then ``SLIDE_STEPS`` towards each neighbour."""
+    e_in = np.empty(bs.points.shape[0], dtype=np.int64)
+    e_out = np.empty_like(e_in)
+    e_in[bs.edges[:, 1]] = np.arange(bs.edges.shape[0])
+    e_out[bs.edges[:, 0]] = np.arange(bs.edges.shape[0])
+    t = bs.t0[e_out[v]]
+    f = np.asarray(SLIDE_STEPS)
+    towards = np.concatenate([(bs.t1[e_out[v]] - t)[:, None] * f,
+                              (bs.t0[e_in[v]] - t)[:, None] * f], axis=1)
+    par = np.repeat(t[:, None], q, axis=1)
+    m = min(q - 1, towards.shape[1])
+    par[:, 1:1 + m] += towards[:, :m]
+    return par
+
+
+def _curve_points(bs: BoundarySample, v: np.ndarray, par: np.ndarray) -> np.ndarray:
+    """Points (C, Q, 2) at parameters ``par`` (C, Q) on boundary points ``v``'s segments."""
+    e_out = np.empty(bs.points.shape[0], dtype=np.int64)
+    e_out[bs.edges[:, 0]] = np.arange(bs.edges.shape[0])
+    seg = bs.segment[e_out[v]]
+    out = np.empty(par.shape + (2,))
+    for s in np.unique(seg).tolist():               # one call per segment
+        sel = seg == s
+        out[sel] = bs.segments[s].at(par[sel].ravel()).reshape(-1, par.shape[1], 2)
+    # (the point's own position exactly, not re-evaluated)
+    out[:, 0] = bs.points[v]
+    return out
+
+
+def _slid(bs: BoundarySample, v: np.ndarray, t: np.ndarray, xy: np.ndarray) -> BoundarySample:
+    """``bs`` with boundary points ``v`` (C,) moved to parameters ``t`` (C,), at ``xy`` (C, 2)."""
+    e_in = np.empty(bs.points.shape[0], dtype=np.int64)
+    e_out = np.empty_like(e_in)
+    e_in[bs.edges[:, 1]] = np.arange(bs.edges.shape[0])
+    e_out[bs.edges[:, 0]] = np.arange(bs.edges.shape[0])
+    points, t0, t1 = bs.points.copy(), bs.t0.copy(), bs.t1.copy()
+    points[v] = xy
+    t0[e_out[v]] = t
+    t1[e_in[v]] = t
+    return BoundarySample(points=points, edges=bs.edges, segment=bs.segment, t0=t0, t1=t1,
+                          loop=bs.loop, segments=bs.segments)
 
 
 def _flip_for_angles(points: np.ndarray, tri: np.ndarray, angle: np.ndarray,
@@ -1725,6 +1818,9 @@ class _Band:
         self.field = field
         self.guard = guard
         self.corners = corners
+        # each seeded corner's two boundary neighbours (:meth:`_reguard`)
+        _, nxt, prev = _interior_angles(bs)
+        self.corner_nb = np.stack([nxt[corners], prev[corners]], axis=1)
         self.band = band
         self.movable = movable
         self.context = context
@@ -1753,6 +1849,42 @@ class _Band:
         if length.min() < self.min_edge:
             raise self._runaway(bs, "splits the boundary without end")
         self.bs = bs
+        self._reguard()
+
+    def _reguard(self) -> None:
+        """Fit the guard to corners whose edges refinement has split.
+
+        A seeded corner's guard holds the circle of its triangle over its
+        first two neighbours (and the flanks beside it).  Once a circumcentre
+        encroaches one of its edges and that edge is split, the corner's
+        triangle is the smaller one over its new neighbours, and the old
+        circles would keep refinement out of the gap between the two chords:
+        a triangle of three boundary points there, the old neighbour and the
+        two new ones, kept its 16 degrees.  The corner's circle becomes the
+        new chord's and its flank circles go.
+        """
+        c = self.corners
+        if c.size == 0:
+            return
+        edges = self.bs.edges
+        nxt = np.empty(self.bs.points.shape[0], dtype=np.int64)
+        prev = np.empty_like(nxt)
+        nxt[edges[:, 0]] = edges[:, 1]
+        prev[edges[:, 1]] = edges[:, 0]
+        nb = np.stack([nxt[c], prev[c]], axis=1)
+        moved = (nb != self.corner_nb).any(axis=1)
+        if not moved.any():
+            return
+        self.corner_nb = nb
+        centre, radius, owner = (a.copy() for a in self.guard)
+        s = c.size
+        p = self.bs.points
+        at = np.flatnonzero(moved)
+        centre[at] = 0.5 * (p[nb[at, 0]] + p[nb[at, 1]])
+        radius[at] = 0.5 * np.hypot(*(p[nb[at, 0]] - p[nb[at, 1]]).T)
+        keep = np.ones(owner.size, dtype=bool)
+        keep[s:] = ~moved[owner[s:]]
+        self.guard = (centre[keep], radius[keep], owner[keep])
 
     def _runaway(self, bs, what: str) -> TriangulationError:
         """The located error for a triangulation that would not end: at the
