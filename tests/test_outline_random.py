@@ -241,6 +241,58 @@ def test_random_outlines_have_no_coarse_angle_below_30(seed, graded):
     assert _coarse_angles(topo).min() >= 30.0
 
 
+#: Seeds that kept a coarse angle below 30 through the last angle pass:
+#: uniform 386 (16.4: refinement split both edges of a seeded corner, and the
+#: corner's old guard circle kept it from the triangle of three boundary
+#: points left between the old and the new chord) and graded 88 (28.0: an
+#: interior vertex in seven triangles over two short boundary edges, held
+#: there by boundary points the pass could not move).
+STUCK_ANGLE_SEEDS = [(386, False), (88, True)]
+
+
+@pytest.mark.parametrize("seed, graded", STUCK_ANGLE_SEEDS,
+                         ids=[f"{s}-{'graded' if g else 'uniform'}" for s, g in STUCK_ANGLE_SEEDS])
+def test_coarse_angles_once_stuck_below_30(seed, graded):
+    data = star_outline(np.random.default_rng(seed), kind="quality")
+    assert sharpest_corner(data) >= 60.0          # so the 30-degree bound applies
+    if graded:
+        data = _graded(data)
+    topo = coarse_topology(case_from_data(data))
+    assert _coarse_angles(topo).min() >= 30.0
+
+
+def test_slid_boundary_points_stay_on_their_segments(monkeypatch):
+    # graded seed 88 slides boundary points along its outline's lines: the
+    # coarse mesh's boundary points are still the sample's, on the outline at
+    # their edges' parameters, and none passes a neighbour
+    import quadmesh.input.decompose as decompose
+
+    made = []
+
+    def keep(*args):
+        made.append(triangulate.triangulate(*args))
+        return made[-1]
+
+    monkeypatch.setattr(decompose, "triangulate", keep)
+    slid = []
+    real_slid = triangulate._slid
+    monkeypatch.setattr(triangulate, "_slid",
+                        lambda bs, v, *a: slid.append(v.size) or real_slid(bs, v, *a))
+    case_from_data(_graded(star_outline(np.random.default_rng(88), kind="quality")))
+    cm, = made
+    assert sum(slid) > 0                          # else this tests nothing
+    bs = cm.boundary
+    assert np.array_equal(cm.points[:bs.points.shape[0]], bs.points)
+    for s, segment in enumerate(bs.segments):
+        on = bs.segment == s
+        np.testing.assert_allclose(segment.at(bs.t0[on]), bs.points[bs.edges[on, 0]],
+                                   atol=1e-12)
+        np.testing.assert_allclose(segment.at(bs.t1[on]), bs.points[bs.edges[on, 1]],
+                                   atol=1e-12)
+        step = np.sign(bs.t1[on] - bs.t0[on])
+        assert (step != 0).all() and (step == step[0]).all()
+
+
 def _min_sj_and_target(seed: int):
     data = star_outline(np.random.default_rng(seed), kind="quality")
     case, topo, mesh = _build(data)
