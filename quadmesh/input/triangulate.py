@@ -37,7 +37,13 @@ module seeds the interior with the equilateral lattice itself:
    triangle still below ``MIN_ANGLE`` is flipped where that raises it
    (:func:`_lift_angles`, :func:`_flip_for_angles`): no angle ends below 30
    degrees except beside an input corner sharper than ``APEX_ANGLE``, whose
-   own angle bounds its triangles.
+   own angle bounds its triangles.  Where an angle is still below
+   ``MIN_ANGLE`` after that, boundary points inside a line or arc slide
+   along it too (a short boundary edge beside a vertex in seven triangles).
+
+A seeded corner whose edges refinement splits gets its guard refitted to
+the new corner triangle (:meth:`_Band._reguard`), so refinement reaches the
+gap between the old chord and the new.
 
 Convex corners of 45-100 degrees get one triangle each: a fixed seed point
 over the corner's two neighbours, with the lattice cleared around it and
@@ -120,6 +126,9 @@ LIFT_ANGLE = 35.0
 LIFT_ROUNDS = 20
 #: ... alternating with flips of their edges (:func:`_flip_for_angles`).
 LIFT_FLIP_ROUNDS = 3
+#: Fractions of the way to a neighbour that a boundary point sliding along
+#: its line or arc tries, where an angle is still below MIN_ANGLE after that.
+SLIDE_STEPS = (0.3, 0.25, 0.2, 0.16, 0.12, 0.09, 0.06, 0.04, 0.03, 0.02, 0.01, 0.005, 0.0025)
 #: An interior vertex with this many triangles or more beside a boundary
 #: point whose triangles each take this many degrees or more of its angle
 #: is split in two (:func:`_split_crowded`).
@@ -1500,18 +1509,20 @@ def _lift_angles(points: np.ndarray, tri: np.ndarray, movable: np.ndarray,
     return points
 
 
-#: Fractions of the way to a neighbour that a sliding boundary point tries.
-SLIDE_STEPS = (0.3, 0.25, 0.2, 0.16, 0.12, 0.09, 0.06, 0.04, 0.03, 0.02, 0.01, 0.005, 0.0025)
+def _edges_at(bs: BoundarySample) -> tuple[np.ndarray, np.ndarray]:
+    """Each boundary point's edge in and edge out, (B,) int64 each."""
+    e_in = np.empty(bs.points.shape[0], dtype=np.int64)
+    e_out = np.empty_like(e_in)
+    e_in[bs.edges[:, 1]] = np.arange(bs.edges.shape[0])
+    e_out[bs.edges[:, 0]] = np.arange(bs.edges.shape[0])
+    return e_in, e_out
 
 
 def _slidable(bs: BoundarySample) -> np.ndarray:
     """Boundary points (B,) bool that may slide along their segment: inside
     one line or arc (both edges on it and meeting at one parameter), so the
     domain's angle there stays 180 degrees and no input vertex moves."""
-    e_in = np.empty(bs.points.shape[0], dtype=np.int64)
-    e_out = np.empty_like(e_in)
-    e_in[bs.edges[:, 1]] = np.arange(bs.edges.shape[0])
-    e_out[bs.edges[:, 0]] = np.arange(bs.edges.shape[0])
+    e_in, e_out = _edges_at(bs)
     kind = np.array([s.kind in ("line", "arc") for s in bs.segments], dtype=bool)
     return ((bs.segment[e_in] == bs.segment[e_out]) & kind[bs.segment[e_out]]
             & (bs.t1[e_in] == bs.t0[e_out]))
@@ -1520,10 +1531,7 @@ def _slidable(bs: BoundarySample) -> np.ndarray:
 def _slide_trials(bs: BoundarySample, v: np.ndarray, q: int) -> np.ndarray:
     """Segment parameters (C, q) to try for boundary points ``v`` (C,):
     their own first, then ``SLIDE_STEPS`` towards each neighbour."""
-    e_in = np.empty(bs.points.shape[0], dtype=np.int64)
-    e_out = np.empty_like(e_in)
-    e_in[bs.edges[:, 1]] = np.arange(bs.edges.shape[0])
-    e_out[bs.edges[:, 0]] = np.arange(bs.edges.shape[0])
+    e_in, e_out = _edges_at(bs)
     t = bs.t0[e_out[v]]
     f = np.asarray(SLIDE_STEPS)
     towards = np.concatenate([(bs.t1[e_out[v]] - t)[:, None] * f,
@@ -1536,9 +1544,7 @@ def _slide_trials(bs: BoundarySample, v: np.ndarray, q: int) -> np.ndarray:
 
 def _curve_points(bs: BoundarySample, v: np.ndarray, par: np.ndarray) -> np.ndarray:
     """Points (C, Q, 2) at parameters ``par`` (C, Q) on boundary points ``v``'s segments."""
-    e_out = np.empty(bs.points.shape[0], dtype=np.int64)
-    e_out[bs.edges[:, 0]] = np.arange(bs.edges.shape[0])
-    seg = bs.segment[e_out[v]]
+    seg = bs.segment[_edges_at(bs)[1][v]]
     out = np.empty(par.shape + (2,))
     for s in np.unique(seg).tolist():               # one call per segment
         sel = seg == s
@@ -1550,10 +1556,7 @@ def _curve_points(bs: BoundarySample, v: np.ndarray, par: np.ndarray) -> np.ndar
 
 def _slid(bs: BoundarySample, v: np.ndarray, t: np.ndarray, xy: np.ndarray) -> BoundarySample:
     """``bs`` with boundary points ``v`` (C,) moved to parameters ``t`` (C,), at ``xy`` (C, 2)."""
-    e_in = np.empty(bs.points.shape[0], dtype=np.int64)
-    e_out = np.empty_like(e_in)
-    e_in[bs.edges[:, 1]] = np.arange(bs.edges.shape[0])
-    e_out[bs.edges[:, 0]] = np.arange(bs.edges.shape[0])
+    e_in, e_out = _edges_at(bs)
     points, t0, t1 = bs.points.copy(), bs.t0.copy(), bs.t1.copy()
     points[v] = xy
     t0[e_out[v]] = t
