@@ -263,3 +263,16 @@ def test_short_sides_by_area_find_what_the_full_check_finds(imported, factor, pi
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(checks, "SHORT_SIDES_BY_AREA", False)
         assert outcome() == fast
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 3000), st.integers(0, 2**32 - 1))
+def test_bounding_box_is_min_and_max(n, seed):
+    """The blocked bounding box (the MSH writer's and the topology's extents)
+    is exactly ``min`` and ``max`` over the points: no arithmetic, so equal bits."""
+    from quadmesh.topology.geometry import bounding_box
+
+    rng = np.random.default_rng(seed)
+    xy = rng.normal(size=(n, 2)) * rng.uniform(1e-3, 1e3) + rng.uniform(-1e6, 1e6, 2)
+    lo, hi = bounding_box(xy)
+    assert np.array_equal(lo, xy.min(axis=0)) and np.array_equal(hi, xy.max(axis=0))

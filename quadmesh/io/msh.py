@@ -139,17 +139,10 @@ def _write_41(fh: BinaryIO, mesh: QuadMesh, groups: list[PhysicalGroup],
         return np.array([lo[0], lo[1], 0.0, hi[0], hi[1], 0.0])
 
     def whole_bbox() -> np.ndarray:
-        # xy.min(axis=0) on (N, 2) crawls, a strided column is read twice:
-        # rows of 512 points reduce along axis 0 in one contiguous pass each
-        # for the minima and the maxima, then 512 candidates per coordinate
-        k = 512
-        body = xy[:xy.shape[0] // k * k].reshape(-1, 2 * k)
-        lo, hi = xy[body.size // 2:], xy[body.size // 2:]
-        if body.size:
-            lo = np.concatenate([np.minimum.reduce(body, axis=0).reshape(k, 2), lo])
-            hi = np.concatenate([np.maximum.reduce(body, axis=0).reshape(k, 2), hi])
-        return np.array([lo[:, 0].min(), lo[:, 1].min(), 0.0,
-                         hi[:, 0].max(), hi[:, 1].max(), 0.0])
+        from ..topology.geometry import bounding_box
+
+        lo, hi = bounding_box(xy)
+        return np.array([lo[0], lo[1], 0.0, hi[0], hi[1], 0.0])
 
     # $Entities: points, curves, surfaces (each with its physical tags)
     out = [np.array([len(points), len(curves), n_regions, 0], dtype=size_t).tobytes()]

@@ -141,12 +141,14 @@ class _Geometry:
         return min(found) if found else None
 
 
-def _extents(xy: np.ndarray) -> tuple[float, float]:
-    """``(np.ptp(x), np.ptp(y))`` of (N, 2) points, N > 0.
+def bounding_box(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The corners ``(lo, hi)``, each (2,) float64, of (N, 2) C-contiguous
+    points, N > 0: ``xy.min(axis=0), xy.max(axis=0)``, the same values.
 
     A reduction over an axis of length 2 crawls and a strided column is
     read twice: rows of 512 points reduce along axis 0 in one contiguous
-    pass for the minima and one for the maxima (the same values).
+    pass for the minima and one for the maxima, then 512 candidates per
+    coordinate.
     """
     k = 512
     body = xy[:xy.shape[0] // k * k].reshape(-1, 2 * k)
@@ -154,7 +156,13 @@ def _extents(xy: np.ndarray) -> tuple[float, float]:
     if body.size:
         lo = np.concatenate([np.minimum.reduce(body, axis=0).reshape(k, 2), lo])
         hi = np.concatenate([np.maximum.reduce(body, axis=0).reshape(k, 2), hi])
-    return (float(hi[:, 0].max() - lo[:, 0].min()), float(hi[:, 1].max() - lo[:, 1].min()))
+    return lo.min(axis=0), hi.max(axis=0)
+
+
+def _extents(xy: np.ndarray) -> tuple[float, float]:
+    """``(np.ptp(x), np.ptp(y))`` of (N, 2) points, N > 0."""
+    lo, hi = bounding_box(xy)
+    return float(hi[0] - lo[0]), float(hi[1] - lo[1])
 
 
 def _domain_size(xy: np.ndarray) -> float:
