@@ -100,6 +100,14 @@ class Piece:
         return self.center + self.radius * np.array([math.cos(t), math.sin(t)])
 
 
+def annotation_note(file: str, ignored: dict, one: str, many: str, label=str) -> str:
+    """The one warning that counts a drawing's left-out annotation by kind
+    (``ignored``: kind -> count; ``one``/``many``: the noun for 1 / more)."""
+    count = sum(ignored.values())
+    return (f"{file}: left out {count} annotation {one if count == 1 else many}, "
+            f"not geometry: " + ", ".join(f"{label(k)} {ignored[k]}" for k in sorted(ignored)))
+
+
 def check_file_size(path) -> None:
     """Refuse a drawing file larger than :data:`MAX_DRAWING_BYTES`."""
     size = os.path.getsize(path)

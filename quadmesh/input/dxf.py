@@ -30,8 +30,8 @@ import math
 
 import numpy as np
 
-from .drawing import (MAX_CHORDS, DrawingError, _check_count, arc, bulge_arc, build_domain,
-    check_file_size, curve, line, polyline)
+from .drawing import (MAX_CHORDS, DrawingError, _check_count, annotation_note, arc, bulge_arc,
+    build_domain, check_file_size, curve, line, polyline)
 from .names import set_names
 
 SUPPORTED = ("LINE", "ARC", "CIRCLE", "LWPOLYLINE", "POLYLINE", "SPLINE", "ELLIPSE")
@@ -123,10 +123,7 @@ def read_dxf(path, size: float, *, layers=None, units: str | None = None,
             entities.append(d)
     notes = [note]
     if ignored:
-        count = sum(ignored.values())
-        notes.append(f"{file}: left out {count} annotation entit"
-                     f"{'y' if count == 1 else 'ies'}, not geometry: "
-                     + ", ".join(f"{k} {ignored[k]}" for k in sorted(ignored)))
+        notes.append(annotation_note(file, ignored, "entity", "entities"))
     try:
         names = set_names(sorted({table[layer.casefold()] for _, layer, _ in entities}),
                           "layer", what="layer")

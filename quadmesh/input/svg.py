@@ -25,8 +25,8 @@ import math
 
 import numpy as np
 
-from .drawing import (DrawingError, _check_count, arc, build_domain, check_file_size,
-    curve, line)
+from .drawing import (DrawingError, _check_count, annotation_note, arc, build_domain,
+    check_file_size, curve, line)
 from .names import set_names
 
 #: SVG's CSS pixel, in millimetres.
@@ -92,10 +92,8 @@ def read_svg(path, size: float, *, units: str | None = None,
             p.center, p.radius = p.center * factor, p.radius * factor
     notes = [note]
     if ignored:
-        count = sum(ignored.values())
-        notes.append(f"{file}: left out {count} annotation element"
-                     f"{'' if count == 1 else 's'}, not geometry: "
-                     + ", ".join(f"<{k}> {ignored[k]}" for k in sorted(ignored)))
+        notes.append(annotation_note(file, ignored, "element", "elements",
+                                     label=lambda tag: f"<{tag}>"))
     return build_domain(pieces, size, tolerance), notes
 
 
