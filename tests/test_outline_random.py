@@ -325,12 +325,18 @@ MISSED_BEFORE = [159, 260, 269, 141, 77, 146]
 SPLIT_SEEDS = [141, 146, 77]
 
 
-@pytest.mark.parametrize("seed", SPLIT_SEEDS)
-def test_no_boundary_point_is_starved_beside_a_crowded_vertex(seed):
+
+def _quality_coarse(seed: int):
+    """The coarse triangulation of quality outline ``seed`` at the outline's
+    own spacing (divisions x size)."""
     data = star_outline(np.random.default_rng(seed), kind="quality")
     case = case_from_data(data)
     domain = domain_from_data(data["domain"], data["size"])
-    cm = triangulate.triangulate(domain, case.divisions * domain.size)
+    return triangulate.triangulate(domain, case.divisions * domain.size)
+
+@pytest.mark.parametrize("seed", SPLIT_SEEDS)
+def test_no_boundary_point_is_starved_beside_a_crowded_vertex(seed):
+    cm = _quality_coarse(seed)
     n_b = cm.boundary.points.shape[0]
     theta = triangulate._interior_angles(cm.boundary)[0]
     k = np.bincount(cm.triangles.ravel(), minlength=cm.points.shape[0])
@@ -386,10 +392,7 @@ TANGENT_SEEDS = [450, 440, 146]
 
 @pytest.mark.parametrize("seed", TANGENT_SEEDS)
 def test_small_circles_edge_triangles_keep_their_tangent_angles(seed):
-    data = star_outline(np.random.default_rng(seed), kind="quality")
-    case = case_from_data(data)
-    domain = domain_from_data(data["domain"], data["size"])
-    cm = triangulate.triangulate(domain, case.divisions * domain.size)
+    cm = _quality_coarse(seed)
     assert _tangent_angles(cm).min() >= 30.0
 
 
