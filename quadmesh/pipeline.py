@@ -317,14 +317,17 @@ def pipeline(
         clock.lap("quality")
 
     try:
-        written = _summarise_and_write(mesh, outputs, fields, clock, warn, progress,
-                                       element_type=element_type, msh_version=msh_version)
+        written, area, sets = _summarise_and_write(
+            mesh, outputs, fields, clock, warn, progress,
+            element_type=element_type, msh_version=msh_version)
     finally:
-        if pending is not None:
-            summary_q = pending.result()          # what the writes did not hide
-            clock.lap("quality")
-    clock.seconds = {k: clock.seconds[k] for k in PHASES if k in clock.seconds}
-    area, sets = written.pop()
+        if pending is not None:                   # a failed write still ends the thread
+            from concurrent.futures import wait
+            wait([pending])
+    if pending is not None:
+        summary_q = pending.result()              # what the writes did not hide
+        clock.lap("quality")
+        clock.seconds = {k: clock.seconds[k] for k in PHASES if k in clock.seconds}
     if plot is not None:
         from .plot import plot_mesh
         written.append(str(plot_mesh(mesh, plot)))
@@ -354,14 +357,14 @@ def _cores() -> int:
 
 
 def _summarise_and_write(mesh, outputs, fields, clock, warn, progress, *,
-                         element_type, msh_version) -> list:
-    """The summary and the writes; the written paths, then ``(area, sets)`` last."""
+                         element_type, msh_version) -> tuple[list[str], float, dict]:
+    """The summary and the writes: ``(written paths, area, sets)``."""
     from . import io
 
     area, sets = _summarise(mesh)
     clock.lap("summary")
 
-    written: list = []
+    written: list[str] = []
     if outputs:
         rows = mesh.n_nodes + mesh.n_quads
         for out in outputs:
@@ -373,8 +376,7 @@ def _summarise_and_write(mesh, outputs, fields, clock, warn, progress, *,
                                                  msh_version=msh_version, cell_data=fields,
                                                  progress=callback)]
         clock.lap("write")
-    written.append((area, sets))
-    return written
+    return written, area, sets
 
 
 def check(case: Case | str | os.PathLike, *, divisions: int | None = None,

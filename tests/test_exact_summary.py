@@ -347,23 +347,8 @@ def test_split_path_falls_back_after_later_stages():
         assert_same(Q.summary_of_mesh(moved), moved)
 
 
-def test_split_path_on_a_converted_gmsh_mesh(tmp_path):
-    gmsh = pytest.importorskip("gmsh")
-    path = tmp_path / "plate.msh"
-    gmsh.initialize()
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        occ = gmsh.model.occ
-        rect = occ.addRectangle(0, 0, 0, 2, 1)
-        disk = occ.addDisk(1, 0.5, 0, 0.2, 0.2)
-        occ.cut([(2, rect)], [(2, disk)])
-        occ.synchronize()
-        gmsh.model.addPhysicalGroup(2, [t for _, t in gmsh.model.getEntities(2)], name="plate")
-        gmsh.option.setNumber("Mesh.MeshSizeMax", 0.1)
-        gmsh.model.mesh.generate(2)
-        gmsh.write(str(path))
-    finally:
-        gmsh.finalize()
+def test_split_path_on_a_converted_gmsh_mesh():
+    path = CASES / "plate-gmsh.msh"          # Gmsh's triangles of a plate with a hole
     res = pipeline(path, convert=True)
     assert Q.summary_path(res.mesh) == "split"
     assert_same(res.quality, res.mesh)
