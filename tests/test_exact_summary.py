@@ -184,8 +184,7 @@ def test_random_fans_and_rings(data_kind):
     if kind in ("fan", "derived"):
         assert which == "exact"
     if kind == "fan":
-        assert Q.summary_path(mesh) == ("split" if data["divisions"] == 2 else
-                                        Q.summary_path(mesh))
+        assert (Q.summary_path(mesh) == "split") == (data["divisions"] == 2)
     elif kind == "perturbed":
         assert which == "mixed"          # the two patches at the moved vertex
 

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from hypothesis import HealthCheck, given, settings
+from hypothesis import assume, HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from quadmesh import case_from_data, coarse_topology, load_case, refine
@@ -344,8 +344,7 @@ def test_points_put_into_a_domain_triangulation_keep_it_conforming(seed, count):
     n_old = bs.points.shape[0] + old.shape[0]
     tri = _inside_triangles(bs, pts[:n_old], _delaunay(pts[:n_old]))
     got = _delaunay_with(pts, tri, np.arange(n_old, pts.shape[0]))
-    if got is None:
-        return
+    assume(got is not None)             # a cavity that does not tile: the caller re-triangulates
     out = got[0]
     assert (_signed(pts, out) > 0).all()
     assert abs(_signed(pts, out).sum() - _signed(pts, tri).sum()) < 1e-12

@@ -202,7 +202,7 @@ def _plan(topo):
     corner block: each side's rows end on a column along the other side's
     edge, and a block of ``count_a x count_b`` quads fills the corner.
     """
-    from ..input.layers import joins_by_block
+    from ..input.layers import corner_block, joins_by_block
 
     case = topo.case
     layers = tuple(getattr(case, "boundary_layers", ()) or ())
@@ -242,8 +242,11 @@ def _plan(topo):
     t_in = np.stack([-n_in[:, 1], n_in[:, 0]], axis=1)
     t_out = np.stack([-n_out[:, 1], n_out[:, 0]], axis=1)
     offsets = [layer.offsets() for layer in layers]
-    block = [joins_by_block(t_in[c], t_out[c], offsets[lay[e[c]]], offsets[lay[l[c]]])
-             for c in range(corner.size)]               # corners: a handful
+    # one entry's rows are its own: corner_block's rule, for every vertex at once;
+    # only where two entries meet may their rows differ
+    block = corner_block(t_in, t_out)
+    for c in np.flatnonzero(lay[e] != lay[l]):
+        block[c] = joins_by_block(t_in[c], t_out[c], offsets[lay[e[c]]], offsets[lay[l[c]]])
     parent = list(range(len(layers)))
 
     def root(k):
@@ -270,8 +273,7 @@ def _plan(topo):
                              f"gets a corner block, joins different counts)",
                              layers[kb].key + ("count",))
         straight = abs(t_in[c, 0] * t_out[c, 1] - t_in[c, 1] * t_out[c, 0]) < 1e-9
-        if straight and not np.allclose(layers[ka].offsets(), layers[kb].offsets(),
-                                        rtol=1e-12, atol=0):
+        if straight and not np.allclose(offsets[ka], offsets[kb], rtol=1e-12, atol=0):
             raise case.error(f"this layer meets {_label(layers[ka].key)} at {at}, where "
                              f"the boundary runs straight on: their rows must line up, so "
                              f"give both the same first, ratio and count",

@@ -634,7 +634,7 @@ def _poly_meets(P: np.ndarray, c, guess=None, near: float = math.inf) -> list:
     if c[0] == "line":
         q, e = np.asarray(c[1], float), np.asarray(c[2], float)
         den = d[:, 0] * e[1] - d[:, 1] * e[0]
-        ok = np.abs(den) > 1e-15
+        ok = np.abs(den) > 1e-12 * np.hypot(d[:, 0], d[:, 1]) * math.hypot(*e)  # any units
         w = q - a
         t = np.where(ok, (w[:, 0] * e[1] - w[:, 1] * e[0]) / np.where(ok, den, 1), -1)
         hit = ok & (t >= 0) & (t <= 1)
@@ -656,7 +656,7 @@ def _poly_meets(P: np.ndarray, c, guess=None, near: float = math.inf) -> list:
     b, e = _near_pieces(np.asarray(c[1], float), guess, near)
     den = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]   # (A, B)
     w = b[None, :, :] - a[:, None, :]
-    ok = np.abs(den) > 1e-15
+    ok = np.abs(den) > 1e-12 * np.hypot(d[:, 0], d[:, 1])[:, None] * np.hypot(e[:, 0], e[:, 1])[None, :]
     safe = np.where(ok, den, 1)
     t = (w[..., 0] * e[None, :, 1] - w[..., 1] * e[None, :, 0]) / safe
     u = (w[..., 0] * d[:, None, 1] - w[..., 1] * d[:, None, 0]) / safe

@@ -298,8 +298,6 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
         split_tri, split_pts = _repair(split_pts, split_tri, split_mov, guard, theta)
         if _worst_score(split_pts, split_tri, theta) >= _worst_score(points, tri, theta) - 1e-12:
             points, tri, movable = split_pts, split_tri, split_mov
-        else:
-            n_old = points.shape[0]
     # what the flips and the repair left below MIN_ANGLE: moved (any band
     # point now, the corner seeds too, and into the guard circles: they keep
     # the corners' triangles Delaunay, and the connectivity is final now),
@@ -1047,9 +1045,9 @@ def _flip_for_corners(points: np.ndarray, tri: np.ndarray, n_b: int,
         # two interior ends; next to a corner's lone triangle there is no such
         # flip)
         t_b = tri[at_b]
-        kb = np.sort(np.minimum(t_b, np.roll(t_b, -1, axis=1)).astype(np.int64).ravel() * n
-                     + np.maximum(t_b, np.roll(t_b, -1, axis=1)).ravel())
-        uniq = kb[np.r_[True, kb[1:] != kb[:-1]]]
+        kb = (np.minimum(t_b, np.roll(t_b, -1, axis=1)).astype(np.int64).ravel() * n
+              + np.maximum(t_b, np.roll(t_b, -1, axis=1)).ravel())
+        uniq = np.unique(kb)
         ends = np.stack([uniq // n, uniq % n], axis=1)
         inner = np.zeros(n, dtype=np.int64)
         for x, y in ((0, 1), (1, 0)):
@@ -2000,9 +1998,9 @@ class _Band:
         triangles (T,) bool are kept, first and in order, or None where it
         cannot (``self.tri`` is then unchanged)."""
         pts = self.points()
-        if pts.shape[0] > self.max_points:
-            raise self._runaway(self.bs, "needs ever more points")
         self.work += count
+        if pts.shape[0] > self.max_points or self.work > self.max_work:
+            raise self._runaway(self.bs, "needs ever more points")
         tri = np.where(self.tri >= start, self.tri + count, self.tri)
         got = _delaunay_with(pts, tri, np.arange(start, start + count))
         if got is None:

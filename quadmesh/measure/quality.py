@@ -881,12 +881,6 @@ class _AngleExtreme:
         # an all-short chunk (every key inf) holds only the initial value
         return best < math.inf and best <= self.best_key + _KEY_SLACK
 
-    def may_improve_on(self, extreme: float) -> bool:
-        """:meth:`may_improve` of keys whose extreme (their min, or their
-        max for the largest angle) is ``extreme``."""
-        best = extreme if self.sign > 0 else -extreme
-        return best < math.inf and best <= self.best_key + _KEY_SLACK
-
     def offer(self, key: np.ndarray, terms: _ChunkTerms) -> None:
         k = key if self.sign > 0 else -key
         i = int(np.argmin(k))

@@ -243,7 +243,6 @@ def _exact_patches(topo: Topology, quad_start: np.ndarray, patch_quads: np.ndarr
         del xy, base, gap, size
         exact &= patch_quads > 0
         exact &= L > 0                  # a quad patch is a grid, not the paper's split
-    triangles = None
     n = topo.divisions
     if all_triangles and n.size and (int(n[0]) == 2 if n.strides == (0,) else bool((n == 2).all())):
         # every patch a triangle split at n = 2: its quads are determined by
@@ -277,8 +276,7 @@ def _exact_patches(topo: Topology, quad_start: np.ndarray, patch_quads: np.ndarr
     else:
         rest = np.zeros((0, 2), dtype=np.int64)
     return ExactPatches(representatives=reps, weights=weights, rest=rest,
-                        points_ref=weakref.ref(points), quads_ref=weakref.ref(quads),
-                        triangles=triangles)
+                        points_ref=weakref.ref(points), quads_ref=weakref.ref(quads))
 
 
 @lru_cache(maxsize=1)
