@@ -66,6 +66,15 @@ def coarse_min_angle(topo) -> float:
                                        (e * f).sum(-1))).min())
 
 
+def side_ratio(points, quads) -> np.ndarray:
+    """(M,) each quad's shortest side over its longest: the scaled Jacobian does
+    not see a side collapsing (a quad with one side 1 % of the others can keep
+    corner sines of 0.7), so the bench reports it beside."""
+    p = points[quads]
+    side = np.hypot(*(np.roll(p, -1, axis=1) - p).transpose(2, 0, 1))
+    return side.min(axis=1) / side.max(axis=1)
+
+
 def mesh_one(data: dict) -> dict:
     """Mesh one outline case (plain data) with the outline defaults."""
     from quadmesh import CaseError, case_from_data, coarse_topology, refine
@@ -84,6 +93,7 @@ def mesh_one(data: dict) -> dict:
     t2 = time.process_time()
     sj = scaled_jacobian(mesh.points, mesh.quads)
     return {"status": "meshed", "quads": int(mesh.n_quads), "coarse": int(topo.n_patches),
+            "min_side_ratio": float(side_ratio(mesh.points, mesh.quads).min()),
             "coarse_min_angle": coarse_min_angle(topo),
             "divisions": int(case.divisions), "min_sj": float(sj.min()),
             "mean_sj": float(sj.mean()), "inverted": int((sj <= 0).sum()),
@@ -142,6 +152,9 @@ def summary(rows: list[dict]) -> str:
                      f"{min(r['coarse_min_angle'] for r in meshed):.1f})")
         lines.append(f">= 0.70: {(sj >= 0.70).sum()} / {len(meshed)}; "
                      f"target min(0.70, sin(sharpest)): {hit} / {len(meshed)}")
+        sides = np.array([r["min_side_ratio"] for r in meshed])
+        lines.append("min side ratio: " + " ".join(
+            f"p{p}={v:.3f}" for p, v in zip((0, 5, 25, 50), np.percentile(sides, [0, 5, 25, 50]))))
         secs = np.array([r["seconds"] for r in meshed])
         lines.append(f"CPU s: median {np.median(secs):.2f} max {secs.max():.2f}; "
                      f"peak RSS max {max(r['peak_mb'] for r in meshed):.0f} MB")
@@ -168,6 +181,7 @@ def main(argv=None) -> int:
         row = run(args.kind, seed, args.timeout, args.graded)
         rows.append(row)
         extra = (f"min_sj {row['min_sj']:.3f} mean {row['mean_sj']:.3f} "
+                 f"sides {row['min_side_ratio']:.3f} "
                  f"angle {row['coarse_min_angle']:.1f} quads "
                  f"{row['quads']} cpu {row['seconds']:.2f}s peak {row['peak_mb']:.0f}MB"
                  if row["status"] == "meshed" else row.get("error", ""))

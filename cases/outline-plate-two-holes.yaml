@@ -12,3 +12,6 @@ domain:
     - loop: [[1.3, 0.3], [1.7, 0.3], [1.7, 0.7], [1.3, 0.7]]
       name: square-hole
 size: 0.04
+# the outline defaults' light smoothing, keeping every quad's shortest side at
+# least a fifth of its longest (the default floor is a tenth)
+smooth: {sweeps: 1, polish: 1, side_ratio: 0.2}

@@ -33,7 +33,7 @@ from quadmesh.input import triangulate
 from quadmesh.cli import main
 from quadmesh.improve.multilevel import smooth_mesh
 from quadmesh.input.outline import domain_from_data
-from quadmesh.measure.quality import scaled_jacobian
+from quadmesh.measure.quality import scaled_jacobian, side_ratio
 from quadmesh.input.random_outlines import corner_angles, sharpest_corner, star_outline
 
 from invariants import check_mesh
@@ -63,6 +63,11 @@ def _build(data: dict):
     topo = coarse_topology(case)
     mesh = refine(topo)
     smoothed, _ = smooth_mesh(topo, mesh, case.scheme, case.smooth)
+    # no side shrunk to win corner sines: the smallest side ratio stays at
+    # least the floor, or the unsmoothed mesh's (a bound, with a margin for
+    # hypot against sqrt rounding)
+    floor = min(case.smooth.side_ratio, float(side_ratio(mesh.points, mesh.quads).min()))
+    assert side_ratio(smoothed.points, smoothed.quads).min() >= floor * (1 - 1e-12)
     return case, topo, smoothed
 
 

@@ -15,7 +15,7 @@ from quadmesh import case_from_data, coarse_topology, load_case, refine
 from quadmesh.improve import smooth as S
 from quadmesh.mesh import QuadMesh
 from quadmesh.improve.multilevel import _carry, levels, smooth_mesh
-from quadmesh.measure.quality import metrics, scaled_jacobian
+from quadmesh.measure.quality import metrics, scaled_jacobian, side_ratio
 
 from invariants import check_mesh, mesh_edges
 from test_mesher import UNIT_SQUARE, graded_rings
@@ -42,6 +42,14 @@ def check_smoothed(before: QuadMesh, after: QuadMesh, report, topo=None, holes=N
     sj0 = metrics(before.points, before.quads).scaled_jacobian
     sj1 = metrics(after.points, after.quads).scaled_jacobian
     assert sj1.min() >= sj0.min()                      # never worse, bit for bit
+    # no side shrunk below the floor (or below what it was): per quad in one
+    # level, the smallest over the mesh through the levels (a bound with a
+    # margin for hypot against sqrt rounding)
+    floor = report.options.side_ratio
+    r0, r1 = side_ratio(before.points, before.quads), side_ratio(after.points, after.quads)
+    if len(report.levels) <= 1:
+        assert (r1 >= np.minimum(r0, floor) * (1 - 1e-12)).all()
+    assert r1.min() >= min(r0.min(), floor) * (1 - 1e-12)
     assert report.min_before == sj0.min() and report.min_after == sj1.min()
     assert report.mean_after == pytest.approx(sj1.mean(), rel=1e-12)
     if (sj0 > 0).all():
@@ -181,7 +189,8 @@ def test_kappa_and_sine_gradients_match_finite_differences():
 
 def test_options_are_checked():
     for bad in (dict(sweeps=-1), dict(fraction=0), dict(fraction=1.5), dict(rings=True),
-                dict(boundary="free")):
+                dict(boundary="free"), dict(side_ratio=1.0), dict(side_ratio=-0.1),
+                dict(side_ratio=True)):
         with pytest.raises(ValueError):
             S.SmoothOptions(**bad)
     mesh = refine(coarse_topology(case_from_data(UNIT_SQUARE)))
@@ -362,3 +371,46 @@ def test_medium_meshes_get_more_light_sweeps(monkeypatch):
     monkeypatch.setattr(ML, "MEDIUM_MESH", mesh.n_quads - 1)
     ML.smooth_blocks(topo, mesh, case.smooth)
     assert [s[1:] for s in seen] == [(1, case.smooth.fraction)] * 2
+
+
+# ---------------------------------------------------------------------------
+# the side floor and the joint max-min step, on random quality outlines
+
+
+def _quality_outline(seed: int):
+    """The coarse topology and unsmoothed n = 2 mesh of quality outline ``seed``,
+    with the options the multilevel smoothing gives a mesh that small."""
+    from quadmesh.input.random_outlines import star_outline
+    from quadmesh.improve.multilevel import SMALL_FRACTION, SMALL_SWEEPS
+
+    case = case_from_data(star_outline(np.random.default_rng(seed), kind="quality"))
+    topo = coarse_topology(case)
+    mesh = refine(topo, scheme=case.scheme)
+    assert case.divisions == 2 and mesh.n_quads <= S.JOINT_QUADS
+    options = dataclasses.replace(case.smooth, fraction=SMALL_FRACTION, sweeps=SMALL_SWEEPS)
+    return topo, mesh, options
+
+
+def test_without_the_side_floor_max_min_steps_collapse_sides():
+    # seed 0: the corner sines alone drove a side to 0.0001 of its quad's
+    # longest; the floor keeps every side at least a tenth (its default)
+    topo, mesh, options = _quality_outline(0)
+    free, _ = S.smooth(mesh, dataclasses.replace(options, side_ratio=0.0), joint=False)
+    kept, report = S.smooth(mesh, options)
+    assert side_ratio(free.points, free.quads).min() < 0.02
+    assert side_ratio(kept.points, kept.quads).min() >= 0.1 * (1 - 1e-12)
+    check_smoothed(mesh, kept, report, topo, None, "blocks")
+
+
+@pytest.mark.parametrize("seed", [338, 482])
+def test_the_joint_step_raises_what_single_node_moves_cannot(seed):
+    # 338: a reflex hole corner whose five quads share 265 degrees as 43, 43,
+    # 48, 68, 63 after the sweeps; the two worst rise only if the edges
+    # between the others turn too (0.657 -> 0.713); 482: 0.696 -> 0.727
+    topo, mesh, options = _quality_outline(seed)
+    alone, _ = S.smooth(mesh, options, joint=False)
+    joint, report = S.smooth(mesh, options, joint=True)
+    low_alone = scaled_jacobian(alone.points, alone.quads).min()
+    low_joint = scaled_jacobian(joint.points, joint.quads).min()
+    assert low_alone < 0.70 <= low_joint
+    check_smoothed(mesh, joint, report, topo, None, "blocks")

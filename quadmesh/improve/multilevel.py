@@ -31,9 +31,9 @@ from ..refinement import blocks
 from ..errors import CaseError
 from ..mesh import QuadMesh
 from ..refinement.mesher import _exclusive_cumsum, _shape_groups, patch_counts, refine
-from ..measure.quality import scaled_jacobian
+from ..measure.quality import scaled_jacobian, side_ratio
 from ..input.model import SmoothOptions
-from .smooth import SmoothReport, classify_boundary, pin_curved, smooth
+from .smooth import JOINT_QUADS, SmoothReport, classify_boundary, pin_curved, smooth
 from ..topology.coarse import Topology, coarse_topology
 
 __all__ = ["levels", "smooth_blocks", "smooth_mesh"]
@@ -128,6 +128,7 @@ def smooth_blocks(topo: Topology, mesh: QuadMesh | None = None,
     if mesh is None:
         mesh = refine(topo, scheme="blocks")
     chain = levels(topo) + [topo.case.divisions]
+    joint = mesh.n_quads <= JOINT_QUADS        # by the finest mesh: see smooth.JOINT_QUADS
     sj0 = scaled_jacobian(mesh.points, mesh.quads)
     previous = None
     for n in chain:
@@ -144,7 +145,8 @@ def smooth_blocks(topo: Topology, mesh: QuadMesh | None = None,
             if start_sj is None:
                 start_sj = scaled_jacobian(level_mesh.points, level_mesh.quads)
             carried_sj = scaled_jacobian(carried.points, carried.quads)
-            if _no_worse(start_sj, carried_sj):
+            if _no_worse(start_sj, carried_sj) and _sides_kept(level_mesh, carried,
+                                                               options.side_ratio):
                 start, start_sj = carried, carried_sj
                 if level_mesh.n_quads > FULL_SWEEPS_BELOW:
                     level_options = replace(options, sweeps=min(options.sweeps, options.polish))
@@ -157,13 +159,22 @@ def smooth_blocks(topo: Topology, mesh: QuadMesh | None = None,
             level_options = replace(level_options, sweeps=max(
                 level_options.sweeps, SMALL_MESH * SMALL_SWEEPS // mesh.n_quads))
         smoothed, report = smooth(start, level_options, classified=classified, sj=start_sj,
-                                  region_budget=budget)
+                                  region_budget=budget, joint=joint)
         previous = (smoothed, n)
     moved = np.any(smoothed.points != mesh.points, axis=1)
     report = replace(report, min_before=float(sj0.min()), mean_before=float(sj0.mean()),
                      moved_nodes=int(moved.sum()), seconds=time.perf_counter() - t0,
                      levels=tuple(chain), options=options)
     return smoothed, report
+
+
+def _sides_kept(before: QuadMesh, after: QuadMesh, floor: float) -> bool:
+    """Whether the smallest side ratio of ``after`` is at least that of
+    ``before`` or ``floor``, whichever is smaller: with the per-move floor of
+    :func:`quadmesh.improve.smooth.smooth`, the smoothed mesh's smallest side
+    ratio then never falls below ``min(floor, the unsmoothed mesh's)``."""
+    return bool(side_ratio(after.points, after.quads).min()
+                >= min(floor, side_ratio(before.points, before.quads).min()))
 
 
 def _no_worse(before: np.ndarray, after: np.ndarray) -> bool:

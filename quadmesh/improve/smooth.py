@@ -17,7 +17,10 @@ that share no quad:
 
 Every move passes the **guard**: it is kept only if the minimum scaled
 Jacobian of the quads around the node does not drop (a max-min step must
-raise it) and, for a Newton step, the energy drops.  Nodes of one colour class
+raise it), no quad around it gets a shortest side below ``side_ratio`` of its
+longest (or below what it had, where it has less: the corner sines do not see
+a side shrinking, and without the floor max-min steps shrank sides to 0.0001
+of their quad's longest) and, for a Newton step, the energy drops.  Nodes of one colour class
 share no quad, so the guard sees exactly the quads each move changes.  The
 scaled Jacobian is computed with the same floating-point operations as
 :func:`quadmesh.quality.metrics`, so the guarantee holds bit for bit: after
@@ -35,6 +38,11 @@ matching node pairs; nodes are never merged.
 Only the nodes within ``rings`` quads of the worst ``fraction`` of the quads
 move, so the cost follows the bad part of the mesh, not its size.
 
+On a small mesh (``JOINT_QUADS``) the sweeps are followed by the **joint
+max-min step** of :mod:`quadmesh.improve.maxmin`, which moves the nodes near
+the worst quads together where no single move can raise the minimum, under
+the same guarantees, and by two more sweeps over what it moved.
+
 Determinism: colour classes come from a fixed hash of the node numbers, all
 reductions are ordered; the same mesh and options give the same bits.
 """
@@ -50,8 +58,9 @@ import numpy as np
 
 from ..errors import QuadmeshError
 from ..mesh import QuadMesh
-from ..measure.quality import DBL_MIN as _DBL_MIN, scaled_jacobian
+from ..measure.quality import DBL_MIN as _DBL_MIN, scaled_jacobian, side_ratio
 from ..input.model import SmoothOptions
+from .maxmin import raise_minimum
 
 __all__ = ["SmoothOptions", "SmoothReport", "classify_boundary", "smooth"]
 
@@ -73,6 +82,15 @@ _BAND = 0.05
 _BAND_QUANTILE = 0.01
 #: Max-min sweeps after each Newton sweep (fewer when one changes nothing).
 _MAXMIN_SWEEPS = 4
+#: The joint max-min step (:mod:`quadmesh.improve.maxmin`) runs where the mesh
+#: smoothed (the finest, in a multilevel smoothing) has at most this many
+#: quads: an outline case at n = 2 or 4, where every quad touches a coarse
+#: vertex.  On the bench domains at 100k quads it raised the minimum by 0.003
+#: (to the 0.782 that seven triangles at a vertex allow) for 1.3 s of CPU.
+JOINT_QUADS = 20_000
+#: ... followed by this many sweeps over the nodes it moved and their
+#: neighbours: it raises the worst corners and leaves the others as they fall.
+JOINT_POLISH = 2
 
 
 def requested(case_options: SmoothOptions | None, flag: bool | None) -> SmoothOptions | None:
@@ -313,7 +331,7 @@ def _classes(quads, region, n_nodes):
 class _State:
     """Coordinates, the scaled Jacobian of every quad and the sliding frames."""
 
-    def __init__(self, points, quads, slide_nodes, slide_dirs, sj=None):
+    def __init__(self, points, quads, slide_nodes, slide_dirs, sj=None, side_floor=0.0):
         self.px = np.ascontiguousarray(points[:, 0], dtype=np.float64).copy()
         self.py = np.ascontiguousarray(points[:, 1], dtype=np.float64).copy()
         self.quads = quads
@@ -331,6 +349,8 @@ class _State:
         self.y0 = self.py.copy()
         self.s = np.zeros(n)
         self.allow_invalid = bool((self.sj <= 0).any())
+        # no move may shrink a quad's shortest side below this share of its longest
+        self.side_floor = np.minimum(side_ratio(points, quads), side_floor)
 
 
 class _Star:
@@ -352,6 +372,8 @@ class _Star:
         self.bx, self.by = px[b], py[b]
         # the corner opposite the node does not move with it
         self.so, l_ob, l_ao, _ = _corner(self.ax, self.ay, self.ox, self.oy, self.bx, self.by)
+        self.l_ob, self.l_ao = l_ob, l_ao
+        self.side_floor = st.side_floor[quad]
         self.short = (l_ob < _DBL_MIN) | (l_ao < _DBL_MIN)
         self.m0 = self.node_min(st.sj[quad])
         self.tx, self.ty = st.tx[nodes], st.ty[nodes]
@@ -393,6 +415,13 @@ class _Star:
         sj = np.minimum(np.minimum(c_x, c_a), np.minimum(c_b, self.so[ii]))
         short = (l_xa < _DBL_MIN) | (l_bx < _DBL_MIN) | self.short[ii]
         sj = np.where(short, 0.0, np.clip(sj, -1.0, 1.0))
+        # a move that collapses a side fails every guard: the corner sines do
+        # not see a side shrinking to nothing (a quad with a side 1 % of the
+        # others keeps sines of 0.7), a finite element does
+        l_ao, l_ob = self.l_ao[ii], self.l_ob[ii]
+        shortest = np.minimum(np.minimum(l_xa, l_bx), np.minimum(l_ao, l_ob))
+        longest = np.maximum(np.maximum(l_xa, l_bx), np.maximum(l_ao, l_ob))
+        sj = np.where(shortest >= self.side_floor[ii] * longest, sj, -np.inf)
         if not energy:
             return ii, sj
         kappa = (_condition(l_xa, l_bx, j_x) + _condition(l_ao, l_xa, j_a)
@@ -648,8 +677,8 @@ def _sine_gradients(x, y, ax, ay, ox, oy, bx, by):
 
 
 def smooth(mesh: QuadMesh, options: SmoothOptions | None = None, *,
-           classified=None, sj=None,
-           region_budget: float | None = None) -> tuple[QuadMesh, SmoothReport]:
+           classified=None, sj=None, region_budget: float | None = None,
+           joint: bool | None = None) -> tuple[QuadMesh, SmoothReport]:
     """Smoothed copy of ``mesh`` and a report (see the module docstring).
 
     The topology, numbering and patches are unchanged; only ``points`` differ.
@@ -660,7 +689,9 @@ def smooth(mesh: QuadMesh, options: SmoothOptions | None = None, *,
     ``sj`` its :func:`~quadmesh.quality.scaled_jacobian` (M,) if they are at
     hand.  ``region_budget`` (a fraction of the nodes) bounds the region:
     the rings after the first are added only while the region stays within
-    it (:func:`_region`).
+    it (:func:`_region`).  ``joint`` says whether the joint max-min step runs
+    (default: when the mesh has at most ``JOINT_QUADS`` quads; a multilevel
+    smoothing decides by its finest mesh).
     """
     options = options or SmoothOptions()
     if mesh.higher is not None:
@@ -676,11 +707,13 @@ def smooth(mesh: QuadMesh, options: SmoothOptions | None = None, *,
             classified = _boundary(points[:, 0], points[:, 1], quads, n,
                                    options.boundary == "slide")
         fixed, slide_nodes, slide_dirs = pin_curved(classified, mesh.curved)
-        st = _State(points, quads, slide_nodes, slide_dirs, sj)
+        st = _State(points, quads, slide_nodes, slide_dirs, sj, options.side_ratio)
         sj0 = st.sj.copy()
         region, moved_any, sweeps = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool), 0
         if quads.shape[0] and options.sweeps:
-            region, moved_any, sweeps = _run(st, fixed, options, region_budget)
+            if joint is None:
+                joint = quads.shape[0] <= JOINT_QUADS
+            region, moved_any, sweeps = _run(st, fixed, options, region_budget, joint)
     after = replace(mesh, points=np.stack([st.px, st.py], axis=1)) if moved_any.any() else mesh
     empty = sj0.size == 0
     report = SmoothReport(
@@ -718,8 +751,11 @@ def _region(sj, quads, n_nodes, fraction, rings, budget=None):
     return region
 
 
-def _run(st: _State, fixed: np.ndarray, options: SmoothOptions, budget=None):
-    """The sweeps: Newton steps over the region, then max-min steps on the worst.
+def _run(st: _State, fixed: np.ndarray, options: SmoothOptions, budget=None, joint=False):
+    """The sweeps: Newton steps over the region, then max-min steps on the
+    worst; with ``joint`` then the joint max-min
+    step (:func:`quadmesh.improve.maxmin.raise_minimum`) and, where it moved
+    nodes, two more sweeps to even out the shapes it left behind.
 
     Returns (region (N,) bool, moved (N,) bool, sweeps made).
     """
@@ -727,11 +763,26 @@ def _run(st: _State, fixed: np.ndarray, options: SmoothOptions, budget=None):
     region = _region(st.sj, quads, n, options.fraction, options.rings, budget) & ~fixed
     classes = _classes(quads, region, n)
     moved_any = np.zeros(n, dtype=bool)
-    active = region
+    sweeps = _sweeps(st, classes, region, region, options.sweeps, moved_any)
+    if joint:
+        joint = raise_minimum(st.px, st.py, quads, st.sj, fixed, st.sliding, st.tx, st.ty,
+                              st.s, st.x0, st.y0, st.side_floor)
+        if joint.any():
+            moved_any |= joint
+            sweeps += _sweeps(st, classes, region, _dilate(joint, quads, 1) & region,
+                              JOINT_POLISH, moved_any)
+    return region, moved_any, sweeps
+
+
+def _sweeps(st: _State, classes, region, active, count, moved_any) -> int:
+    """Up to ``count`` sweeps, the first over the ``active`` nodes of
+    ``region``, each later one over the nodes next to those that moved far;
+    marks the nodes moved in ``moved_any`` (N,) and returns the sweeps made."""
+    quads, n = st.quads, st.px.shape[0]
     sweeps = 0
-    for _ in range(options.sweeps):
+    for _ in range(count):
         sweeps += 1
-        last = sweeps == options.sweeps
+        last = sweeps == count
         moved = False
         busy = np.zeros(n, dtype=bool)
         for cl in classes:
@@ -760,4 +811,4 @@ def _run(st: _State, fixed: np.ndarray, options: SmoothOptions, budget=None):
                 break
         if not moved:
             break
-    return region, moved_any, sweeps
+    return sweeps

@@ -52,7 +52,8 @@ OUTLINE_DIVISIONS = 2
 #: (multilevel), which keeps quadmesh well under a tenth of Gmsh Blossom's time
 #: at a mean scaled Jacobian within 0.005 of four sweeps (bench/bench_outline.py).
 OUTLINE_SMOOTH = SmoothOptions(sweeps=1, polish=1)
-_SMOOTH_KEYS = ("sweeps", "fraction", "rings", "boundary", "multilevel", "polish")
+_SMOOTH_KEYS = ("sweeps", "fraction", "rings", "boundary", "multilevel", "polish",
+                "side_ratio")
 _FAN_KEYS = ("n1", "n2", "n3", "divisions", "center", "loop", "closed", "region")
 _RING_KEYS = ("n1", "n2", "n3", "N1", "N2", "N3", "N4", "layers", "divisions",
               "center", "loop", "cut", "closed", "region")
@@ -503,7 +504,8 @@ def _curves(v: _Validator, value) -> tuple[Curve, ...]:
 
 
 def _smooth(v: _Validator, value) -> SmoothOptions | None:
-    """``smooth: true | false | {sweeps, fraction, rings, boundary, multilevel, polish}``."""
+    """``smooth: true | false | {sweeps, fraction, rings, boundary, multilevel, polish,
+    side_ratio}``."""
     key = ("smooth",)
     if value is None or value is False:
         return None
@@ -525,6 +527,11 @@ def _smooth(v: _Validator, value) -> SmoothOptions | None:
         if isinstance(f, bool) or not isinstance(f, (int, float)) or not 0 < f <= 1:
             raise v.error(f"must be a number in (0, 1], got {f!r}", key + ("fraction",))
         options["fraction"] = float(f)
+    if "side_ratio" in value:
+        r = value["side_ratio"]
+        if isinstance(r, bool) or not isinstance(r, (int, float)) or not 0 <= r < 1:
+            raise v.error(f"must be a number in [0, 1), got {r!r}", key + ("side_ratio",))
+        options["side_ratio"] = float(r)
     if "multilevel" in value:
         m = value["multilevel"]
         if not isinstance(m, bool):

@@ -244,6 +244,14 @@ class SmoothOptions:
         Sweeps on each finer level of more than 100k quads in the multilevel
         smoothing (at most ``sweeps``; smaller levels get ``sweeps``), which
         starts from the carried coarse positions.
+    side_ratio : float in [0, 1)
+        No move makes a quad's shortest side shorter than this share of its
+        longest (or shorter than it was, where it already is).  The scaled
+        Jacobian does not see a side shrinking (a quad with one side 1 % of
+        the others keeps corner sines of 0.7), so without it the max-min
+        steps shrink sides to win the last hundredths of a corner sine.  The
+        default 0.1 is an aspect ratio (longest over shortest side, as
+        Abaqus's mesh check measures it) of at most 10.
     """
 
     sweeps: int = 4
@@ -252,6 +260,7 @@ class SmoothOptions:
     boundary: str = "slide"
     multilevel: bool = True
     polish: int = 2
+    side_ratio: float = 0.1
 
     def __post_init__(self) -> None:
         for name in ("sweeps", "rings", "polish"):
@@ -265,3 +274,6 @@ class SmoothOptions:
             raise ValueError(f"fraction must be a number in (0, 1], got {self.fraction!r}")
         if self.boundary not in ("slide", "fixed"):
             raise ValueError(f"boundary must be 'slide' or 'fixed', got {self.boundary!r}")
+        if not (isinstance(self.side_ratio, (int, float)) and not isinstance(self.side_ratio, bool)
+                and 0 <= self.side_ratio < 1):
+            raise ValueError(f"side_ratio must be a number in [0, 1), got {self.side_ratio!r}")

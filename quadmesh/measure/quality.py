@@ -94,6 +94,8 @@ __all__ = [
     "histogram",
     "histogram_text",
     "metrics",
+    "scaled_jacobian",
+    "side_ratio",
     "summary",
     "summary_of",
 ]
@@ -633,6 +635,20 @@ def scaled_jacobian(points, quads, *, chunk_size: int = DEFAULT_CHUNK_SIZE) -> n
             _, L, Lp, J, _ = _corner_terms(px[qt], py[qt])
             out[s : s + qt.shape[1]] = _scaled_jacobian(L, Lp, J, (L < DBL_MIN).any(axis=0))
     return out
+
+
+def side_ratio(points, quads) -> np.ndarray:
+    """(M,) float64: each quad's shortest side over its longest (1 for a
+    square, 0 for a collapsed side; 0 for a quad with all sides zero).
+
+    The scaled Jacobian does not see a side shrinking: a quad whose one side
+    is 1 % of the others can keep corner sines of 0.7.
+    """
+    p = np.asarray(points, dtype=np.float64)[np.asarray(quads)]
+    d = np.roll(p, -1, axis=1) - p
+    side = np.hypot(d[..., 0], d[..., 1])
+    longest = side.max(axis=1)
+    return np.where(longest > 0, side.min(axis=1) / np.where(longest > 0, longest, 1.0), 0.0)
 
 
 def corner_angles(points, quads) -> np.ndarray:

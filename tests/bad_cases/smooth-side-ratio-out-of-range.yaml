@@ -1,0 +1,6 @@
+# expect: line=6 key=smooth.side_ratio message="[0, 1)"
+divisions: 4
+points: {1: [0, 0], 2: [1, 0], 3: [1, 1], 4: [0, 1], 5: [0.5, 0.5]}
+fans: [{center: 5, loop: [1, 2, 3, 4]}]
+smooth:
+  side_ratio: 1
