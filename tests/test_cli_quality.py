@@ -82,7 +82,7 @@ def test_case_file_smooth_key(tmp_path):
     report = json.loads(invoke("build", case, "--json").stdout)
     assert report["smooth"]["options"] == {"sweeps": 2, "fraction": 0.05, "rings": 2,
                                            "boundary": "fixed", "multilevel": True,
-                                           "polish": 2}
+                                           "polish": 2, "side_ratio": 0.1}
     assert json.loads(invoke("build", case, "--no-smooth", "--json").stdout)["smooth"] is None
     bad = tmp_path / "bad.yaml"
     bad.write_text(text.replace("divisions: 4\n", "divisions: 4\nsmooth:\n  sweps: 2\n", 1))
