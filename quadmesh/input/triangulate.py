@@ -134,6 +134,13 @@ SLIDE_STEPS = (0.3, 0.25, 0.2, 0.16, 0.12, 0.09, 0.06, 0.04, 0.03, 0.02, 0.01, 0
 #: is split in two (:func:`_split_crowded`).
 SPLIT_VALENCE = 7
 SPLIT_ANGLE = 80.0
+#: Rounds of new boundary points beside boundary points whose score stays
+#: below REPAIR_SCORE (:func:`_split_boundary_fans`), and the smallest angle
+#: (degrees) their new triangles may have before the relaxing.
+FAN_ROUNDS = 3
+FAN_MIN_ANGLE = 15.0
+#: ... and the most triangles a neighbour may get from the last, trial round.
+FAN_LOOSE_VALENCE = 8
 #: Rounds of dropping a band point beside an overloaded boundary point.
 UNLOAD_ROUNDS = 2
 #: Points within this many spacings of the boundary are smoothed.
@@ -298,6 +305,14 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
         split_tri, split_pts = _repair(split_pts, split_tri, split_mov, guard, theta)
         if _worst_score(split_pts, split_tri, theta) >= _worst_score(points, tri, theta) - 1e-12:
             points, tri, movable = split_pts, split_tri, split_mov
+    # a boundary point still below REPAIR_SCORE (a straight point in four
+    # triangles beside settled neighbours) gets a new boundary point beside
+    # it, which takes part of its fan (every interior index moves up)
+    points, tri, bs, movable, added = _split_boundary_fans(points, tri, bs, movable, guard)
+    if added:
+        n_b += added
+        n_old += added
+        theta = _interior_angles(bs)[0]
     # what the flips and the repair left below MIN_ANGLE: moved (any band
     # point now, the corner seeds too, and into the guard circles: they keep
     # the corners' triangles Delaunay, and the connectivity is final now),
@@ -1713,6 +1728,297 @@ def _split_crowded(points: np.ndarray, tri: np.ndarray, free: np.ndarray,
     if split:
         points = np.concatenate([points, np.array(extra)])
     return points, tri, np.array(split, dtype=np.int64)
+
+
+def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample,
+                         movable: np.ndarray, guard=None):
+    """Give boundary points whose corner score (:func:`_corner_scores`) is
+    still below ``REPAIR_SCORE`` a new boundary point beside them, in up to
+    ``FAN_ROUNDS`` rounds (:func:`_split_fans_once`).
+
+    Returns the points, the triangles, the boundary sample (the new points
+    appended to it: every interior index moves up by their number), the
+    ``movable`` flags (False for the new points) and how many were added.
+    """
+    added = 0
+    for _ in range(FAN_ROUNDS):
+        step = _split_fans_once(points, tri, bs, movable, guard)
+        if step is None:
+            break
+        points, tri, bs, movable, m, _ = step
+        added += m
+    # what is left (a corner of 90-100 degrees in two triangles beside an
+    # interior vertex in seven): split where the interior vertex may take an
+    # eighth triangle, which the repair then spreads; kept for the defects
+    # whose two rings end better than the defect was, if the mesh's worst
+    # score does not fall
+    theta = _interior_angles(bs)[0]
+    only = None
+    for _ in range(2):
+        step = _split_fans_once(points, tri, bs, movable, guard, loose=True, only=only)
+        if step is None:
+            break
+        p2, t2, b2, mov2, m, done = step
+        theta2 = _interior_angles(b2)[0]
+        t2, p2 = _repair(p2, t2, mov2, guard, theta2)
+        n2 = p2.shape[0]
+        score2 = _corner_scores(_vertex_angles(theta2, n2), np.bincount(t2.ravel(), minlength=n2))
+        k = np.bincount(tri.ravel(), minlength=points.shape[0])
+        before = _corner_scores(theta[done], k[done])
+        owner = np.full(n2, -1)
+        owner[done] = np.arange(done.size)
+        for _ in range(2):                      # two rings round each defect
+            at = owner[t2].max(axis=1)
+            hit = at >= 0
+            np.maximum.at(owner, t2[hit].ravel(), np.repeat(at[hit], 3))
+        worst = np.full(done.size, np.inf)
+        np.minimum.at(worst, owner[owner >= 0], score2[owner >= 0])
+        better = worst > before + 1e-9
+        if better.all():
+            if _worst_score(p2, t2, theta2) >= _worst_score(points, tri, theta) - 1e-12:
+                points, tri, bs, movable = p2, t2, b2, mov2
+                added += m
+            break
+        if not better.any():
+            break
+        only = done[better]
+    return points, tri, bs, movable, added
+
+
+def _fans(tri: np.ndarray, n: int, centre: np.ndarray, first: np.ndarray, width: int):
+    """The fans of vertices ``centre`` (C,) counter-clockwise from their
+    neighbour ``first`` (C,): triangles (C, width) and neighbours
+    (C, width + 1), int64, -1 past a fan's end (or where it has a gap)."""
+    is_c = np.zeros(n, dtype=bool)
+    is_c[centre] = True
+    rows, col = np.nonzero(is_c[tri])
+    c = tri[rows, col]
+    a = tri[rows, (col + 1) % 3]
+    b = tri[rows, (col + 2) % 3]
+    key = c.astype(np.int64) * n + a
+    order = np.argsort(key, kind="stable")
+    key, rows, b = key[order], rows[order], b[order]
+    fan_t = np.full((centre.size, width), -1, dtype=np.int64)
+    fan_w = np.full((centre.size, width + 1), -1, dtype=np.int64)
+    fan_w[:, 0] = first
+    cur = first.astype(np.int64)
+    for i in range(width):                      # (a fan's few triangles)
+        q = centre.astype(np.int64) * n + cur
+        pos = np.minimum(np.searchsorted(key, q), max(key.size - 1, 0))
+        hit = (cur >= 0) & (key.size > 0) & (key[pos] == q)
+        fan_t[hit, i] = rows[pos[hit]]
+        cur = np.where(hit, b[pos], -1)
+        fan_w[hit, i + 1] = cur[hit]
+    return fan_t, fan_w
+
+
+def _split_fans_once(points, tri, bs, movable, guard, loose: bool = False, only=None):
+    """One round of :func:`_split_boundary_fans`, or None if nothing changed.
+
+    A boundary point ``P`` in ``k`` triangles (its fan ``w_0 .. w_k``
+    counter-clockwise: ``w_0`` its successor ``R`` on the boundary, ``w_k``
+    its predecessor ``L``) whose score is below ``REPAIR_SCORE`` (a straight
+    point in four triangles: 45 degrees each; a 140-degree corner in three)
+    cannot hand a triangle on where its neighbours are settled: the boundary
+    beside it has one point fewer than the row of interior points next to
+    it.  A new boundary point on one of its edges (a line or an arc) takes
+    the fan triangles on that side of ``w_j`` and shares the new triangle
+    with ``P`` and ``w_j``:
+
+    - ``B`` on ``P -> R``: ``(B, w_i, w_i+1)`` for ``i < j``, ``(P, B, w_j)``:
+      ``P`` keeps ``k - j + 1`` triangles, ``B`` (180 degrees) gets ``j + 1``;
+    - ``B'`` on ``L -> P``, mirrored;
+    - both (a corner in two triangles: one is its bound): ``P`` keeps
+      ``(P, B, B')``, ``(B, w_j, B')`` joins the two halves.
+
+    ``w_j`` gains a triangle; a straight point's four become three and three.
+    A new point sits at its edge's middle, or it and ``P`` (or it and the
+    neighbour beyond it) slide to thirds of their span (:func:`_slidable`
+    points only).  Each defect takes the side, ``j`` and placing with the
+    best worst score of the vertices whose triangles change, then the best
+    smallest angle, if that beats the defect's score and leaves no new angle
+    below ``FAN_MIN_ANGLE``; defects whose regions share a vertex wait for
+    the next round.  The points near the changes then relax.  With
+    ``loose``, an interior ``w_j`` may end in up to ``FAN_LOOSE_VALENCE``
+    triangles whatever its score (for :func:`_repair_valence` to spread);
+    ``only`` (D,) int limits the defects to those boundary points.  Returns
+    the points, triangles, boundary sample, movable flags, the number of new
+    points and the defects (C,) int64 split.
+    """
+    n_b, n = bs.points.shape[0], points.shape[0]
+    theta, nxt, prv = _interior_angles(bs)
+    angle = _vertex_angles(theta, n)
+    k = np.bincount(tri.ravel(), minlength=n)
+    score = _corner_scores(angle, k)
+    bad = np.flatnonzero((score[:n_b] < REPAIR_SCORE) & (k[:n_b] > 1))
+    if only is not None:
+        bad = np.intersect1d(bad, only)
+    if bad.size == 0:
+        return None
+    width = int(k[bad].max())
+    fan_t, fan_w = _fans(tri, n, bad, nxt[bad], width)
+    kb = k[bad]
+    whole = fan_w[np.arange(bad.size), kb] == prv[bad]
+    bad, fan_t, fan_w, kb = bad[whole], fan_t[whole], fan_w[whole], kb[whole]
+    if bad.size == 0:
+        return None
+    e_in, e_out = _edges_at(bs)
+    line_or_arc = np.array([s.kind in ("line", "arc") for s in bs.segments], dtype=bool)
+    slide = _slidable(bs)
+    # the combinations (defect, side, j, placing): side 0 puts B on P -> R,
+    # 1 puts B' on L -> P, 2 both; placing 0 at the edges' middles, 1 slides
+    # P, 2 slides the neighbours beyond the new points
+    D = bad.size
+    d, side, j, place = (x.ravel() for x in np.meshgrid(
+        np.arange(D), np.arange(3), np.arange(width + 1), np.arange(3), indexing="ij"))
+    P, kk = bad[d], kb[d]
+    R, L = nxt[P], prv[P]
+    out, inn = side != 1, side != 0
+    ok = np.where(side == 0, (j >= 1) & (j <= kk),
+                  np.where(side == 1, j <= kk - 1, (j >= 1) & (j <= kk - 1)))
+    ok &= ~out | line_or_arc[bs.segment[e_out[P]]]
+    ok &= ~inn | line_or_arc[bs.segment[e_in[P]]]
+    ok &= (place != 1) | (slide[P] & (side != 2))
+    ok &= (place != 2) | ((~out | slide[R]) & (~inn | slide[L]))
+    d, side, j, place, P, kk, R, L, out, inn = (
+        x[ok] for x in (d, side, j, place, P, kk, R, L, out, inn))
+    if d.size == 0:
+        return None
+    # parameters along P's edges
+    eo, ei = e_out[P], e_in[P]
+    t_po, t_r, t_rr = bs.t0[eo], bs.t1[eo], bs.t1[e_out[R]]
+    t_pi, t_l, t_ll = bs.t1[ei], bs.t0[ei], bs.t0[e_in[L]]
+    third, two = 1.0 / 3.0, 2.0 / 3.0
+    t_bo = np.where(place == 0, 0.5 * (t_po + t_r),
+                    np.where(place == 1, t_l + two * (t_r - t_l), t_po + third * (t_rr - t_po)))
+    t_bi = np.where(place == 0, 0.5 * (t_l + t_pi),
+                    np.where(place == 1, t_l + third * (t_r - t_l), t_ll + two * (t_pi - t_ll)))
+    t_p = np.where(side == 0, t_l + third * (t_r - t_l), t_l + two * (t_r - t_l))
+    t_r2 = t_po + two * (t_rr - t_po)
+    t_l2 = t_ll + third * (t_pi - t_ll)
+    move_p = place == 1
+    move_r = (place == 2) & out
+    move_l = (place == 2) & inn
+    so, si = bs.segment[eo], bs.segment[ei]
+    xy_bo = _segment_points(bs, so, t_bo)
+    xy_bi = _segment_points(bs, si, t_bi)
+    xy_p = np.where(move_p[:, None], _segment_points(bs, so, t_p), points[P])
+    xy_r = np.where(move_r[:, None], _segment_points(bs, so, t_r2), points[R])
+    xy_l = np.where(move_l[:, None], _segment_points(bs, si, t_l2), points[L])
+    # the new fan: slot i < k is (X_i, w_i, w_i+1); two more slots for the
+    # new triangles at P (n stands for B, n + 1 for B')
+    i = np.arange(width)[None, :]
+    w = fan_w[d]
+    lo = (i < j[:, None])
+    X = np.where((side == 0)[:, None], np.where(lo, n, P[:, None]),
+                 np.where((side == 1)[:, None], np.where(lo, P[:, None], n + 1),
+                          np.where(lo, n, n + 1)))
+    wj = w[np.arange(d.size), j]
+    b, b2, none = np.full(d.size, n), np.full(d.size, n + 1), np.full(d.size, -1)
+    extra1 = np.where((side == 0)[:, None], np.stack([P, b, wj], 1),
+                      np.where((side == 1)[:, None], np.stack([b2, P, wj], 1),
+                               np.stack([b, wj, b2], 1)))
+    extra2 = np.where((side == 2)[:, None], np.stack([P, b, b2], 1),
+                      np.stack([none, none, none], 1))
+    new = np.concatenate([np.stack([X, w[:, :-1], w[:, 1:]], axis=2),
+                          extra1[:, None], extra2[:, None]], axis=1)
+    valid = np.concatenate([i < kk[:, None], np.ones((d.size, 1), dtype=bool),
+                            (side == 2)[:, None]], axis=1)
+    n_new = width + 2
+    # ... and the triangles of a sliding neighbour (those not in P's fan)
+    for F, move in ((R, move_r), (L, move_l)):
+        f_t, _ = _fans(tri, n, F, nxt[F], int(k[F].max()))
+        in_p = (f_t[:, :, None] == fan_t[d][:, None, :]).any(axis=2)
+        f_valid = (f_t >= 0) & ~in_p & move[:, None]
+        new = np.concatenate([new, np.where(f_valid[:, :, None], tri[np.maximum(f_t, 0)], -1)],
+                             axis=1)
+        valid = np.concatenate([valid, f_valid], axis=1)
+
+    def xy(v):
+        out = points[np.clip(v, 0, n - 1)]
+        for x, at in ((n, xy_bo), (n + 1, xy_bi), (P, xy_p), (R, xy_r), (L, xy_l)):
+            x = np.asarray(x)
+            same = v == (x[:, None] if x.ndim else x)
+            out = np.where(same[..., None], at[:, None], out)
+        return out
+
+    low = _star_angles(xy(new[..., 0]), xy(new[..., 1]), xy(new[..., 2]))
+    # (a fan triangle that P keeps unmoved is as it was: before the last
+    # angle pass, perhaps below FAN_MIN_ANGLE)
+    kept = np.zeros(valid.shape, dtype=bool)
+    kept[:, :width] = (X == P[:, None]) & ~move_p[:, None]
+    low = np.where(valid & ~kept, low, 180.0).min(axis=1)
+    # the scores after: P, the new points (180 degrees) and w_j changed
+    k_p = np.where(side == 0, kk - j + 1, np.where(side == 1, j + 1, 1))
+    k_bo = np.where(side == 0, j + 1, j + 2)
+    k_bi = np.where(side == 1, kk - j + 1, kk - j + 2)
+    s_wj = _corner_scores(angle[wj], k[wj] + 1)
+    if loose:
+        s_wj = np.where((wj >= n_b) & (k[wj] + 1 <= FAN_LOOSE_VALENCE), 1.0, s_wj)
+    after = np.minimum(_corner_scores(angle[P], k_p), s_wj)
+    after = np.minimum(after, np.where(out, _corner_scores(np.pi, k_bo), 1.0))
+    after = np.minimum(after, np.where(inn, _corner_scores(np.pi, k_bi), 1.0))
+    good = (after > score[P] + 1e-9) & (low >= FAN_MIN_ANGLE)
+    if not good.any():
+        return None
+    c = np.flatnonzero(good)
+    c = c[np.lexsort((-low[c], -np.round(after[c], 9), d[c]))]
+    c = c[np.r_[True, d[c][1:] != d[c][:-1]]]              # each defect's best
+    # defects whose regions share a vertex: the worst first, the rest wait
+    c = c[np.argsort(score[P[c]], kind="stable")]
+    region = np.where(valid[c][:, :, None], new[c], -1).reshape(c.size, -1)
+    region = np.concatenate([region, np.stack([R[c], L[c]], 1)], axis=1)
+    real = (region >= 0) & (region < n)
+    first = np.full(n, c.size)
+    np.minimum.at(first, region[real], np.nonzero(real)[0])
+    take = (~real | (first[np.clip(region, 0, n - 1)] == np.arange(c.size)[:, None])).all(axis=1)
+    c = c[take]
+    # the new boundary points, numbered as BoundarySample.split numbers them
+    split_edge = np.concatenate([eo[c][out[c]], ei[c][inn[c]]])
+    split_t = np.concatenate([t_bo[c][out[c]], t_bi[c][inn[c]]])
+    m = split_edge.size
+    by_edge = np.argsort(split_edge, kind="stable")
+    new_id = np.empty(m, dtype=np.int64)
+    new_id[by_edge] = n_b + np.arange(m)
+    bo_id = np.full(c.size, -1, dtype=np.int64)
+    bi_id = np.full(c.size, -1, dtype=np.int64)
+    n_out = int(out[c].sum())
+    bo_id[out[c]] = new_id[:n_out]
+    bi_id[inn[c]] = new_id[n_out:]
+    bs2 = bs.split(split_edge[by_edge], at=split_t[by_edge])
+    moved = np.concatenate([P[c][move_p[c]], R[c][move_r[c]], L[c][move_l[c]]])
+    if moved.size:
+        bs2 = _slid(bs2, moved,
+                    np.concatenate([t_p[c][move_p[c]], t_r2[c][move_r[c]], t_l2[c][move_l[c]]]),
+                    np.concatenate([xy_p[c][move_p[c]], xy_r[c][move_r[c]],
+                                    xy_l[c][move_l[c]]]))
+    points2 = np.concatenate([bs2.points, points[n_b:]])
+    tri2 = np.where(tri >= n_b, tri + m, tri)
+    nc = new[c][:, :n_new]
+    ids = np.where(nc == n, bo_id[:, None, None],
+                   np.where(nc == n + 1, bi_id[:, None, None], np.where(nc >= n_b, nc + m, nc)))
+    vc = valid[c][:, :n_new]
+    fan_rows = fan_t[d[c]][vc[:, :width]]
+    tri2[fan_rows] = ids[:, :width][vc[:, :width]]
+    added = ids[:, width:][vc[:, width:]]
+    tri2 = np.concatenate([tri2, added])
+    movable2 = np.concatenate([movable[:n_b], np.zeros(m, dtype=bool), movable[n_b:]])
+    # the points within two rings of the changes relax
+    near = np.zeros(points2.shape[0], dtype=bool)
+    near[tri2[np.concatenate([fan_rows, tri.shape[0] + np.arange(added.shape[0])])]] = True
+    for _ in range(2):
+        near[tri2[near[tri2].any(axis=1)].ravel()] = True
+    points2 = _relax(points2, tri2, movable2 & near, guard)
+    return points2, tri2, bs2, movable2, m, P[c]
+
+
+def _segment_points(bs: BoundarySample, seg: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Points (C, 2) at parameters ``t`` (C,) of segments ``seg`` (C,)."""
+    out = np.empty((t.size, 2))
+    for s in np.unique(seg).tolist():               # one call per segment
+        sel = seg == s
+        out[sel] = bs.segments[s].at(t[sel])
+    return out
 
 
 def _star_angles(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -1,0 +1,161 @@
+"""Coarse vertex scores of random quality outlines (issue 13 item 3).
+
+A coarse vertex with ``k`` triangles in an angle ``A`` caps the scaled
+Jacobian of its quads at ``sin(A / k)`` whatever the smoothing does
+(:func:`quadmesh.input.triangulate._corner_scores`).  A straight boundary
+point in four triangles (45 degrees each) that no flip chain could mend
+gets a new boundary point beside it (:func:`triangulate._split_boundary_fans`);
+these properties hold over seeds of :func:`star_outline` (derandomized under
+``CI=true``) and the seeds that kept such a point before.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, example, given, settings
+from hypothesis import strategies as st
+
+from quadmesh import case_from_data
+import quadmesh.input.decompose as decompose
+from quadmesh.input import triangulate
+from quadmesh.input.random_outlines import star_outline
+
+#: The worst vertex score (k > 1) of seeds 0-599 uniform is 0.756 (0.707
+#: before: a straight point in four triangles, 14 of the 600; what is left
+#: is a corner of 98 degrees in two triangles); the seeds listed here are
+#: held to this, random seeds to UNIFORM_BOUND (none of the 600 below 0.72
+#: now, 20 before).
+SEEDS_BOUND = 0.75
+UNIFORM_BOUND = 0.72
+#: ... graded (seeds 0-99): an interior vertex of the refined part in eight
+#: triangles (seed 74, as before), 45 degrees.
+GRADED_BOUND = math.sin(math.radians(45.0)) - 1e-9
+
+#: Seeds whose triangulation kept a straight boundary point in four
+#: triangles after the repair (14 of 600 uniform, 16 of 100 graded; now 0
+#: and 1, graded 74, beside interior vertices in eight): uniform 307
+#: (vertex 59, beside a 128-degree corner in two), 570 (vertex 26), 166 (a
+#: point inside an arc), and corners of 91-92 degrees in two triangles (440,
+#: 471: their interior neighbour in seven takes an eighth, which the repair
+#: spreads); graded 9, 51, 96.
+UNIFORM_SEEDS = [307, 570, 166, 440, 471]
+GRADED_SEEDS = [9, 51, 96]
+
+def _coarse(seed: int, graded: bool = False):
+    """The coarse triangulation the outline case of ``seed`` is built from."""
+    data = star_outline(np.random.default_rng(seed), kind="quality")
+    if graded:
+        holes = len(data["domain"].get("holes", []))
+        near = [f"hole-{i + 1}" for i in range(holes)] or ["outer"]
+        data["sizes"] = [{"near": n, "size": data["size"] / 10, "grow": 1.2} for n in near]
+    made = []
+    real = decompose.triangulate
+
+    def keep(*args):
+        made.append(real(*args))
+        return made[-1]
+
+    decompose.triangulate = keep
+    try:
+        case_from_data(data)
+    finally:
+        decompose.triangulate = real
+    return made[0]
+
+
+def _scores(cm):
+    """Each vertex's score, triangle count and whether it is a boundary
+    point inside a line or an arc (180 degrees between its tangents)."""
+    bs = cm.boundary
+    n = cm.points.shape[0]
+    theta = triangulate._vertex_angles(triangulate._interior_angles(bs)[0], n)
+    k = np.bincount(cm.triangles.ravel(), minlength=n)
+    inside = np.zeros(n, dtype=bool)
+    inside[:bs.points.shape[0]] = triangulate._slidable(bs)
+    return triangulate._corner_scores(theta, k), k, inside
+
+
+def _check_triangulation(cm):
+    """Counter-clockwise triangles that tile the boundary sample's polygon,
+    with boundary points on their segments at their edges' parameters."""
+    bs = cm.boundary
+    n_b = bs.points.shape[0]
+    assert np.array_equal(cm.points[:n_b], bs.points)
+    assert (triangulate._signed(cm.points, cm.triangles) > 0).all()
+    t = cm.triangles
+    directed = np.stack([t, np.roll(t, -1, axis=1)], axis=2).reshape(-1, 2)
+    key = directed[:, 0].astype(np.int64) * cm.points.shape[0] + directed[:, 1]
+    back = directed[:, 1].astype(np.int64) * cm.points.shape[0] + directed[:, 0]
+    assert np.unique(key).size == key.size                 # each side used once
+    lone = np.sort(key[~np.isin(key, back)])
+    b_key = np.sort(bs.edges[:, 0].astype(np.int64) * cm.points.shape[0] + bs.edges[:, 1])
+    assert np.array_equal(lone, b_key)                     # the boundary is the sample's
+    p = bs.points[bs.edges]
+    polygon = 0.5 * np.sum(p[:, 0, 0] * p[:, 1, 1] - p[:, 1, 0] * p[:, 0, 1])
+    area = triangulate._signed(cm.points, cm.triangles).sum()
+    assert area == pytest.approx(polygon, rel=1e-12)
+    for s, segment in enumerate(bs.segments):
+        on = bs.segment == s
+        np.testing.assert_allclose(segment.at(bs.t0[on]), bs.points[bs.edges[on, 0]],
+                                   atol=1e-12)
+        np.testing.assert_allclose(segment.at(bs.t1[on]), bs.points[bs.edges[on, 1]],
+                                   atol=1e-12)
+
+
+def _assert_bounds(cm, bound):
+    score, k, inside = _scores(cm)
+    assert not (inside & (k >= 4)).any(), np.flatnonzero(inside & (k >= 4))
+    n_b = cm.boundary.points.shape[0]
+    assert k[n_b:].max() <= 8
+    assert score[k > 1].min() >= bound
+    assert cm.min_angles().min() >= triangulate.MIN_ANGLE
+
+
+@pytest.mark.parametrize("seed", UNIFORM_SEEDS)
+def test_seeds_once_left_below_the_repair_score(seed):
+    cm = _coarse(seed)
+    _check_triangulation(cm)
+    _assert_bounds(cm, SEEDS_BOUND)
+
+
+@pytest.mark.parametrize("seed", GRADED_SEEDS)
+def test_graded_seeds_once_left_with_a_straight_point_in_four(seed):
+    cm = _coarse(seed, graded=True)
+    _check_triangulation(cm)
+    _assert_bounds(cm, GRADED_BOUND)
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 2**32 - 1))
+@example(307)
+def test_random_outlines_keep_the_vertex_bound(seed):
+    cm = _coarse(seed)
+    _check_triangulation(cm)
+    _assert_bounds(cm, UNIFORM_BOUND)
+
+
+def test_a_fan_split_gives_a_straight_point_three_triangles(monkeypatch):
+    # seed 307's vertex 59 (a straight point beside a 128-degree corner in
+    # two triangles) keeps four triangles through the repair; the split
+    # leaves it and its new neighbour three each
+    calls = []
+    real = triangulate._split_fans_once
+
+    def spy(*args, **kw):
+        out = real(*args, **kw)
+        calls.append((args[2].points.shape[0], out))
+        return out
+
+    monkeypatch.setattr(triangulate, "_split_fans_once", spy)
+    cm = _coarse(307)
+    n_b0, (points, tri, bs, movable, m, done) = calls[0]
+    assert m >= 1 and 59 in done.tolist()
+    k = np.bincount(tri.ravel(), minlength=points.shape[0])
+    assert k[59] == 3
+    new = np.arange(n_b0, n_b0 + m)
+    assert (k[new] == 3).all()
+    assert not movable[new].any()
+    assert cm.boundary.points.shape[0] >= n_b0 + m
