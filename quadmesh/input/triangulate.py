@@ -308,7 +308,8 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
     # a boundary point still below REPAIR_SCORE (a straight point in four
     # triangles beside settled neighbours) gets a new boundary point beside
     # it, which takes part of its fan (every interior index moves up)
-    points, tri, bs, movable, added = _split_boundary_fans(points, tri, bs, movable, guard)
+    points, tri, bs, movable, added = _split_boundary_fans(
+        points, tri, bs, movable, guard, crowd=band_pts)
     if added:
         n_b += added
         n_old += added
@@ -1731,7 +1732,7 @@ def _split_crowded(points: np.ndarray, tri: np.ndarray, free: np.ndarray,
 
 
 def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample,
-                         movable: np.ndarray, guard=None):
+                         movable: np.ndarray, guard=None, crowd=None):
     """Give boundary points whose corner score (:func:`_corner_scores`) is
     still below ``REPAIR_SCORE`` a new boundary point beside them, in up to
     ``FAN_ROUNDS`` rounds (:func:`_split_fans_once`).
@@ -1745,6 +1746,8 @@ def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample
         step = _split_fans_once(points, tri, bs, movable, guard)
         if step is None:
             break
+        if crowd is not None:
+            crowd = _shifted(crowd, bs.points.shape[0], step[4])
         points, tri, bs, movable, m, _ = step
         added += m
     # what is left (a corner of 90-100 degrees in two triangles beside an
@@ -1761,6 +1764,22 @@ def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample
         p2, t2, b2, mov2, m, done = step
         theta2 = _interior_angles(b2)[0]
         t2, p2 = _repair(p2, t2, mov2, guard, theta2)
+        if crowd is not None:
+            # a starved point beside a crowded vertex the repair left: split
+            # that vertex (:func:`_split_crowded`; ``crowd`` (V,) bool the
+            # points it may split, band points of a uniform part)
+            free = np.zeros(p2.shape[0], dtype=bool)
+            own = _shifted(crowd, bs.points.shape[0], m)
+            free[:own.size] = own
+            sp, st, split = _split_crowded(p2, t2, free & mov2, theta2)
+            if split.size:
+                smov = np.concatenate([mov2, np.ones(sp.shape[0] - p2.shape[0], dtype=bool)])
+                halves = np.zeros(sp.shape[0], dtype=bool)
+                halves[split] = True
+                halves[p2.shape[0]:] = True
+                sp = _relax(sp, st, halves, guard)
+                st, sp = _repair(sp, st, smov, guard, theta2)
+                p2, t2, mov2 = sp, st, smov
         n2 = p2.shape[0]
         score2 = _corner_scores(_vertex_angles(theta2, n2), np.bincount(t2.ravel(), minlength=n2))
         k = np.bincount(tri.ravel(), minlength=points.shape[0])
@@ -1773,6 +1792,11 @@ def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample
             np.maximum.at(owner, t2[hit].ravel(), np.repeat(at[hit], 3))
         worst = np.full(done.size, np.inf)
         np.minimum.at(worst, owner[owner >= 0], score2[owner >= 0])
+        # (nor may the repair leave a boundary point starved beside a
+        # crowded vertex, which _split_crowded mends: a small circle's ring
+        # one point short)
+        starved = _starved_beside_crowded(t2, theta2, n2)
+        worst[owner[starved & (owner >= 0)]] = -np.inf
         better = worst > before + 1e-9
         if better.all():
             if _worst_score(p2, t2, theta2) >= _worst_score(points, tri, theta) - 1e-12:
@@ -1783,6 +1807,29 @@ def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample
             break
         only = done[better]
     return points, tri, bs, movable, added
+
+
+def _shifted(flags: np.ndarray, n_b: int, m: int) -> np.ndarray:
+    """Per-vertex ``flags`` after ``m`` boundary points were appended to the
+    ``n_b`` (False for them; every later index moves up by ``m``)."""
+    return np.concatenate([flags[:n_b], np.zeros(m, dtype=flags.dtype), flags[n_b:]])
+
+
+def _starved_beside_crowded(tri: np.ndarray, theta: np.ndarray, n: int) -> np.ndarray:
+    """Vertices (V,) bool of triangles that have a boundary point whose
+    triangles take ``SPLIT_ANGLE`` or more each of its angle ``theta`` (B,)
+    and an interior vertex in ``SPLIT_VALENCE`` or more (see
+    :func:`_split_crowded`)."""
+    n_b = theta.size
+    k = np.bincount(tri.ravel(), minlength=n)
+    starved = np.zeros(n, dtype=bool)
+    starved[:n_b] = theta / np.maximum(k[:n_b], 1) >= math.radians(SPLIT_ANGLE)
+    crowded = k >= SPLIT_VALENCE
+    crowded[:n_b] = False
+    pair = starved[tri].any(axis=1) & crowded[tri].any(axis=1)
+    out = np.zeros(n, dtype=bool)
+    out[tri[pair].ravel()] = True
+    return out
 
 
 def _fans(tri: np.ndarray, n: int, centre: np.ndarray, first: np.ndarray, width: int):
@@ -2002,7 +2049,7 @@ def _split_fans_once(points, tri, bs, movable, guard, loose: bool = False, only=
     tri2[fan_rows] = ids[:, :width][vc[:, :width]]
     added = ids[:, width:][vc[:, width:]]
     tri2 = np.concatenate([tri2, added])
-    movable2 = np.concatenate([movable[:n_b], np.zeros(m, dtype=bool), movable[n_b:]])
+    movable2 = _shifted(movable, n_b, m)
     # the points within two rings of the changes relax
     near = np.zeros(points2.shape[0], dtype=bool)
     near[tri2[np.concatenate([fan_rows, tri.shape[0] + np.arange(added.shape[0])])]] = True
