@@ -25,9 +25,9 @@ from quadmesh.input.random_outlines import star_outline
 
 #: The worst vertex score (k > 1) of seeds 0-599 uniform is 0.756 (0.707
 #: before: a straight point in four triangles, 14 of the 600; what is left
-#: is a corner of 98 degrees in two triangles); the seeds listed here are
-#: held to this, random seeds to UNIFORM_BOUND (none of the 600 below 0.72
-#: now, 20 before).
+#: is seed 55's corner of 98 degrees in two triangles); the seeds listed
+#: here are held to SEEDS_BOUND, random seeds to UNIFORM_BOUND (none of
+#: the 600 below 0.72 now, 20 before).
 SEEDS_BOUND = 0.75
 UNIFORM_BOUND = 0.72
 #: ... graded (seeds 0-99): an interior vertex of the refined part in eight
@@ -40,7 +40,7 @@ GRADED_BOUND = math.sin(math.radians(45.0)) - 1e-9
 #: (vertex 59, beside a 128-degree corner in two), 570 (vertex 26), 166 (a
 #: point inside an arc), and corners of 91-92 degrees in two triangles (440,
 #: 471: their interior neighbour in seven takes an eighth, which the repair
-#: spreads); graded 9, 51, 96.
+#: spreads, on 440 with a crowded vertex split); graded 9, 51, 96.
 UNIFORM_SEEDS = [307, 570, 166, 440, 471]
 GRADED_SEEDS = [9, 51, 96]
 

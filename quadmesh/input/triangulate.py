@@ -31,7 +31,11 @@ module seeds the interior with the equilateral lattice itself:
    short flip chains (:func:`_repair_valence`); an interior vertex with
    seven triangles beside a boundary point whose triangles take 80 degrees
    or more each (one of a small circle's points in two) is split in two, the
-   boundary point gaining a triangle (:func:`_split_crowded`);
+   boundary point gaining a triangle (:func:`_split_crowded`); a boundary
+   point whose score is still below ``REPAIR_SCORE`` (a straight point in
+   four triangles beside settled neighbours: the boundary there has one
+   point fewer than the row inside it) gets a new boundary point beside it
+   that takes part of its fan (:func:`_split_boundary_fans`);
 7. lift the angles those flips traded away: the vertices of triangles below
    ``LIFT_ANGLE`` move to their star's best smallest angle, and an edge of a
    triangle still below ``MIN_ANGLE`` is flipped where that raises it
@@ -1737,9 +1741,11 @@ def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample
     still below ``REPAIR_SCORE`` a new boundary point beside them, in up to
     ``FAN_ROUNDS`` rounds (:func:`_split_fans_once`).
 
-    Returns the points, the triangles, the boundary sample (the new points
-    appended to it: every interior index moves up by their number), the
-    ``movable`` flags (False for the new points) and how many were added.
+    ``crowd`` (V,) bool, the vertices :func:`_split_crowded` may split
+    (None: none), is for the last, trial round.  Returns the points, the
+    triangles, the boundary sample (the new points appended to it: every
+    interior index moves up by their number), the ``movable`` flags (False
+    for the new points) and how many were added.
     """
     added = 0
     for _ in range(FAN_ROUNDS):
