@@ -97,12 +97,10 @@ def _check_triangulation(cm):
     polygon = 0.5 * np.sum(p[:, 0, 0] * p[:, 1, 1] - p[:, 1, 0] * p[:, 0, 1])
     area = triangulate._signed(cm.points, cm.triangles).sum()
     assert area == pytest.approx(polygon, rel=1e-12)
-    for s, segment in enumerate(bs.segments):
-        on = bs.segment == s
-        np.testing.assert_allclose(segment.at(bs.t0[on]), bs.points[bs.edges[on, 0]],
-                                   atol=1e-12)
-        np.testing.assert_allclose(segment.at(bs.t1[on]), bs.points[bs.edges[on, 1]],
-                                   atol=1e-12)
+    # (every edge's ends on its segment at its parameters, the new ones too)
+    for end, t in enumerate((bs.t0, bs.t1)):
+        on_curve = triangulate._segment_points(bs, bs.segment, t)
+        np.testing.assert_allclose(on_curve, bs.points[bs.edges[:, end]], atol=1e-12)
 
 
 def _assert_bounds(cm, bound):
