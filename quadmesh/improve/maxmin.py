@@ -34,12 +34,6 @@ from ..measure.quality import scaled_jacobian, side_ratio
 
 __all__ = ["raise_minimum"]
 
-#: Quads within this of the minimum scaled Jacobian seed the moving region ...
-BAND = 0.1
-#: ... grown by this many rings of quads ...
-RINGS = 2
-#: ... while it stays within this many nodes.
-MAX_NODES = 5_000
 #: Linear programs solved at most.
 ROUNDS = 40
 #: Corners within this of the minimum enter the linear program.
@@ -56,7 +50,7 @@ MIN_TRUST = 1e-4
 def raise_minimum(px: np.ndarray, py: np.ndarray, quads: np.ndarray, sj: np.ndarray,
                   fixed: np.ndarray, sliding: np.ndarray, tx: np.ndarray,
                   ty: np.ndarray, s: np.ndarray, x0: np.ndarray, y0: np.ndarray,
-                  side_floor: np.ndarray) -> np.ndarray:
+                  side_floor: np.ndarray, region: np.ndarray) -> np.ndarray:
     """Raise the mesh minimum by moving the nodes near the worst quads together.
 
     px, py : (N,) float64 node coordinates, changed in place; quads : (M, 4)
@@ -64,7 +58,8 @@ def raise_minimum(px: np.ndarray, py: np.ndarray, quads: np.ndarray, sj: np.ndar
     place; fixed : (N,) bool, nodes that never move; sliding : (N,) bool,
     nodes that move along ``(tx, ty)`` (N,) only, at ``(x0 + s tx, y0 + s ty)``
     with the offsets ``s`` (N,) updated in place; side_floor : (M,) float64,
-    the smallest side ratio (shortest over longest side) each quad may take.
+    the smallest side ratio (shortest over longest side) each quad may take;
+    region : (N,) bool, the nodes that may move (less the fixed ones).
 
     Returns the (N,) bool mask of the nodes moved.
     """
@@ -72,7 +67,7 @@ def raise_minimum(px: np.ndarray, py: np.ndarray, quads: np.ndarray, sj: np.ndar
     moved = np.zeros(n, dtype=bool)
     if quads.shape[0] == 0:
         return moved
-    movable = _region(sj, quads, n) & ~fixed
+    movable = region & ~fixed
     if not movable.any():
         return moved
     problem = _Problem(px, py, quads, movable, sliding, tx, ty, s, x0, y0, side_floor)
@@ -167,8 +162,13 @@ class _Problem:
             r1, c1, v1 = self.rows(node[act], gx[act], gy[act])
             # max t:  t - grad s . d <= s   (corners)
             #         f grad L_j . d - grad L_i . d <= L_i - f L_j   (sides)
+            # how far each node can move in this round: a free node's box
+            # diagonal, a sliding node its one coordinate, a fixed one not at all
+            reach = np.zeros(self.nodes.size)
+            reach[self.free_at] = np.sqrt(2.0) * radius * self.h[self.free_at]
+            reach[self.slide_at] = radius * self.h[self.slide_at]
             pair, rhs, node2, gx2, gy2 = _side_rows(x, y, self.quads, self.floor, SIDE_WINDOW,
-                                                    2.0 * np.sqrt(2.0) * radius * self.h)
+                                                    reach)
             r2, c2, v2 = self.rows(node2, gx2, gy2)
             m1, m2 = act.size, pair
             rows = np.concatenate([r1, m1 + r2, np.arange(m1)])
@@ -181,6 +181,8 @@ class _Problem:
             bounds = np.zeros((n_var + 1, 2))
             bounds[:n_var, 0], bounds[:n_var, 1] = -radius, radius
             bounds[-1] = (-1.0, 1.0)
+            if not (np.isfinite(b).all() and np.isfinite(vals).all()):
+                break                           # (coordinates near overflow)
             with np.errstate(all="ignore"):
                 result = linprog(c, A_ub=A, b_ub=b, bounds=bounds, method="highs")
             if result.status == 2:              # the side floors' margins: a shorter step
@@ -216,23 +218,6 @@ def _valid(before: np.ndarray, after: np.ndarray) -> bool:
     """Whether ``after`` inverts no quad that ``before`` has valid."""
     return bool(np.count_nonzero(after <= 0) <= np.count_nonzero(before <= 0)
                 and not ((after <= 0) & (before > 0)).any())
-
-
-def _region(sj: np.ndarray, quads: np.ndarray, n: int) -> np.ndarray:
-    """(N,) bool: the nodes of the quads within ``BAND`` of the minimum, grown
-    by up to ``RINGS`` rings while within ``MAX_NODES`` nodes (the worst
-    ``MAX_NODES / 4`` quads if the band alone is more)."""
-    order = np.argsort(sj, kind="stable")
-    count = int(np.searchsorted(sj[order], sj[order[0]] + BAND, side="right"))
-    region = np.zeros(n, dtype=bool)
-    region[quads[order[:max(1, min(count, MAX_NODES // 4))]]] = True
-    for _ in range(RINGS):
-        grown = region.copy()
-        grown[quads[region[quads].any(axis=1)]] = True
-        if np.count_nonzero(grown) > MAX_NODES:
-            break
-        region = grown
-    return region
 
 
 def _mean_sides(x, y, quads, n):
@@ -284,7 +269,8 @@ def _side_rows(x, y, quads, floor, window, reach):
 
     A side's length is convex in its ends, so the linearisation of ``L_i``
     never overstates it, but that of ``f L_j`` may understate it: by at most
-    ``f w^2 / (2 L_j)`` when its ends move by ``w`` relative to each other.
+    ``f w^2 / (2 L_j)`` when its ends move by ``w`` relative to each other
+    (``|e + d| <= L + u.d + |d|^2 / (2 L)``).
     ``reach`` (nodes,) bounds how far each node may move; the right-hand side
     keeps that margin, so a step the linear program allows keeps the floor.
 

@@ -88,7 +88,12 @@ _MAXMIN_SWEEPS = 4
 #: vertex.  On the bench domains at 100k quads it raised the minimum by 0.003
 #: (to the 0.782 that seven triangles at a vertex allow) for 1.3 s of CPU.
 JOINT_QUADS = 20_000
-#: ... followed by this many sweeps over the nodes it moved and their
+#: It moves the nodes of the quads within this of the minimum ...
+JOINT_BAND = 0.1
+#: ... grown by this many rings of quads while within this many nodes ...
+JOINT_RINGS = 2
+JOINT_NODES = 5_000
+#: ... and is followed by this many sweeps over the nodes it moved and their
 #: neighbours: it raises the worst corners and leaves the others as they fall.
 JOINT_POLISH = 2
 
@@ -421,7 +426,8 @@ class _Star:
         l_ao, l_ob = self.l_ao[ii], self.l_ob[ii]
         shortest = np.minimum(np.minimum(l_xa, l_bx), np.minimum(l_ao, l_ob))
         longest = np.maximum(np.maximum(l_xa, l_bx), np.maximum(l_ao, l_ob))
-        sj = np.where(shortest >= self.side_floor[ii] * longest, sj, -np.inf)
+        ratio = shortest / np.where(longest > 0, longest, 1.0)
+        sj = np.where(ratio >= self.side_floor[ii], sj, -np.inf)
         if not energy:
             return ii, sj
         kappa = (_condition(l_xa, l_bx, j_x) + _condition(l_ao, l_xa, j_a)
@@ -766,12 +772,28 @@ def _run(st: _State, fixed: np.ndarray, options: SmoothOptions, budget=None, joi
     sweeps = _sweeps(st, classes, region, region, options.sweeps, moved_any)
     if joint:
         joint = raise_minimum(st.px, st.py, quads, st.sj, fixed, st.sliding, st.tx, st.ty,
-                              st.s, st.x0, st.y0, st.side_floor)
+                              st.s, st.x0, st.y0, st.side_floor, _joint_region(st.sj, quads, n))
         if joint.any():
             moved_any |= joint
             sweeps += _sweeps(st, classes, region, _dilate(joint, quads, 1) & region,
                               JOINT_POLISH, moved_any)
     return region, moved_any, sweeps
+
+
+def _joint_region(sj, quads, n_nodes):
+    """(N,) bool: the nodes the joint max-min step moves: those of the quads
+    within ``JOINT_BAND`` of the minimum (at most ``JOINT_NODES / 4`` of the
+    worst), grown by up to ``JOINT_RINGS`` rings while within ``JOINT_NODES``."""
+    order = np.argsort(sj, kind="stable")
+    count = int(np.searchsorted(sj[order], sj[order[0]] + JOINT_BAND, side="right"))
+    region = np.zeros(n_nodes, dtype=bool)
+    region[quads[order[:max(1, min(count, JOINT_NODES // 4))]]] = True
+    for _ in range(JOINT_RINGS):
+        grown = _dilate(region.copy(), quads, 1)
+        if np.count_nonzero(grown) > JOINT_NODES:
+            break
+        region = grown
+    return region
 
 
 def _sweeps(st: _State, classes, region, active, count, moved_any) -> int:
