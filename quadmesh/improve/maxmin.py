@@ -171,15 +171,19 @@ class _Problem:
                                                     reach)
             r2, c2, v2 = self.rows(node2, gx2, gy2)
             m1, m2 = act.size, pair
+            # only the variables some row reads enter the program (the rest
+            # of the region would be free boxed columns: work for nothing)
+            used, local = np.unique(np.concatenate([c1, c2]), return_inverse=True)
+            k = used.size
             rows = np.concatenate([r1, m1 + r2, np.arange(m1)])
-            cols = np.concatenate([c1, c2, np.full(m1, n_var)])
+            cols = np.concatenate([local, np.full(m1, k)])
             vals = np.concatenate([-v1, v2, np.ones(m1)])
-            A = csr_matrix((vals, (rows, cols)), shape=(m1 + m2, n_var + 1))
+            A = csr_matrix((vals, (rows, cols)), shape=(m1 + m2, k + 1))
             b = np.concatenate([sine[act], rhs])
-            c = np.zeros(n_var + 1)
+            c = np.zeros(k + 1)
             c[-1] = -1.0
-            bounds = np.zeros((n_var + 1, 2))
-            bounds[:n_var, 0], bounds[:n_var, 1] = -radius, radius
+            bounds = np.zeros((k + 1, 2))
+            bounds[:k, 0], bounds[:k, 1] = -radius, radius
             bounds[-1] = (-1.0, 1.0)
             if not (np.isfinite(b).all() and np.isfinite(vals).all()):
                 break                           # (coordinates near overflow)
@@ -195,7 +199,8 @@ class _Problem:
             predicted = result.x[-1] - sine.min()
             if not predicted > 1e-9:
                 break
-            trial = z + result.x[:n_var]
+            trial = z.copy()
+            trial[used] += result.x[:k]
             tx_, ty_, t_off = self.place(trial)
             xy = np.stack([tx_, ty_], axis=1)
             after = scaled_jacobian(xy, self.quads)
