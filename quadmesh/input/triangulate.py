@@ -297,16 +297,10 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
     band_pts = np.zeros(points.shape[0], dtype=bool)
     band_pts[n_b:n_b + n_band] = field is None
     n_old = points.shape[0]
-    split_pts, split_tri, split = _split_crowded(points, tri, band_pts & movable, theta)
+    split_pts, split_tri, split_mov = _split_crowded_repaired(
+        points, tri, movable, band_pts & movable, guard, theta)
     tri, points = _repair(points, tri, movable, guard, theta)
-    if split.size:
-        split_mov = np.concatenate([movable, np.ones(split_pts.shape[0] - n_old, dtype=bool)])
-        # only the two halves of each split vertex relax: the rest is settled
-        halves = np.zeros(split_pts.shape[0], dtype=bool)
-        halves[split] = True
-        halves[n_old:] = True
-        split_pts = _relax(split_pts, split_tri, halves, guard)
-        split_tri, split_pts = _repair(split_pts, split_tri, split_mov, guard, theta)
+    if split_pts.shape[0] > n_old:              # (each split adds a point)
         if _worst_score(split_pts, split_tri, theta) >= _worst_score(points, tri, theta) - 1e-12:
             points, tri, movable = split_pts, split_tri, split_mov
     # a boundary point still below REPAIR_SCORE (a straight point in four
@@ -376,6 +370,25 @@ def _repair(points, tri, movable, guard, theta):
             break
         tri, points, low = new_tri, new_points, worst
     return tri, points
+
+
+def _split_crowded_repaired(points, tri, movable, free, guard, theta):
+    """:func:`_split_crowded` of the ``free`` (V,) bool vertices, then the
+    two halves of each split vertex relaxed (the rest is settled) and the
+    :func:`_repair`: the points (V + S, 2), the triangles and the movable
+    flags (V + S,) (True for the new halves); the inputs as they are where
+    nothing is split."""
+    n = points.shape[0]
+    split_pts, split_tri, split = _split_crowded(points, tri, free, theta)
+    if split.size == 0:
+        return points, tri, movable
+    split_mov = np.concatenate([movable, np.ones(split_pts.shape[0] - n, dtype=bool)])
+    halves = np.zeros(split_pts.shape[0], dtype=bool)
+    halves[split] = True
+    halves[n:] = True
+    split_pts = _relax(split_pts, split_tri, halves, guard)
+    split_tri, split_pts = _repair(split_pts, split_tri, split_mov, guard, theta)
+    return split_pts, split_tri, split_mov
 
 
 def _worst_score(points, tri, theta) -> float:
@@ -1777,15 +1790,7 @@ def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample
             free = np.zeros(p2.shape[0], dtype=bool)
             own = _shifted(crowd, bs.points.shape[0], m)
             free[:own.size] = own
-            sp, st, split = _split_crowded(p2, t2, free & mov2, theta2)
-            if split.size:
-                smov = np.concatenate([mov2, np.ones(sp.shape[0] - p2.shape[0], dtype=bool)])
-                halves = np.zeros(sp.shape[0], dtype=bool)
-                halves[split] = True
-                halves[p2.shape[0]:] = True
-                sp = _relax(sp, st, halves, guard)
-                st, sp = _repair(sp, st, smov, guard, theta2)
-                p2, t2, mov2 = sp, st, smov
+            p2, t2, mov2 = _split_crowded_repaired(p2, t2, mov2, free & mov2, guard, theta2)
         n2 = p2.shape[0]
         score2 = _corner_scores(_vertex_angles(theta2, n2), np.bincount(t2.ravel(), minlength=n2))
         k = np.bincount(tri.ravel(), minlength=points.shape[0])
