@@ -1676,16 +1676,7 @@ def _split_crowded(points: np.ndarray, tri: np.ndarray, free: np.ndarray,
     """
     n, n_b = points.shape[0], theta.size
     k = np.bincount(tri.ravel(), minlength=n)
-    u = tri.ravel()
-    owner = np.repeat(np.arange(tri.shape[0]), 3)
-    nb = (u < n_b) & (theta[np.minimum(u, n_b - 1)] / np.maximum(k[u], 1)
-                      >= math.radians(SPLIT_ANGLE))
-    # (triangle, the other two vertices) at each such boundary point
-    rows = owner[nb]
-    cand = tri[rows]
-    crowd = (k[cand] >= SPLIT_VALENCE) & free[cand]
-    pairs = np.unique(np.stack([np.repeat(u[nb], 3), cand.ravel()], 1)[crowd.ravel()],
-                      axis=0)                                       # (b, q)
+    pairs = np.unique(_starved_crowded_pairs(tri, k, theta, free)[0], axis=0)   # (b, q)
     if pairs.size == 0:
         return points, tri, np.zeros(0, dtype=np.int64)
     ideal = np.full(n, 6.0)
@@ -1746,6 +1737,26 @@ def _split_crowded(points: np.ndarray, tri: np.ndarray, free: np.ndarray,
     if split:
         points = np.concatenate([points, np.array(extra)])
     return points, tri, np.array(split, dtype=np.int64)
+
+
+def _starved_crowded_pairs(tri: np.ndarray, k: np.ndarray, theta: np.ndarray,
+                           free: np.ndarray):
+    """The pairs of a triangle's boundary point ``b`` whose ``k`` (V,)
+    triangles take ``SPLIT_ANGLE`` or more each of its angle ``theta`` (B,)
+    radians and a vertex ``q`` of that triangle in ``SPLIT_VALENCE`` or more
+    triangles, ``free`` (V,) bool: the pairs (P, 2) int64 ``(b, q)`` and
+    their triangles (P,) int64 (a pair once per triangle it shares)."""
+    n_b = theta.size
+    u = tri.ravel()
+    owner = np.repeat(np.arange(tri.shape[0]), 3)
+    nb = (u < n_b) & (theta[np.minimum(u, n_b - 1)] / np.maximum(k[u], 1)
+                      >= math.radians(SPLIT_ANGLE))
+    # (triangle, its three vertices) at each such boundary point
+    rows = owner[nb]
+    cand = tri[rows]
+    crowd = ((k[cand] >= SPLIT_VALENCE) & free[cand]).ravel()
+    pairs = np.stack([np.repeat(u[nb], 3), cand.ravel()], 1)[crowd]
+    return pairs, np.repeat(rows, 3)[crowd]
 
 
 def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample,
@@ -1829,17 +1840,12 @@ def _shifted(flags: np.ndarray, n_b: int, m: int) -> np.ndarray:
 def _starved_beside_crowded(tri: np.ndarray, theta: np.ndarray, n: int) -> np.ndarray:
     """Vertices (V,) bool of triangles that have a boundary point whose
     triangles take ``SPLIT_ANGLE`` or more each of its angle ``theta`` (B,)
-    and an interior vertex in ``SPLIT_VALENCE`` or more (see
-    :func:`_split_crowded`)."""
-    n_b = theta.size
+    and an interior vertex in ``SPLIT_VALENCE`` or more
+    (:func:`_starved_crowded_pairs`, as :func:`_split_crowded` looks for)."""
     k = np.bincount(tri.ravel(), minlength=n)
-    starved = np.zeros(n, dtype=bool)
-    starved[:n_b] = theta / np.maximum(k[:n_b], 1) >= math.radians(SPLIT_ANGLE)
-    crowded = k >= SPLIT_VALENCE
-    crowded[:n_b] = False
-    pair = starved[tri].any(axis=1) & crowded[tri].any(axis=1)
+    rows = _starved_crowded_pairs(tri, k, theta, np.arange(n) >= theta.size)[1]
     out = np.zeros(n, dtype=bool)
-    out[tri[pair].ravel()] = True
+    out[tri[rows].ravel()] = True
     return out
 
 
