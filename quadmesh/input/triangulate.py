@@ -1576,10 +1576,8 @@ def _slide_trials(bs: BoundarySample, v: np.ndarray, q: int) -> np.ndarray:
 def _curve_points(bs: BoundarySample, v: np.ndarray, par: np.ndarray) -> np.ndarray:
     """Points (C, Q, 2) at parameters ``par`` (C, Q) on boundary points ``v``'s segments."""
     seg = bs.segment[_edges_at(bs)[1][v]]
-    out = np.empty(par.shape + (2,))
-    for s in np.unique(seg).tolist():               # one call per segment
-        sel = seg == s
-        out[sel] = bs.segments[s].at(par[sel].ravel()).reshape(-1, par.shape[1], 2)
+    out = _segment_points(bs, np.repeat(seg, par.shape[1]), par.ravel())
+    out = out.reshape(par.shape + (2,))
     # (the point's own position exactly, not re-evaluated)
     out[:, 0] = bs.points[v]
     return out
