@@ -149,7 +149,8 @@ def test_a_fan_split_gives_a_straight_point_three_triangles(monkeypatch):
 
     monkeypatch.setattr(triangulate, "_split_fans_once", spy)
     cm = _coarse(307)
-    n_b0, (points, tri, bs, movable, m, done) = calls[0]
+    n_b0, (points, tri, bs, movable, done) = calls[0]
+    m = bs.points.shape[0] - n_b0
     assert m >= 1 and 59 in done.tolist()
     k = np.bincount(tri.ravel(), minlength=points.shape[0])
     assert k[59] == 3

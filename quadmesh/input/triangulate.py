@@ -306,8 +306,9 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
     # a boundary point still below REPAIR_SCORE (a straight point in four
     # triangles beside settled neighbours) gets a new boundary point beside
     # it, which takes part of its fan (every interior index moves up)
-    points, tri, bs, movable, added = _split_boundary_fans(
+    points, tri, bs, movable = _split_boundary_fans(
         points, tri, bs, movable, guard, crowd=band_pts)
+    added = bs.points.shape[0] - n_b
     if added:
         n_b += added
         n_old += added
@@ -1766,18 +1767,17 @@ def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample
     ``crowd`` (V,) bool, the vertices :func:`_split_crowded` may split
     (None: none), is for the last, trial round.  Returns the points, the
     triangles, the boundary sample (the new points appended to it: every
-    interior index moves up by their number), the ``movable`` flags (False
-    for the new points) and how many were added.
+    interior index moves up by their number) and the ``movable`` flags
+    (False for the new points).
     """
-    added = 0
     for _ in range(FAN_ROUNDS):
         step = _split_fans_once(points, tri, bs, movable, guard)
         if step is None:
             break
+        n_b = bs.points.shape[0]
+        points, tri, bs, movable, _ = step
         if crowd is not None:
-            crowd = _shifted(crowd, bs.points.shape[0], step[4])
-        points, tri, bs, movable, m, _ = step
-        added += m
+            crowd = _shifted(crowd, n_b, bs.points.shape[0] - n_b)
     # what is left (a corner of 90-100 degrees in two triangles beside an
     # interior vertex in seven): split where the interior vertex may take an
     # eighth triangle, which the repair then spreads; kept for the defects
@@ -1789,7 +1789,7 @@ def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample
         step = _split_fans_once(points, tri, bs, movable, guard, loose=True, only=only)
         if step is None:
             break
-        p2, t2, b2, mov2, m, done = step
+        p2, t2, b2, mov2, done = step
         theta2 = _interior_angles(b2)[0]
         t2, p2 = _repair(p2, t2, mov2, guard, theta2)
         if crowd is not None:
@@ -1797,7 +1797,8 @@ def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample
             # that vertex (:func:`_split_crowded`; ``crowd`` (V,) bool the
             # points it may split, band points of a uniform part)
             free = np.zeros(p2.shape[0], dtype=bool)
-            own = _shifted(crowd, bs.points.shape[0], m)
+            n_b = bs.points.shape[0]
+            own = _shifted(crowd, n_b, b2.points.shape[0] - n_b)
             free[:own.size] = own
             p2, t2, mov2 = _split_crowded_repaired(p2, t2, mov2, free & mov2, guard, theta2)
         n2 = p2.shape[0]
@@ -1821,12 +1822,11 @@ def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample
         if better.all():
             if _worst_score(p2, t2, theta2) >= _worst_score(points, tri, theta) - 1e-12:
                 points, tri, bs, movable = p2, t2, b2, mov2
-                added += m
             break
         if not better.any():
             break
         only = done[better]
-    return points, tri, bs, movable, added
+    return points, tri, bs, movable
 
 
 def _shifted(flags: np.ndarray, n_b: int, m: int) -> np.ndarray:
@@ -1904,8 +1904,8 @@ def _split_fans_once(points, tri, bs, movable, guard, loose: bool = False, only=
     ``loose``, an interior ``w_j`` may end in up to ``FAN_LOOSE_VALENCE``
     triangles whatever its score (for :func:`_repair_valence` to spread);
     ``only`` (D,) int limits the defects to those boundary points.  Returns
-    the points, triangles, boundary sample, movable flags, the number of new
-    points and the defects (C,) int64 split.
+    the points, triangles, boundary sample (the new points appended),
+    movable flags and the defects (C,) int64 split.
     """
     n_b, n = bs.points.shape[0], points.shape[0]
     theta, nxt, prv = _interior_angles(bs)
@@ -2071,7 +2071,7 @@ def _split_fans_once(points, tri, bs, movable, guard, loose: bool = False, only=
     for _ in range(2):
         near[tri2[near[tri2].any(axis=1)].ravel()] = True
     points2 = _relax(points2, tri2, movable2 & near, guard)
-    return points2, tri2, bs2, movable2, m, P[c]
+    return points2, tri2, bs2, movable2, P[c]
 
 
 def _segment_points(bs: BoundarySample, seg: np.ndarray, t: np.ndarray) -> np.ndarray:
