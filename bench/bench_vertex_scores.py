@@ -59,8 +59,10 @@ def vertex_scores(cm):
     return score, k, np.degrees(theta), kind
 
 
-def measure(kind: str, seed: int, graded: bool) -> dict:
-    """Triangulate one outline, timing the triangulation; its worst vertex."""
+def coarse(kind: str, seed: int, graded: bool = False):
+    """The coarse triangulation (:class:`~quadmesh.input.triangulate.CoarseMesh`)
+    the outline case of ``seed`` is built from, as ``quadmesh build`` makes
+    it, and the CPU seconds of its :func:`~quadmesh.input.triangulate.triangulate`."""
     made = []
     real = decompose.triangulate
 
@@ -73,11 +75,17 @@ def measure(kind: str, seed: int, graded: bool) -> dict:
     decompose.triangulate = timed
     try:
         case_from_data(draw(kind, seed, graded))
-    except Exception as exc:                        # a refused outline
-        return {"seed": seed, "error": str(exc)[:120]}
     finally:
         decompose.triangulate = real
-    cm, cpu = made[0]
+    return made[0]
+
+
+def measure(kind: str, seed: int, graded: bool) -> dict:
+    """Triangulate one outline, timing the triangulation; its worst vertex."""
+    try:
+        cm, cpu = coarse(kind, seed, graded)
+    except Exception as exc:                        # a refused outline
+        return {"seed": seed, "error": str(exc)[:120]}
     score, k, angle, vkind = vertex_scores(cm)
     cand = np.flatnonzero(k > 1)
     w = cand[np.argmin(score[cand])]

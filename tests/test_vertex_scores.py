@@ -12,16 +12,18 @@ these properties hold over seeds of :func:`star_outline` (derandomized under
 from __future__ import annotations
 
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, example, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from quadmesh import case_from_data
-import quadmesh.input.decompose as decompose
 from quadmesh.input import triangulate
-from quadmesh.input.random_outlines import star_outline
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "bench"))
+from bench_vertex_scores import coarse, vertex_scores  # noqa: E402
 
 #: The worst vertex score (k > 1) of seeds 0-599 uniform is 0.756 (0.707
 #: before: a straight point in four triangles, 14 of the 600; what is left
@@ -45,37 +47,16 @@ UNIFORM_SEEDS = [307, 570, 166, 440, 471]
 GRADED_SEEDS = [9, 51, 96]
 
 def _coarse(seed: int, graded: bool = False):
-    """The coarse triangulation the outline case of ``seed`` is built from."""
-    data = star_outline(np.random.default_rng(seed), kind="quality")
-    if graded:
-        holes = len(data["domain"].get("holes", []))
-        near = [f"hole-{i + 1}" for i in range(holes)] or ["outer"]
-        data["sizes"] = [{"near": n, "size": data["size"] / 10, "grow": 1.2} for n in near]
-    made = []
-    real = decompose.triangulate
-
-    def keep(*args):
-        made.append(real(*args))
-        return made[-1]
-
-    decompose.triangulate = keep
-    try:
-        case_from_data(data)
-    finally:
-        decompose.triangulate = real
-    return made[0]
+    """The coarse triangulation the quality outline case of ``seed`` is
+    built from (the bench's draw)."""
+    return coarse("quality", seed, graded)[0]
 
 
 def _scores(cm):
     """Each vertex's score, triangle count and whether it is a boundary
     point inside a line or an arc (180 degrees between its tangents)."""
-    bs = cm.boundary
-    n = cm.points.shape[0]
-    theta = triangulate._vertex_angles(triangulate._interior_angles(bs)[0], n)
-    k = np.bincount(cm.triangles.ravel(), minlength=n)
-    inside = np.zeros(n, dtype=bool)
-    inside[:bs.points.shape[0]] = triangulate._slidable(bs)
-    return triangulate._corner_scores(theta, k), k, inside
+    score, k, _, kind = vertex_scores(cm)
+    return score, k, np.isin(kind, ("straight", "arc"))
 
 
 def _check_triangulation(cm):
@@ -128,7 +109,6 @@ def test_graded_seeds_once_left_with_a_straight_point_in_four(seed):
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.integers(0, 2**32 - 1))
-@example(307)
 def test_random_outlines_keep_the_vertex_bound(seed):
     cm = _coarse(seed)
     _check_triangulation(cm)
@@ -149,7 +129,10 @@ def test_a_fan_split_gives_a_straight_point_three_triangles(monkeypatch):
 
     monkeypatch.setattr(triangulate, "_split_fans_once", spy)
     cm = _coarse(307)
-    n_b0, (points, tri, bs, movable, done) = calls[0]
+    assert calls, "no fan split round ran"
+    n_b0, step = calls[0]
+    assert step is not None, "the first fan split round split nothing"
+    points, tri, bs, movable, done = step
     m = bs.points.shape[0] - n_b0
     assert m >= 1 and 59 in done.tolist()
     k = np.bincount(tri.ravel(), minlength=points.shape[0])
