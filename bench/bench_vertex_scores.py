@@ -88,6 +88,10 @@ def measure(kind: str, seed: int, graded: bool) -> dict:
         return {"seed": seed, "error": str(exc)[:120]}
     score, k, angle, vkind = vertex_scores(cm)
     cand = np.flatnonzero(k > 1)
+    if cand.size == 0:                              # (every vertex a sharp corner's)
+        return {"seed": seed, "cpu": cpu, "worst": math.inf, "kind": "-", "k": 0,
+                "angle": math.nan, "vertex": -1, "below": [],
+                "min_angle": float(cm.min_angles().min())}
     w = cand[np.argmin(score[cand])]
     below = [(int(v), vkind[v], int(k[v]), round(float(angle[v]), 1), round(float(score[v]), 4))
              for v in cand[score[cand] < tr.REPAIR_SCORE]]
@@ -98,6 +102,8 @@ def measure(kind: str, seed: int, graded: bool) -> dict:
 
 def summary(rows: list[dict]) -> str:
     ok = [r for r in rows if "error" not in r]
+    if not ok:
+        return f"0 outlines ({len(rows)} refused)"
     lines = [f"{len(ok)} outlines ({len(rows) - len(ok)} refused); triangulation CPU "
              f"median {np.median([r['cpu'] for r in ok]):.4f} s, total "
              f"{sum(r['cpu'] for r in ok):.1f} s"]
