@@ -141,3 +141,26 @@ def test_a_fan_split_gives_a_straight_point_three_triangles(monkeypatch):
     assert (k[new] == 3).all()
     assert not movable[new].any()
     assert cm.boundary.points.shape[0] >= n_b0 + m
+
+
+def test_a_fix_is_kept_whatever_its_rings_held_before():
+    # a straight defect P (0) in four triangles (45 degrees each) gets a new
+    # boundary point B (5) that takes two of them: P and B end in three, P's
+    # fan vertex b in five.  In P's two rings a sharp corner X (3) keeps its
+    # one triangle and a corner Y (4) of 69 degrees its two (worse than P
+    # was): neither changed, so neither blocks the fix (both did)
+    theta = np.array([math.pi, math.pi / 2, 2.0, 0.5, 1.2])     # P, R, L, X, Y
+    a, b, c = 5, 6, 7
+    rest = [(3, 2, c), (4, c, b), (4, b, a)]
+    tri = np.array([(0, 1, a), (0, a, b), (0, b, c), (0, c, 2)] + rest)
+    up = np.array([0, 1, 2, 3, 4, 6, 7, 8])                     # the interior moves up by one
+    a, b, c, B = 6, 7, 8, 5
+    t2 = np.array([(B, 1, a), (B, a, b), (0, B, b), (0, b, c), (0, c, 2)]
+                  + [tuple(up[list(t)]) for t in rest])
+    theta2 = np.append(theta, math.pi)
+    done = np.array([0])
+    assert triangulate._fixes_kept(tri, 8, theta, t2, 9, theta2, done).tolist() == [True]
+    # ... but a vertex the fix changed that ends no better than P was does
+    low = theta2.copy()
+    low[B] = 2.0                                                # B in three: sin(38 degrees)
+    assert triangulate._fixes_kept(tri, 8, theta, t2, 9, low, done).tolist() == [False]

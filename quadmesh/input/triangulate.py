@@ -1781,8 +1781,8 @@ def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample
     # what is left (a corner of 90-100 degrees in two triangles beside an
     # interior vertex in seven): split where the interior vertex may take an
     # eighth triangle, which the repair then spreads; kept for the defects
-    # whose two rings end better than the defect was, if the mesh's worst
-    # score does not fall
+    # whose two rings end better than the defect was (_fixes_kept), if the
+    # mesh's worst score does not fall
     theta = _interior_angles(bs)[0]
     only = None
     for _ in range(2):
@@ -1801,24 +1801,7 @@ def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample
             own = _shifted(crowd, n_b, b2.points.shape[0] - n_b)
             free[:own.size] = own
             p2, t2, mov2 = _split_crowded_repaired(p2, t2, mov2, free & mov2, guard, theta2)
-        n2 = p2.shape[0]
-        score2 = _corner_scores(_vertex_angles(theta2, n2), np.bincount(t2.ravel(), minlength=n2))
-        k = np.bincount(tri.ravel(), minlength=points.shape[0])
-        before = _corner_scores(theta[done], k[done])
-        owner = np.full(n2, -1)
-        owner[done] = np.arange(done.size)
-        for _ in range(2):                      # two rings round each defect
-            at = owner[t2].max(axis=1)
-            hit = at >= 0
-            np.maximum.at(owner, t2[hit].ravel(), np.repeat(at[hit], 3))
-        worst = np.full(done.size, np.inf)
-        np.minimum.at(worst, owner[owner >= 0], score2[owner >= 0])
-        # (nor may the repair leave a boundary point starved beside a
-        # crowded vertex, which _split_crowded mends: a small circle's ring
-        # one point short)
-        starved = _starved_beside_crowded(t2, theta2, n2)
-        worst[owner[starved & (owner >= 0)]] = -np.inf
-        better = worst > before + 1e-9
+        better = _fixes_kept(tri, points.shape[0], theta, t2, p2.shape[0], theta2, done)
         if better.all():
             if _worst_score(p2, t2, theta2) >= _worst_score(points, tri, theta) - 1e-12:
                 points, tri, bs, movable = p2, t2, b2, mov2
@@ -1827,6 +1810,44 @@ def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample
             break
         only = done[better]
     return points, tri, bs, movable
+
+
+def _fixes_kept(tri: np.ndarray, n: int, theta: np.ndarray, t2: np.ndarray, n2: int,
+                theta2: np.ndarray, done: np.ndarray) -> np.ndarray:
+    """Which fixes of the trial fan split to keep (D,) bool, one per defect
+    ``done`` (D,) int64: those whose two rings (in ``t2``) end better than
+    the defect was, every vertex there whose triangle count changed (the
+    new points, the defect itself always) above the defect's score before,
+    and no boundary point left starved beside a crowded vertex
+    (:func:`_starved_beside_crowded`, which :func:`_split_crowded` mends: a
+    small circle's ring one point short).  A vertex the split and the repair
+    left in as many triangles (already worse than the defect, or a sharp
+    corner's lone triangle) does not count, nor does any vertex in one
+    triangle.  ``tri`` (T, 3) of ``n`` vertices with ``theta`` (B,) is the
+    mesh before; ``t2`` (T2, 3) of ``n2`` with ``theta2`` (B2,) after: the
+    new boundary points after the old ones, the interior moved up by their
+    number, points the repair's splits added last."""
+    n_b, m = theta.size, theta2.size - theta.size
+    k = np.bincount(tri.ravel(), minlength=n)
+    k2 = np.bincount(t2.ravel(), minlength=n2)
+    before = _corner_scores(theta[done], k[done])
+    k_old = np.full(n2, -1)                         # (-1: a new point)
+    k_old[:n_b] = k[:n_b]
+    k_old[n_b + m:n + m] = k[n_b:]
+    counted = (k2 != k_old) & (k2 > 1)
+    counted[done] = k2[done] > 1
+    score2 = np.where(counted, _corner_scores(_vertex_angles(theta2, n2), k2), np.inf)
+    owner = np.full(n2, -1)
+    owner[done] = np.arange(done.size)
+    for _ in range(2):                              # two rings round each defect
+        at = owner[t2].max(axis=1)
+        hit = at >= 0
+        np.maximum.at(owner, t2[hit].ravel(), np.repeat(at[hit], 3))
+    worst = np.full(done.size, np.inf)
+    np.minimum.at(worst, owner[owner >= 0], score2[owner >= 0])
+    starved = _starved_beside_crowded(t2, theta2, n2)
+    worst[owner[starved & (owner >= 0)]] = -np.inf
+    return worst > before + 1e-9
 
 
 def _shifted(flags: np.ndarray, n_b: int, m: int) -> np.ndarray:
