@@ -297,23 +297,18 @@ def triangulate(domain: Domain, spacing: float, field=None) -> CoarseMesh:
     band_pts = np.zeros(points.shape[0], dtype=bool)
     band_pts[n_b:n_b + n_band] = field is None
     n_old = points.shape[0]
-    split_pts, split_tri, split = _split_crowded(points, tri, band_pts & movable, theta)
+    split_pts, split_tri, split_mov = _split_crowded_repaired(
+        points, tri, movable, band_pts & movable, guard, theta)
     tri, points = _repair(points, tri, movable, guard, theta)
-    if split.size:
-        split_mov = np.concatenate([movable, np.ones(split_pts.shape[0] - n_old, dtype=bool)])
-        # only the two halves of each split vertex relax: the rest is settled
-        halves = np.zeros(split_pts.shape[0], dtype=bool)
-        halves[split] = True
-        halves[n_old:] = True
-        split_pts = _relax(split_pts, split_tri, halves, guard)
-        split_tri, split_pts = _repair(split_pts, split_tri, split_mov, guard, theta)
+    if split_pts.shape[0] > n_old:              # (each split adds a point)
         if _worst_score(split_pts, split_tri, theta) >= _worst_score(points, tri, theta) - 1e-12:
             points, tri, movable = split_pts, split_tri, split_mov
     # a boundary point still below REPAIR_SCORE (a straight point in four
     # triangles beside settled neighbours) gets a new boundary point beside
     # it, which takes part of its fan (every interior index moves up)
-    points, tri, bs, movable, added = _split_boundary_fans(
+    points, tri, bs, movable = _split_boundary_fans(
         points, tri, bs, movable, guard, crowd=band_pts)
+    added = bs.points.shape[0] - n_b
     if added:
         n_b += added
         n_old += added
@@ -376,6 +371,25 @@ def _repair(points, tri, movable, guard, theta):
             break
         tri, points, low = new_tri, new_points, worst
     return tri, points
+
+
+def _split_crowded_repaired(points, tri, movable, free, guard, theta):
+    """:func:`_split_crowded` of the ``free`` (V,) bool vertices, then the
+    two halves of each split vertex relaxed (the rest is settled) and the
+    :func:`_repair`: the points (V + S, 2), the triangles and the movable
+    flags (V + S,) (True for the new halves); the inputs as they are where
+    nothing is split."""
+    n = points.shape[0]
+    split_pts, split_tri, split = _split_crowded(points, tri, free, theta)
+    if split.size == 0:
+        return points, tri, movable
+    split_mov = np.concatenate([movable, np.ones(split_pts.shape[0] - n, dtype=bool)])
+    halves = np.zeros(split_pts.shape[0], dtype=bool)
+    halves[split] = True
+    halves[n:] = True
+    split_pts = _relax(split_pts, split_tri, halves, guard)
+    split_tri, split_pts = _repair(split_pts, split_tri, split_mov, guard, theta)
+    return split_pts, split_tri, split_mov
 
 
 def _worst_score(points, tri, theta) -> float:
@@ -1563,10 +1577,8 @@ def _slide_trials(bs: BoundarySample, v: np.ndarray, q: int) -> np.ndarray:
 def _curve_points(bs: BoundarySample, v: np.ndarray, par: np.ndarray) -> np.ndarray:
     """Points (C, Q, 2) at parameters ``par`` (C, Q) on boundary points ``v``'s segments."""
     seg = bs.segment[_edges_at(bs)[1][v]]
-    out = np.empty(par.shape + (2,))
-    for s in np.unique(seg).tolist():               # one call per segment
-        sel = seg == s
-        out[sel] = bs.segments[s].at(par[sel].ravel()).reshape(-1, par.shape[1], 2)
+    out = _segment_points(bs, np.repeat(seg, par.shape[1]), par.ravel())
+    out = out.reshape(par.shape + (2,))
     # (the point's own position exactly, not re-evaluated)
     out[:, 0] = bs.points[v]
     return out
@@ -1663,16 +1675,7 @@ def _split_crowded(points: np.ndarray, tri: np.ndarray, free: np.ndarray,
     """
     n, n_b = points.shape[0], theta.size
     k = np.bincount(tri.ravel(), minlength=n)
-    u = tri.ravel()
-    owner = np.repeat(np.arange(tri.shape[0]), 3)
-    nb = (u < n_b) & (theta[np.minimum(u, n_b - 1)] / np.maximum(k[u], 1)
-                      >= math.radians(SPLIT_ANGLE))
-    # (triangle, the other two vertices) at each such boundary point
-    rows = owner[nb]
-    cand = tri[rows]
-    crowd = (k[cand] >= SPLIT_VALENCE) & free[cand]
-    pairs = np.unique(np.stack([np.repeat(u[nb], 3), cand.ravel()], 1)[crowd.ravel()],
-                      axis=0)                                       # (b, q)
+    pairs = np.unique(_starved_crowded_pairs(tri, k, theta, free)[0], axis=0)   # (b, q)
     if pairs.size == 0:
         return points, tri, np.zeros(0, dtype=np.int64)
     ideal = np.full(n, 6.0)
@@ -1735,6 +1738,26 @@ def _split_crowded(points: np.ndarray, tri: np.ndarray, free: np.ndarray,
     return points, tri, np.array(split, dtype=np.int64)
 
 
+def _starved_crowded_pairs(tri: np.ndarray, k: np.ndarray, theta: np.ndarray,
+                           free: np.ndarray):
+    """The pairs of a triangle's boundary point ``b`` whose ``k`` (V,)
+    triangles take ``SPLIT_ANGLE`` or more each of its angle ``theta`` (B,)
+    radians and a vertex ``q`` of that triangle in ``SPLIT_VALENCE`` or more
+    triangles, ``free`` (V,) bool: the pairs (P, 2) int64 ``(b, q)`` and
+    their triangles (P,) int64 (a pair once per triangle it shares)."""
+    n_b = theta.size
+    u = tri.ravel()
+    owner = np.repeat(np.arange(tri.shape[0]), 3)
+    nb = (u < n_b) & (theta[np.minimum(u, n_b - 1)] / np.maximum(k[u], 1)
+                      >= math.radians(SPLIT_ANGLE))
+    # (triangle, its three vertices) at each such boundary point
+    rows = owner[nb]
+    cand = tri[rows]
+    crowd = ((k[cand] >= SPLIT_VALENCE) & free[cand]).ravel()
+    pairs = np.stack([np.repeat(u[nb], 3), cand.ravel()], 1)[crowd]
+    return pairs, np.repeat(rows, 3)[crowd]
+
+
 def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample,
                          movable: np.ndarray, guard=None, crowd=None):
     """Give boundary points whose corner score (:func:`_corner_scores`) is
@@ -1744,30 +1767,29 @@ def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample
     ``crowd`` (V,) bool, the vertices :func:`_split_crowded` may split
     (None: none), is for the last, trial round.  Returns the points, the
     triangles, the boundary sample (the new points appended to it: every
-    interior index moves up by their number), the ``movable`` flags (False
-    for the new points) and how many were added.
+    interior index moves up by their number) and the ``movable`` flags
+    (False for the new points).
     """
-    added = 0
     for _ in range(FAN_ROUNDS):
         step = _split_fans_once(points, tri, bs, movable, guard)
         if step is None:
             break
+        n_b = bs.points.shape[0]
+        points, tri, bs, movable, _ = step
         if crowd is not None:
-            crowd = _shifted(crowd, bs.points.shape[0], step[4])
-        points, tri, bs, movable, m, _ = step
-        added += m
+            crowd = _shifted(crowd, n_b, bs.points.shape[0] - n_b)
     # what is left (a corner of 90-100 degrees in two triangles beside an
     # interior vertex in seven): split where the interior vertex may take an
     # eighth triangle, which the repair then spreads; kept for the defects
-    # whose two rings end better than the defect was, if the mesh's worst
-    # score does not fall
+    # whose two rings end better than the defect was (_fixes_kept), if the
+    # mesh's worst score does not fall
     theta = _interior_angles(bs)[0]
     only = None
     for _ in range(2):
         step = _split_fans_once(points, tri, bs, movable, guard, loose=True, only=only)
         if step is None:
             break
-        p2, t2, b2, mov2, m, done = step
+        p2, t2, b2, mov2, done = step
         theta2 = _interior_angles(b2)[0]
         t2, p2 = _repair(p2, t2, mov2, guard, theta2)
         if crowd is not None:
@@ -1775,44 +1797,57 @@ def _split_boundary_fans(points: np.ndarray, tri: np.ndarray, bs: BoundarySample
             # that vertex (:func:`_split_crowded`; ``crowd`` (V,) bool the
             # points it may split, band points of a uniform part)
             free = np.zeros(p2.shape[0], dtype=bool)
-            own = _shifted(crowd, bs.points.shape[0], m)
+            n_b = bs.points.shape[0]
+            own = _shifted(crowd, n_b, b2.points.shape[0] - n_b)
             free[:own.size] = own
-            sp, st, split = _split_crowded(p2, t2, free & mov2, theta2)
-            if split.size:
-                smov = np.concatenate([mov2, np.ones(sp.shape[0] - p2.shape[0], dtype=bool)])
-                halves = np.zeros(sp.shape[0], dtype=bool)
-                halves[split] = True
-                halves[p2.shape[0]:] = True
-                sp = _relax(sp, st, halves, guard)
-                st, sp = _repair(sp, st, smov, guard, theta2)
-                p2, t2, mov2 = sp, st, smov
-        n2 = p2.shape[0]
-        score2 = _corner_scores(_vertex_angles(theta2, n2), np.bincount(t2.ravel(), minlength=n2))
-        k = np.bincount(tri.ravel(), minlength=points.shape[0])
-        before = _corner_scores(theta[done], k[done])
-        owner = np.full(n2, -1)
-        owner[done] = np.arange(done.size)
-        for _ in range(2):                      # two rings round each defect
-            at = owner[t2].max(axis=1)
-            hit = at >= 0
-            np.maximum.at(owner, t2[hit].ravel(), np.repeat(at[hit], 3))
-        worst = np.full(done.size, np.inf)
-        np.minimum.at(worst, owner[owner >= 0], score2[owner >= 0])
-        # (nor may the repair leave a boundary point starved beside a
-        # crowded vertex, which _split_crowded mends: a small circle's ring
-        # one point short)
-        starved = _starved_beside_crowded(t2, theta2, n2)
-        worst[owner[starved & (owner >= 0)]] = -np.inf
-        better = worst > before + 1e-9
+            p2, t2, mov2 = _split_crowded_repaired(p2, t2, mov2, free & mov2, guard, theta2)
+        better = _fixes_kept(tri, points.shape[0], theta, t2, p2.shape[0], theta2, done)
         if better.all():
             if _worst_score(p2, t2, theta2) >= _worst_score(points, tri, theta) - 1e-12:
                 points, tri, bs, movable = p2, t2, b2, mov2
-                added += m
             break
         if not better.any():
             break
         only = done[better]
-    return points, tri, bs, movable, added
+    return points, tri, bs, movable
+
+
+def _fixes_kept(tri: np.ndarray, n: int, theta: np.ndarray, t2: np.ndarray, n2: int,
+                theta2: np.ndarray, done: np.ndarray) -> np.ndarray:
+    """Which fixes of the trial fan split to keep (D,) bool, one per defect
+    ``done`` (D,) int64: those whose two rings (in ``t2``) end better than
+    the defect was, every vertex there whose triangle count changed (the
+    new points, the defect itself always) above the defect's score before,
+    and no boundary point left starved beside a crowded vertex
+    (:func:`_starved_beside_crowded`, which :func:`_split_crowded` mends: a
+    small circle's ring one point short).  A vertex the split and the repair
+    left in as many triangles (already worse than the defect, or a sharp
+    corner's lone triangle) does not count, nor does any vertex in one
+    triangle.  ``tri`` (T, 3) of ``n`` vertices with ``theta`` (B,) is the
+    mesh before; ``t2`` (T2, 3) of ``n2`` with ``theta2`` (B2,) after: the
+    new boundary points after the old ones, the interior moved up by their
+    number, points the repair's splits added last."""
+    n_b, m = theta.size, theta2.size - theta.size
+    k = np.bincount(tri.ravel(), minlength=n)
+    k2 = np.bincount(t2.ravel(), minlength=n2)
+    before = _corner_scores(theta[done], k[done])
+    k_old = np.full(n2, -1)                         # (-1: a new point)
+    k_old[:n_b] = k[:n_b]
+    k_old[n_b + m:n + m] = k[n_b:]
+    counted = (k2 != k_old) & (k2 > 1)
+    counted[done] = k2[done] > 1
+    score2 = np.where(counted, _corner_scores(_vertex_angles(theta2, n2), k2), np.inf)
+    owner = np.full(n2, -1)
+    owner[done] = np.arange(done.size)
+    for _ in range(2):                              # two rings round each defect
+        at = owner[t2].max(axis=1)
+        hit = at >= 0
+        np.maximum.at(owner, t2[hit].ravel(), np.repeat(at[hit], 3))
+    worst = np.full(done.size, np.inf)
+    np.minimum.at(worst, owner[owner >= 0], score2[owner >= 0])
+    starved = _starved_beside_crowded(t2, theta2, n2)
+    worst[owner[starved & (owner >= 0)]] = -np.inf
+    return worst > before + 1e-9
 
 
 def _shifted(flags: np.ndarray, n_b: int, m: int) -> np.ndarray:
@@ -1824,17 +1859,12 @@ def _shifted(flags: np.ndarray, n_b: int, m: int) -> np.ndarray:
 def _starved_beside_crowded(tri: np.ndarray, theta: np.ndarray, n: int) -> np.ndarray:
     """Vertices (V,) bool of triangles that have a boundary point whose
     triangles take ``SPLIT_ANGLE`` or more each of its angle ``theta`` (B,)
-    and an interior vertex in ``SPLIT_VALENCE`` or more (see
-    :func:`_split_crowded`)."""
-    n_b = theta.size
+    and an interior vertex in ``SPLIT_VALENCE`` or more
+    (:func:`_starved_crowded_pairs`, as :func:`_split_crowded` looks for)."""
     k = np.bincount(tri.ravel(), minlength=n)
-    starved = np.zeros(n, dtype=bool)
-    starved[:n_b] = theta / np.maximum(k[:n_b], 1) >= math.radians(SPLIT_ANGLE)
-    crowded = k >= SPLIT_VALENCE
-    crowded[:n_b] = False
-    pair = starved[tri].any(axis=1) & crowded[tri].any(axis=1)
+    rows = _starved_crowded_pairs(tri, k, theta, np.arange(n) >= theta.size)[1]
     out = np.zeros(n, dtype=bool)
-    out[tri[pair].ravel()] = True
+    out[tri[rows].ravel()] = True
     return out
 
 
@@ -1895,8 +1925,8 @@ def _split_fans_once(points, tri, bs, movable, guard, loose: bool = False, only=
     ``loose``, an interior ``w_j`` may end in up to ``FAN_LOOSE_VALENCE``
     triangles whatever its score (for :func:`_repair_valence` to spread);
     ``only`` (D,) int limits the defects to those boundary points.  Returns
-    the points, triangles, boundary sample, movable flags, the number of new
-    points and the defects (C,) int64 split.
+    the points, triangles, boundary sample (the new points appended),
+    movable flags and the defects (C,) int64 split.
     """
     n_b, n = bs.points.shape[0], points.shape[0]
     theta, nxt, prv = _interior_angles(bs)
@@ -2062,7 +2092,7 @@ def _split_fans_once(points, tri, bs, movable, guard, loose: bool = False, only=
     for _ in range(2):
         near[tri2[near[tri2].any(axis=1)].ravel()] = True
     points2 = _relax(points2, tri2, movable2 & near, guard)
-    return points2, tri2, bs2, movable2, m, P[c]
+    return points2, tri2, bs2, movable2, P[c]
 
 
 def _segment_points(bs: BoundarySample, seg: np.ndarray, t: np.ndarray) -> np.ndarray:
