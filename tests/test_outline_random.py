@@ -200,8 +200,10 @@ def test_a_runaway_is_refused_with_a_located_error(tmp_path, monkeypatch):
 #: holds on all but five after (worst 0.688, seed 146; 141: 0.691, n = 2,
 #: a hole boundary point with two coarse triangles beside an interior one
 #: with seven) and all but one since that vertex is split (146: 0.698,
-#: bench/bench_random_outlines.py); 0.04 of margin below that.
-FLOOR = 0.64
+#: bench/bench_random_outlines.py); 0.04 of margin below that.  With the
+#: side floor and the joint max-min step every one of seeds 0-599 reaches
+#: 0.713 or more (their sides at least a tenth of their quad's longest).
+FLOOR = 0.68
 
 
 def _coarse_angles(topo) -> np.ndarray:
@@ -401,14 +403,20 @@ def test_small_circles_edge_triangles_keep_their_tangent_angles(seed):
     assert _tangent_angles(cm).min() >= 30.0
 
 
-def test_random_outlines_nearly_all_reach_the_target():
-    # seeds 0-19: all 20 reach it (9 before the small-mesh smoothing), and
-    # the ones that missed it: all of them since a circle's edges turn at
-    # most 20 degrees (146 was the one left, 0.698 -> 0.754; the closest now
-    # 77 at 0.703); a margin of one for another machine's rounding near 0.70
+#: The four of seeds 0-599 below 0.70 at the last session's end (0.676,
+#: 0.690, 0.694, 0.666), themselves reached partly by collapsed sides: with
+#: the side floor and the joint max-min step, and a boundary point beside
+#: each straight one in four triangles, 0.725, 0.713, 0.730, 0.725.
+MISSED_LAST = [307, 338, 482, 570]
+
+
+def test_random_outlines_all_reach_the_target():
+    # seeds 0-19 and every seed that once missed it; all 600 of seeds 0-599
+    # reach it (the lowest 0.713; bench/bench_random_outlines.py): no margin
+    # for another machine's rounding is needed
     missed = []
-    for seed in list(range(20)) + MISSED_BEFORE + TANGENT_SEEDS + [482]:
+    for seed in list(range(20)) + MISSED_BEFORE + TANGENT_SEEDS + MISSED_LAST:
         low, target = _min_sj_and_target(seed)
         if low < target:
             missed.append((seed, round(low, 3)))
-    assert len(missed) <= 1, missed
+    assert not missed, missed
