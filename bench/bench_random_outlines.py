@@ -66,20 +66,11 @@ def coarse_min_angle(topo) -> float:
                                        (e * f).sum(-1))).min())
 
 
-def side_ratio(points, quads) -> np.ndarray:
-    """(M,) each quad's shortest side over its longest: the scaled Jacobian does
-    not see a side collapsing (a quad with one side 1 % of the others can keep
-    corner sines of 0.7), so the bench reports it beside."""
-    p = points[quads]
-    side = np.hypot(*(np.roll(p, -1, axis=1) - p).transpose(2, 0, 1))
-    return side.min(axis=1) / side.max(axis=1)
-
-
 def mesh_one(data: dict) -> dict:
     """Mesh one outline case (plain data) with the outline defaults."""
     from quadmesh import CaseError, case_from_data, coarse_topology, refine
     from quadmesh.improve.multilevel import smooth_mesh
-    from quadmesh.measure.quality import scaled_jacobian
+    from quadmesh.measure.quality import scaled_jacobian, side_ratio
 
     t0 = time.process_time()
     try:

@@ -108,9 +108,10 @@ class _Problem:
         self.S0 = s[nodes]
         self.base_x, self.base_y = x0[nodes], y0[nodes]
         self.h = _mean_sides(self.X0, self.Y0, self.quads, nodes.size)
-        # each variable: the local node it moves and the unit of its move
+        # each variable's unit of move: x then y of the free nodes, the
+        # sliding nodes' offsets
         f, sl = self.free_at, self.slide_at
-        self.var_node = np.concatenate([f, f, sl])
+        self.n_var = 2 * f.size + sl.size
         self.var_x = np.concatenate([self.h[f], np.zeros(f.size), self.h[sl] * self.T[sl, 0]])
         self.var_y = np.concatenate([np.zeros(f.size), self.h[f], self.h[sl] * self.T[sl, 1]])
         # the variables of each local node, padded with -1: (nodes, 2)
@@ -151,7 +152,7 @@ class _Problem:
         from scipy.optimize import linprog
         from scipy.sparse import csr_matrix
 
-        n_var = self.var_node.size
+        n_var = self.n_var
         if n_var == 0:
             return None
         z = np.zeros(n_var)
