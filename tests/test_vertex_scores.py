@@ -116,27 +116,30 @@ def test_random_outlines_keep_the_vertex_bound(seed):
 
 
 def test_a_fan_split_gives_a_straight_point_three_triangles(monkeypatch):
-    # seed 307's vertex 59 (a straight point beside a 128-degree corner in
-    # two triangles) keeps four triangles through the repair; the split
-    # leaves it and its new neighbour three each
+    # seed 307 has a straight point beside a 128-degree corner in two
+    # triangles that keeps four triangles through the repair; the split
+    # leaves it and its new neighbour three each (found by its count, not by
+    # its number: another machine's rounding may number the points otherwise)
     calls = []
     real = triangulate._split_fans_once
 
     def spy(*args, **kw):
         out = real(*args, **kw)
-        calls.append((args[2].points.shape[0], out))
+        calls.append((args[2].points.shape[0], args[1], out))
         return out
 
     monkeypatch.setattr(triangulate, "_split_fans_once", spy)
     cm = _coarse(307)
     assert calls, "no fan split round ran"
-    n_b0, step = calls[0]
+    n_b0, tri0, step = calls[0]
     assert step is not None, "the first fan split round split nothing"
     points, tri, bs, movable, done = step
     m = bs.points.shape[0] - n_b0
-    assert m >= 1 and 59 in done.tolist()
+    k0 = np.bincount(tri0.ravel(), minlength=n_b0)
+    four = done[k0[done] == 4]
+    assert m >= 1 and four.size >= 1
     k = np.bincount(tri.ravel(), minlength=points.shape[0])
-    assert k[59] == 3
+    assert (k[four] == 3).all()
     new = np.arange(n_b0, n_b0 + m)
     assert (k[new] == 3).all()
     assert not movable[new].any()
