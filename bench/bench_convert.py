@@ -146,7 +146,7 @@ def run_wall(source: Path, repeat: int, folder: Path) -> dict:
     meshio's read of the input plus write of the quads; CPU seconds of both
     too (the summary's thread adds its CPU to the process's)."""
     import meshio
-    from quadmesh.pipeline import pipeline
+    from quadmesh.pipeline import _cores, pipeline
 
     best: dict[str, float] = {}
 
@@ -158,10 +158,12 @@ def run_wall(source: Path, repeat: int, folder: Path) -> dict:
         # the output is fsynced before it replaces the target (a crash never
         # leaves a truncated mesh); meshio does not sync, so time it both ways
         os.fsync = lambda fd: None
-        t = time.perf_counter()
-        pipeline(source, convert=True, outputs=[folder / "quadmesh.msh"])
-        keep("quadmesh_wall_unsynced", time.perf_counter() - t)
-        os.fsync = synced
+        try:
+            t = time.perf_counter()
+            pipeline(source, convert=True, outputs=[folder / "quadmesh.msh"])
+            keep("quadmesh_wall_unsynced", time.perf_counter() - t)
+        finally:
+            os.fsync = synced
         t, c = time.perf_counter(), CPU()
         result = pipeline(source, convert=True, outputs=[folder / "quadmesh.msh"])
         keep("quadmesh_wall", time.perf_counter() - t)
@@ -177,8 +179,7 @@ def run_wall(source: Path, repeat: int, folder: Path) -> dict:
         del quads_out
     best["ratio_wall"] = best["quadmesh_wall"] / best["meshio_wall"]
     best["ratio_wall_unsynced"] = best["quadmesh_wall_unsynced"] / best["meshio_wall"]
-    best["cores"] = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") \
-        else os.cpu_count()
+    best["cores"] = _cores()
     best["load"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
     return best
 

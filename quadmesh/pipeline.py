@@ -320,14 +320,14 @@ def pipeline(
         written, area, sets = _summarise_and_write(
             mesh, outputs, fields, clock, warn, progress,
             element_type=element_type, msh_version=msh_version)
-    finally:
+    except BaseException:
         if pending is not None:                   # a failed write still ends the thread
             from concurrent.futures import wait
             wait([pending])
+        raise
     if pending is not None:
         summary_q = pending.result()              # what the writes did not hide
-        clock.lap("quality")
-        clock.seconds = {k: clock.seconds[k] for k in PHASES if k in clock.seconds}
+        clock.lap("quality")                      # (the key is already in its place)
     if plot is not None:
         from .plot import plot_mesh
         written.append(str(plot_mesh(mesh, plot)))

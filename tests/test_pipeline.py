@@ -139,6 +139,9 @@ def test_quality_beside_the_writes_is_the_serial_summary(tmp_path, monkeypatch):
     monkeypatch.setattr(quadmesh.io, "write", disk_full)
     with pytest.raises(OSError, match="No space left"):
         pipeline(gmsh_plate, convert=True, outputs=[tmp_path / "c.msh"])
+    import threading                                       # the thread was awaited
+    assert not any(t.name.startswith("quadmesh-quality") and t.is_alive()
+                   for t in threading.enumerate())
     monkeypatch.undo()
     no_outputs = pipeline(gmsh_plate, convert=True)       # nothing to hide it behind
     assert no_outputs.quality == serial.quality

@@ -571,10 +571,9 @@ def _joint(v, a, b, p, layers, ka, kb, T):
     """The corner where layered segments ``a`` (layer ``ka``) and ``b`` (layer
     ``kb``, maybe the same) meet at ``p``, moved in: where the two moved curves
     meet.  Two different layers meet at any convex corner below
-    :data:`BLOCK_BELOW` (a corner block joins any two layers; with the same
-    count and different rows at wider ones too, :func:`joins_by_block`);
-    elsewhere their rows share one miter column, so they need the same
-    ``count``, and where the boundary runs straight on, the same rows."""
+    :data:`BLOCK_BELOW` (a corner block joins any two layers); elsewhere their
+    rows share one miter column, so they need the same ``count``, and where
+    the boundary runs straight on, the same rows."""
     n1, n2 = _inward(a, True), _inward(b, False)
     Ta, Tb = T[ka], T[kb]
     same = ka == kb
@@ -604,8 +603,7 @@ def _joint(v, a, b, p, layers, ka, kb, T):
                 raise v.error(f"the layer cannot turn the corner at {_fmt(p)}: "
                               f"its moved sides do not meet there", layers[ka].key)
     if not same and layers[ka].count != layers[kb].count and \
-            not joins_by_block(_tangent_at(a, q), _tangent_at(b, q),
-                               layers[ka].offsets(), layers[kb].offsets()):
+            not corner_block(_tangent_at(a, q), _tangent_at(b, q)):
         t1, t2 = _tangent_at(a, q), _tangent_at(b, q)
         angle = 180 - math.degrees(math.atan2(_cross(t1, t2), float(t1 @ t2)))
         raise v.error(f"this layer ({layers[kb].count} rows) meets "
