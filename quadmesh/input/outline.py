@@ -729,7 +729,7 @@ def _graded_parameters(s: Segment, field, m: int | None = None):
     an equal share of the integral of ``ds / field`` (``m`` by default: that
     integral, rounded, at least 1); returns them and ``m``."""
     t = np.linspace(0.0, 1.0, 257)
-    for _ in range(2):                 # once coarse, then fine enough for the field
+    while True:                        # coarse first, then fine enough for the field
         h = field(s.at(t))
         mid = 0.5 * (1 / h[1:] + 1 / h[:-1]) * np.diff(t) * s.length
         total = float(mid.sum())
