@@ -44,7 +44,7 @@ Path_ = tuple  # a key path such as ("fans", 0, "n1", 2)
 
 _TOP_KEYS = ("name", "divisions", "points", "fans", "rings", "boundaries", "nodes",
              "domain", "size", "curves", "smooth", "scheme", "boundary_layers",
-             "sizes")
+             "sizes", "auto_sizes")
 #: The global ``n`` of an outline case meshed by the paper's scheme that gives
 #: none (the blocks scheme chooses its own: :func:`quadmesh.decompose.auto_divisions`).
 OUTLINE_DIVISIONS = 2
@@ -311,9 +311,11 @@ def case_from_data(data: Any, *, file: str | None = None, marks: Mapping | None 
     if "size" in top:
         raise v.error("'size' belongs to outline input (domain:); a case with "
                       "points and patches has its sizes in its divisions", ("size",))
-    if "sizes" in top:
-        raise v.error("'sizes' belongs to outline input (domain:); a case with "
-                      "points and patches has its sizes in its divisions", ("sizes",))
+    for outline_only in ("sizes", "auto_sizes"):
+        if outline_only in top:
+            raise v.error(f"{outline_only!r} belongs to outline input (domain:); a case "
+                          f"with points and patches has its sizes in its divisions",
+                          (outline_only,))
     for required in ("divisions", "points"):
         if required not in top:
             raise v.error(f"missing key {required!r}", ())
@@ -400,6 +402,13 @@ def _outline_case(v: _Validator, top: dict, file, marks, default_name,
             field = None
         else:
             domain = replace(domain, sizes=field)
+    if "auto_sizes" in top:
+        auto = top["auto_sizes"]
+        if not isinstance(auto, bool):
+            raise v.error(f"must be true or false (grade the coarse triangles to the "
+                          f"outline's short edges, narrow gaps and small arcs), got "
+                          f"{_kind(auto)} {auto!r}"[:200], ("auto_sizes",))
+        domain = replace(domain, features=auto)
     meshed, layers = domain, ()
     if "boundary_layers" in top:
         # the layers' walls move in by their thickness; the rest is meshed

@@ -17,6 +17,7 @@ import numpy as np
 
 from .model import Case, Curve, Entry, NamedSet
 from .outline import Domain
+from .features import feature_field
 from .triangulate import triangulate
 
 
@@ -104,8 +105,11 @@ def decompose(domain: Domain, divisions: int, *, error=None) -> Decomposition:
     area = abs(domain.area())
     perimeter = sum(s.length for loop in domain.loops for s in loop.segments)
     estimate = area / (0.25 * 3 ** 0.5 * spacing ** 2) + perimeter / spacing
-    if domain.sizes is not None:
-        estimate += domain.sizes.coarse(divisions).estimate(area)
+    field = None if domain.sizes is None else domain.sizes.coarse(divisions)
+    if domain.features and estimate <= MAX_COARSE_TRIANGLES:
+        field = feature_field(domain, spacing, divisions, field)
+    if field is not None:
+        estimate += field.estimate(area)
     if not estimate <= MAX_COARSE_TRIANGLES:
         message = (f"size {domain.size:g} would make about {estimate:.3g} coarse "
                    f"triangles, more than {MAX_COARSE_TRIANGLES:,}; use a larger size "
@@ -113,7 +117,6 @@ def decompose(domain: Domain, divisions: int, *, error=None) -> Decomposition:
         if error is None:
             raise ValueError(message)
         raise error(message, ("size",))
-    field = None if domain.sizes is None else domain.sizes.coarse(divisions)
     try:
         cm = triangulate(domain, spacing, field)
     except ValueError as exc:

@@ -448,7 +448,8 @@ def offset_domain(v, domain, layers):
         new_loops.append(Loop(tuple(out), loop.key, loop.label))
 
     _check_offsets(v, domain, new_loops, owner, layers, _check_crossings, _check_nesting)
-    offset = Domain(outer=new_loops[0], holes=tuple(new_loops[1:]), size=domain.size)
+    offset = Domain(outer=new_loops[0], holes=tuple(new_loops[1:]), size=domain.size,
+                    features=domain.features)
     return offset, chosen
 
 

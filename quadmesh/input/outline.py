@@ -155,6 +155,9 @@ class Domain:
     notes: tuple[str, ...] = ()
     #: The ``sizes:`` field (:class:`quadmesh.sizes.SizeField`), None if uniform.
     sizes: object = None
+    #: Whether the coarse triangulation grades to the outline's own small
+    #: features (:mod:`quadmesh.input.features`; case key ``auto_sizes``).
+    features: bool = True
 
     @property
     def loops(self) -> tuple[Loop, ...]:

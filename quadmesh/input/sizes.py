@@ -186,7 +186,9 @@ class SizeField:
                 continue
             total += area / (unit * e.size ** 2)
             total += 2 * length / (unit * slope * e.size)
-            total += 2 * math.pi / (unit * slope ** 2) * math.log1p(self.size / e.size)
+            # a disc about each point (a line or region: about its ends)
+            discs = max(1, e.points.shape[0])
+            total += discs * 2 * math.pi / (unit * slope ** 2) * math.log1p(self.size / e.size)
         return total
 
     def smallest(self) -> float:
