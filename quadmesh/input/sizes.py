@@ -28,6 +28,7 @@ lengths), and grades more gently than
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -81,8 +82,15 @@ class SizeEntry:
     box: np.ndarray | None = None
     key: tuple = ()
 
-    def distance(self, xy: np.ndarray) -> np.ndarray:
-        """Distance (K,) float64 from each point of ``xy`` (K, 2) to the entry."""
+    @functools.cached_property
+    def _trees(self) -> dict:
+        """k-d trees of the points and the lines' ends, built on first use
+        (the field is evaluated many times on the same entries)."""
+        return {}
+
+    def distance(self, xy: np.ndarray, cap: float = math.inf) -> np.ndarray:
+        """Distance (K,) float64 from each point of ``xy`` (K, 2) to the entry
+        (where it is at least ``cap``: some value at least ``cap``)."""
         xy = np.asarray(xy, dtype=np.float64)
         d = np.full(xy.shape[0], np.inf)
         if self.circle is not None:
@@ -94,9 +102,9 @@ class SizeEntry:
             dy = np.maximum(np.maximum(lo[1] - xy[:, 1], xy[:, 1] - hi[1]), 0)
             d = np.minimum(d, np.hypot(dx, dy))
         if self.points.shape[0]:
-            d = np.minimum(d, _point_distance(self.points, xy))
+            d = np.minimum(d, _point_distance(self.points, xy, self._trees))
         if self.lines.shape[0]:
-            d = np.minimum(d, _line_distance(self.lines, xy))
+            d = np.minimum(d, _line_distance(self.lines, xy, cap, self._trees))
         for arc in self.arcs:                      # arcs of one entry: a handful
             d = np.minimum(d, _arc_distance(arc, xy))
         return d
@@ -131,10 +139,12 @@ class SizeField:
         xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
         out = np.full(xy.shape[0], np.inf)
         for e, slope in zip(self.entries, self.slopes):      # a few entries
+            # beyond this distance the entry is above the clamp
+            cap = (self.size - e.size) / slope if slope > 0 else math.inf
             for c0 in range(0, xy.shape[0], CHUNK):
                 part = xy[c0:c0 + CHUNK]
                 out[c0:c0 + CHUNK] = np.minimum(out[c0:c0 + CHUNK],
-                                                e.size + slope * e.distance(part))
+                                                e.size + slope * e.distance(part, cap))
         return out
 
     def __call__(self, xy: np.ndarray) -> np.ndarray:
@@ -186,7 +196,7 @@ class SizeField:
                 continue
             total += area / (unit * e.size ** 2)
             total += 2 * length / (unit * slope * e.size)
-            # a disc about each point (a line or region: about its ends)
+            # a disc about each point (or one about a line's or region's end)
             discs = max(1, e.points.shape[0])
             total += discs * 2 * math.pi / (unit * slope ** 2) * math.log1p(self.size / e.size)
         return total
@@ -205,14 +215,25 @@ def _scaled(e: SizeEntry, n: int) -> SizeEntry:
 # distances
 
 
-def _point_distance(points: np.ndarray, xy: np.ndarray) -> np.ndarray:
+def _tree(trees: dict | None, name: str, xy: np.ndarray):
+    """The k-d tree of ``xy`` kept in ``trees`` under ``name`` (a new one
+    without ``trees``)."""
+    from scipy.spatial import cKDTree
+
+    if trees is None:
+        return cKDTree(xy)
+    if name not in trees:
+        trees[name] = cKDTree(xy)
+    return trees[name]
+
+
+def _point_distance(points: np.ndarray, xy: np.ndarray, trees: dict | None = None) -> np.ndarray:
     if points.shape[0] <= BRUTE_SEGMENTS:
         d = np.full(xy.shape[0], np.inf)
         for p in points:
             d = np.minimum(d, np.hypot(xy[:, 0] - p[0], xy[:, 1] - p[1]))
         return d
-    from scipy.spatial import cKDTree
-    return cKDTree(points).query(xy)[0]
+    return _tree(trees, "points", points).query(xy)[0]
 
 
 def _segment_distance(a: np.ndarray, b: np.ndarray, xy: np.ndarray) -> np.ndarray:
@@ -226,8 +247,10 @@ def _segment_distance(a: np.ndarray, b: np.ndarray, xy: np.ndarray) -> np.ndarra
     return np.hypot(q[..., 0], q[..., 1])
 
 
-def _line_distance(lines: np.ndarray, xy: np.ndarray) -> np.ndarray:
-    """Distance (K,) to the nearest of ``lines`` (L, 2, 2), exact."""
+def _line_distance(lines: np.ndarray, xy: np.ndarray, cap: float = math.inf,
+                   trees: dict | None = None) -> np.ndarray:
+    """Distance (K,) to the nearest of ``lines`` (L, 2, 2), exact (where it
+    is at least ``cap``: some value at least ``cap``)."""
     if lines.shape[0] <= BRUTE_SEGMENTS or xy.shape[0] == 0:
         return _segment_distance(lines[:, 0], lines[:, 1], xy).min(axis=1)
     # many segments: measure the segments of the k nearest ends.  Another
@@ -235,17 +258,16 @@ def _line_distance(lines: np.ndarray, xy: np.ndarray) -> np.ndarray:
     # than that only if e_k - L_s / 2 < d, so only points with
     # 2 (e_k - d) below the longest segment are checked again, against the
     # segments longer than that
-    from scipy.spatial import cKDTree
-
     ends = lines.reshape(-1, 2)
     k = min(8, ends.shape[0])
-    d_end, near = cKDTree(ends).query(xy, k=k)
+    d_end, near = _tree(trees, "ends", ends).query(xy, k=k)
     d_end, near = d_end.reshape(-1, k), near.reshape(-1, k)
     cand = near // 2                                      # (K, k) segment ids
     d = _segment_distance(lines[cand, 0], lines[cand, 1], xy).min(axis=1)
     length = np.hypot(*(lines[:, 1] - lines[:, 0]).T)
     tau = 2 * (d_end[:, -1] - d)
-    again = np.flatnonzero(tau < length.max())
+    # (a segment is within half its length of one of its ends)
+    again = np.flatnonzero((tau < length.max()) & (d_end[:, 0] - 0.5 * length.max() < cap))
     if again.size:
         long_ = np.flatnonzero(length > tau[again].min())
         for s0 in range(0, long_.size, BRUTE_SEGMENTS):
