@@ -5,8 +5,9 @@ Two properties over seeds of :func:`quadmesh.random_outlines.star_outline`
 
 - *hard* outlines (sliver holes, sharp spikes and notches, edges far below
   the size, holes far below the size) built by the real command in a child
-  process with a time limit: exit 0 with a mesh that passes every invariant,
-  or exit 2 with one located ``Error:`` line, never a hang or a crash;
+  process with a time limit: exit 0 with a mesh that passes every invariant
+  and reaches ``HARD_SHARE`` of min(0.70, sin(sharpest corner)), or exit 2
+  with one located ``Error:`` line, never a hang or a crash;
 - *quality* outlines (every corner at least 60 degrees, a size that
   resolves the holes) meshed with the outline defaults keep min SJ >=
   min(FLOOR, sin(sharpest corner)), and nearly all of seeds 0-19 reach the
@@ -43,6 +44,12 @@ from invariants import check_mesh
 #: machine may be shared.
 CPU_LIMIT = 60
 WALL_LIMIT = 900
+
+#: Every meshed hard outline reaches this share of min(0.70, sin(sharpest
+#: corner)) (bench/bench_random_outlines.py --kind hard, seeds 0-199: the
+#: lowest 0.96, seed 170, a 44-degree corner's quads at 0.671 for 0.697;
+#: 0.06 of margin for the seeds the property draws).
+HARD_SHARE = 0.9
 
 #: Once 60 s and growing past 1 GB (the coarse triangulation splitting two
 #: sides of a 3-degree sliver hole against each other without end).
@@ -126,6 +133,11 @@ def _ends(data: dict, tmp_path) -> None:
     check_mesh(mesh, topo, holes=len(data["domain"].get("holes", [])), patch_areas=False)
     assert summary["quads"] == mesh.n_quads
     assert out.exists()
+    # and well: near the target min(0.70, sin(sharpest corner)), which 197
+    # of hard seeds 0-199 reach since the outline's features grade the
+    # coarse triangulation (the other three: 0.96-0.98 of it)
+    target = min(0.70, math.sin(math.radians(sharpest_corner(data))))
+    assert scaled_jacobian(mesh.points, mesh.quads).min() >= HARD_SHARE * target
 
 
 @settings(max_examples=6, deadline=None,

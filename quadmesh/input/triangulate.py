@@ -116,8 +116,15 @@ REPAIR_BATCHES = 8
 #: at 8 a straight-edge point three spacings from a corner kept four triangles,
 #: its one flip inwards making 7.9 degrees).
 REPAIR_MIN_ANGLE = 6.0
-#: ... and the smallest angle (degrees) the mesh may keep after that relaxing.
+#: ... and the smallest angle (degrees) the mesh may keep after that relaxing
+#: (the last pass lifts it again) ...
 REPAIR_KEEP_ANGLE = 15.0
+#: ... or this, where the round lifts a vertex scoring below CROWDED_SCORE (an
+#: interior vertex in nine triangles, 40 degrees a quad: a graded part's
+#: Delaunay refinement leaves a few; hard outline seeds 18, 170 and 197 kept
+#: one each at 15, their quads at 0.643).
+REPAIR_CROWDED_KEEP_ANGLE = 8.0
+CROWDED_SCORE = math.sin(math.radians(44.0))
 #: The last pass moves the vertices of triangles with an angle below this
 #: (degrees) to raise their star's smallest angle (:func:`_lift_angles`):
 #: MIN_ANGLE is the bound it must reach; a little above it, the lattice
@@ -356,6 +363,7 @@ def _repair(points, tri, movable, guard, theta):
     """Rounds of :func:`_repair_valence`, each relaxed; returns the
     triangles and the points."""
     low = None                          # the mesh's smallest angle, once asked for
+    score = _worst_score(points, tri, theta)
     for _ in range(REPAIR_ROUNDS):
         new_tri, fixed = _repair_valence(points, tri, theta)
         if not fixed:
@@ -367,9 +375,12 @@ def _repair(points, tri, movable, guard, theta):
         if low is None:
             low = np.degrees(_angles(points, tri).min())
         worst = np.degrees(_angles(new_points, new_tri).min())
-        if worst < min(REPAIR_KEEP_ANGLE, low):
+        new_score = _worst_score(new_points, new_tri, theta)
+        keep = REPAIR_CROWDED_KEEP_ANGLE if score < CROWDED_SCORE < new_score \
+            else REPAIR_KEEP_ANGLE
+        if worst < min(keep, low):
             break
-        tri, points, low = new_tri, new_points, worst
+        tri, points, low, score = new_tri, new_points, worst, new_score
     return tri, points
 
 
