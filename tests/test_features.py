@@ -147,7 +147,37 @@ def test_hard_outlines_that_missed_reach_the_target(seed):
         assert _coarse_angles(topo).min() >= 29.0
 
 
-def test_auto_divisions_unchanged_by_features():
-    # the features grade the coarse spacing; the global n is chosen as before
-    outline = {"outer": [[0, 0], [0.002, 0], [1, 0], [1, 1], [0, 1]]}
-    assert auto_divisions(domain_from_data(outline, SIZE)) == 2
+def test_a_narrow_gap_bounds_the_global_n_like_a_short_segment():
+    # a hole 0.002 above the bottom side at size 0.005: n = 16 by the
+    # outline's extents and segments; the gap's entries would then grade
+    # down to 0.002 / 16 and multiply the elements (183k quads against 55k):
+    # at most twice the smallest feature, as half a segment bounds it, n = 2
+    gap = {"outer": [[0, 0], [1, 0], [1, 1], [0, 1]],
+           "holes": [[[0.2, 0.002], [0.8, 0.002], [0.8, 0.6], [0.2, 0.6]]]}
+    domain = domain_from_data(gap, 0.005)
+    assert auto_divisions(replace(domain, features=False)) == 16
+    assert auto_divisions(domain) == 2
+    # a short segment already bounds it so
+    short = {"outer": [[0, 0], [0.002, 0], [1, 0], [1, 1], [0, 1]]}
+    assert auto_divisions(domain_from_data(short, SIZE)) == 2
+
+
+#: Hard outlines whose graded coarse triangulation kept an interior vertex in
+#: nine triangles (40 degrees a quad: min SJ 0.643) because the repair round
+#: that spread it left an angle below 15 degrees after relaxing; such a round
+#: is now kept down to 8 (the last pass lifts the angle again).
+CROWDED_SEEDS = [18, 197]
+
+
+@pytest.mark.parametrize("seed", CROWDED_SEEDS)
+def test_no_interior_vertex_keeps_nine_triangles(seed):
+    case = case_from_data(star_outline(np.random.default_rng(seed), kind="hard"))
+    topo = coarse_topology(case)
+    tri = topo.corners[:, :3]
+    count = np.bincount(tri.ravel(), minlength=topo.vertex_xy.shape[0])
+    edges = np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]]), axis=1)
+    unique, shared = np.unique(edges, axis=0, return_counts=True)
+    boundary = np.zeros(count.size, dtype=bool)
+    boundary[unique[shared == 1].ravel()] = True
+    assert count[~boundary].max() <= 8
+    assert _coarse_angles(topo).min() >= 29.0

@@ -20,8 +20,9 @@ The feature size at a boundary point ``x`` is the smallest of
   that is neither ``x``'s own segment nor one of its neighbours in the loop
   (those meet ``x``'s segment at a corner, whose angle bounds the quads there
   whatever the size), or to a far part of ``x``'s own arc or curve (along
-  the boundary more than twice as far as across), measured only where the
-  line between them runs through the domain.
+  the boundary more than twice as far as across), counted only where the
+  line between them leaves both ends into the domain (so the two sides of a
+  slot cut into the outline are no gap).
 
 Only features smaller than :data:`FEATURE_FRACTION` of the coarse spacing
 there (the user's field, or the far spacing) make entries: a point entry at
@@ -29,8 +30,9 @@ each such sample and a line entry along each sampled edge whose two ends are
 such samples, grouped by size into classes :data:`CLASS_RATIO` apart.  The
 boundary is sampled at a quarter of the spacing
 (:func:`~quadmesh.input.outline.sample_boundary`); distances to the sampled
-edges are exact point-segment distances for the pairs of samples a k-d tree
-finds within the spacing, so the field is array code throughout.
+edges are exact point-segment distances to the edges at each sample's
+:data:`NEIGHBOURS` nearest samples (a k-d tree, within the distance that can
+make an entry), in chunks, so the field is array code in bounded memory.
 """
 
 from __future__ import annotations
@@ -53,10 +55,17 @@ MAX_SAMPLES = 2_000_000
 #: entry of the field at its smallest feature size, never coarser).
 CLASS_RATIO = 1.25
 #: Features smaller than this share of the coarse spacing there make entries.
-#: The triangulation's own refinement meets larger ones: every random quality
-#: outline of seeds 0-599 reaches min SJ 0.70 without them, and 22 of the 600
-#: have a feature below half the spacing (a polygon hole's short edge).
-FEATURE_FRACTION = 0.5
+#: The triangulation's own refinement meets larger ones well: every random
+#: quality outline of seeds 0-599 reaches min SJ 0.70 without entries, though
+#: 22 of them have a feature below half the spacing (a polygon hole's short
+#: edge), none below a quarter; at half, those 22 changed by -0.035 to +0.03
+#: and the bracket drawing at size 4 (fillets of 0.26-0.5 spacings) went from
+#: 0.741 to 0.699.
+FEATURE_FRACTION = 0.25
+#: Nearest samples each sample is measured against (within the radius) ...
+NEIGHBOURS = 16
+#: ... this many samples at a time.
+CHUNK = 8192
 #: Along its own arc or curve, a point counts as across the domain only when
 #: it is more than this many times farther along the boundary than straight.
 FOLD_RATIO = 2.0
@@ -73,10 +82,10 @@ def feature_field(domain: Domain, spacing: float, divisions: int,
     ``divisions`` elements per coarse edge (coarse slope
     ``min(divisions * (grow - 1), COARSE_GRADE)``).
     """
-    perimeter = sum(s.length for loop in domain.loops for s in loop.segments)
-    per = int(np.clip(MAX_SAMPLES * spacing // perimeter, 1, SAMPLES_PER_SPACING))
+    per = _samples_per_spacing(domain, spacing)
     bs = sample_boundary(domain, spacing / per)
-    lfs = _feature_sizes(domain, bs, spacing, spacing / per)
+    # (a gap is looked for as far as it can make an entry)
+    lfs = _feature_sizes(domain, bs, FEATURE_FRACTION * spacing + spacing / per)
     start = bs.points[bs.edges[:, 0]]
     end = bs.points[bs.edges[:, 1]]
     local = spacing if field is None else field(bs.points)
@@ -93,6 +102,8 @@ def feature_field(domain: Domain, spacing: float, divisions: int,
     entries = []
     for points, lines in _classes(spacing, lfs, small, edge_lfs, both):
         size = float(np.concatenate([lfs[points], edge_lfs[lines]]).min())
+        # (a line's ends are no nearer than the line: not points too)
+        points = np.setdiff1d(points, bs.edges[lines].ravel())
         entries.append(SizeEntry(size=size, grow=1.0 + slope,
                                  points=bs.points[points],
                                  lines=np.stack([start[lines], end[lines]], axis=1),
@@ -102,6 +113,21 @@ def feature_field(domain: Domain, spacing: float, divisions: int,
         return SizeField(size=spacing, entries=tuple(entries), slopes=tuple(slopes))
     return SizeField(size=field.size, entries=field.entries + tuple(entries),
                      slopes=field.slopes + tuple(slopes))
+
+
+def smallest_feature(domain: Domain, spacing: float) -> float:
+    """The smallest feature size (see the module doc) of ``domain`` below
+    ``spacing`` (``inf`` where there is none)."""
+    per = _samples_per_spacing(domain, spacing)
+    bs = sample_boundary(domain, spacing / per)
+    lfs = _feature_sizes(domain, bs, spacing + spacing / per)
+    small = lfs[lfs < spacing]
+    return float(small.min()) if small.size else math.inf
+
+
+def _samples_per_spacing(domain: Domain, spacing: float) -> int:
+    perimeter = sum(s.length for loop in domain.loops for s in loop.segments)
+    return int(np.clip(MAX_SAMPLES * spacing // perimeter, 1, SAMPLES_PER_SPACING))
 
 
 def _classes(spacing: float, lfs: np.ndarray, small: np.ndarray, edge_lfs: np.ndarray,
@@ -117,12 +143,10 @@ def _classes(spacing: float, lfs: np.ndarray, small: np.ndarray, edge_lfs: np.nd
         yield points[lp == k], lines[ll == k]
 
 
-def _feature_sizes(domain: Domain, bs, spacing: float, step: float) -> np.ndarray:
-    """The feature size (B,) float64 at each boundary sample ``bs.points`` (B, 2)
-    (sampled at most ``step`` apart), where it is below ``spacing``."""
+def _feature_sizes(domain: Domain, bs, radius: float) -> np.ndarray:
+    """The feature size (B,) float64 at each boundary sample ``bs.points`` (B, 2),
+    where it is below ``radius`` (gaps are looked for that far)."""
     from scipy.spatial import cKDTree
-
-    from .triangulate import inside
 
     n_b = bs.points.shape[0]
     seg = bs.segment                               # (B,) segment of the edge starting at k
@@ -140,21 +164,49 @@ def _feature_sizes(domain: Domain, bs, spacing: float, step: float) -> np.ndarra
         & (cross > 1e-12 * chords ** (2 / 3))
     # the radius of the circle through the point and its two neighbours
     lfs[curved] = np.minimum(lfs[curved], chords[curved] / (2.0 * cross[curved]))
-    # the gaps: each sample against the edges at its neighbouring samples
-    loop_of = np.array([li for li, loop in enumerate(domain.loops) for _ in loop.segments])
-    index_in = np.array([k for loop in domain.loops for k in range(len(loop.segments))])
-    count_in = np.array([len(loop.segments) for loop in domain.loops])[loop_of]
-    radius = spacing + step
-    pairs = cKDTree(bs.points).query_pairs(radius, output_type="ndarray")
-    if pairs.shape[0] == 0:
-        return lfs
-    pt = np.concatenate([pairs[:, 0], pairs[:, 0], pairs[:, 1], pairs[:, 1]])
-    ed = np.concatenate([pairs[:, 1], prev[pairs[:, 1]], pairs[:, 0], prev[pairs[:, 0]]])
+    # the gaps: each sample against the edges at its nearest samples
+    loops = _Loops(domain, bs)
+    tree = cKDTree(bs.points)
+    k = min(NEIGHBOURS, n_b)
+    for c0 in range(0, n_b, CHUNK):               # bounded temporaries
+        mine = np.arange(c0, min(n_b, c0 + CHUNK))
+        _, near = tree.query(bs.points[mine], k=k, distance_upper_bound=radius)
+        near = near.reshape(mine.size, k)
+        found = near < n_b                          # (missing neighbours are n_b)
+        pt = np.repeat(mine[:, None], k, axis=1)[found]
+        other = near[found]
+        pt, ed = np.concatenate([pt, pt]), np.concatenate([other, prev[other]])
+        d, pt = _gaps(bs, loops, prev, length, pt, ed, lfs)
+        np.minimum.at(lfs, pt, d)
+    return lfs
+
+
+class _Loops:
+    """Which segments are the same or neighbours in their loop, and which
+    are arcs or curves, by global segment index."""
+
+    def __init__(self, domain: Domain, bs) -> None:
+        self.loop = np.array([li for li, loop in enumerate(domain.loops)
+                              for _ in loop.segments])
+        self.index = np.array([k for loop in domain.loops for k in range(len(loop.segments))])
+        self.count = np.array([len(loop.segments) for loop in domain.loops])[self.loop]
+        self.curved = np.array([s.kind != "line" for s in bs.segments])
+
+    def near(self, s: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Whether segments ``s`` and ``t`` (K,) are the same or neighbours, (K,) bool."""
+        gap = np.abs(self.index[s] - self.index[t])
+        return (self.loop[s] == self.loop[t]) & (np.minimum(gap, self.count[s] - gap) <= 1)
+
+
+def _gaps(bs, loops: _Loops, prev, length, pt, ed, lfs):
+    """Distances ``d`` (K,) from samples ``pt`` to sampled edges ``ed`` that
+    are across the domain and below the samples' feature sizes so far, and
+    those samples (K,)."""
+    seg = bs.segment
     se = seg[ed]
-    far = ~(_near_segment(seg[pt], se, loop_of, index_in, count_in)
-            | _near_segment(seg_prev[pt], se, loop_of, index_in, count_in))
+    far = ~(loops.near(seg[pt], se) | loops.near(seg[prev[pt]], se))
     # along its own arc or curve: far enough along the boundary
-    own = (seg[pt] == se) & np.array([s.kind != "line" for s in bs.segments])[se]
+    own = (seg[pt] == se) & loops.curved[se]
     p0, p1 = bs.points[bs.edges[ed, 0]], bs.points[bs.edges[ed, 1]]
     x = bs.points[pt]
     ab = p1 - p0
@@ -162,21 +214,33 @@ def _feature_sizes(domain: Domain, bs, spacing: float, step: float) -> np.ndarra
     foot = p0 + t[:, None] * ab
     d = np.hypot(*(x - foot).T)
     along = np.abs(bs.t0[pt] - (bs.t0[ed] + t * (bs.t1[ed] - bs.t0[ed]))) * length[se]
-    closed = np.array([len(domain.loops[li].segments) == 1 for li in loop_of])[se]
-    along = np.where(closed, np.minimum(along, length[se] - along), along)
+    along = np.where(loops.count[se] == 1, np.minimum(along, length[se] - along), along)
     far |= own & (along > FOLD_RATIO * d)
     keep = np.flatnonzero(far & (d > 0) & (d < lfs[pt]))
-    if keep.size:
-        across = inside(bs, 0.5 * (x[keep] + foot[keep]))
-        keep = keep[across]
-        np.minimum.at(lfs, pt[keep], d[keep])
-    return lfs
+    # across the domain: the line between them leaves both ends into the
+    # domain (on the left of the boundary, into a corner's angle)
+    way = foot[keep] - x[keep]
+    tk = t[keep]
+    at_end = np.where(tk <= 0.0, bs.edges[ed[keep], 0], bs.edges[ed[keep], 1])
+    inner = (tk > 0.0) & (tk < 1.0)
+    edge = ab[keep]
+    across = _into_domain(bs, prev, pt[keep], way)
+    across &= np.where(inner, edge[:, 0] * way[:, 1] - edge[:, 1] * way[:, 0] < 0,
+                       _into_domain(bs, prev, at_end, -way))
+    keep = keep[across]
+    return d[keep], pt[keep]
 
 
-def _near_segment(s: np.ndarray, t: np.ndarray, loop_of, index_in, count_in) -> np.ndarray:
-    """Whether segments ``s`` and ``t`` (K,) are the same or neighbours in
-    their loop, (K,) bool."""
-    same_loop = loop_of[s] == loop_of[t]
-    gap = np.abs(index_in[s] - index_in[t])
-    gap = np.minimum(gap, count_in[s] - gap)
-    return same_loop & (gap <= 1)
+def _into_domain(bs, prev: np.ndarray, k: np.ndarray, way: np.ndarray) -> np.ndarray:
+    """Whether the directions ``way`` (K, 2) from boundary samples ``k`` (K,)
+    point into the domain (within the angle between the sample's two edges,
+    on their left), (K,) bool."""
+    p = bs.points[k]
+    u_in = p - bs.points[bs.edges[prev[k], 0]]
+    u_out = bs.points[bs.edges[k, 1]] - p
+
+    def left(u):
+        return u[:, 0] * way[:, 1] - u[:, 1] * way[:, 0] > 0
+
+    convex = u_in[:, 0] * u_out[:, 1] - u_in[:, 1] * u_out[:, 0] >= 0
+    return np.where(convex, left(u_in) & left(u_out), left(u_in) | left(u_out))
