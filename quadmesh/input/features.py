@@ -25,7 +25,7 @@ The feature size at a boundary point ``x`` is the smallest of
   slot cut into the outline are no gap).
 
 Only features smaller than :data:`FEATURE_FRACTION` of the coarse spacing
-there (the user's field, or the far spacing) make entries: a point entry at
+there (the user's field, or the far spacing; gaps: :data:`GAP_FRACTION`) make entries: a point entry at
 each such sample and a line entry along each sampled edge whose two ends are
 such samples, grouped by size into classes :data:`CLASS_RATIO` apart.  The
 boundary is sampled at a quarter of the spacing
@@ -62,6 +62,10 @@ CLASS_RATIO = 1.25
 #: and the bracket drawing at size 4 (fillets of 0.26-0.5 spacings) went from
 #: 0.741 to 0.699.
 FEATURE_FRACTION = 0.25
+#: ... and gaps narrower than this share: a gap of a third of the spacing
+#: left a thin coarse triangle across it (hard seed 172: 0.684), while a fillet
+#: or slot end of 0.26-0.5 spacings is met as it is.
+GAP_FRACTION = 0.5
 #: Nearest samples each sample is measured against (within the radius) ...
 NEIGHBOURS = 16
 #: ... this many samples at a time.
@@ -85,11 +89,12 @@ def feature_field(domain: Domain, spacing: float, divisions: int,
     per = _samples_per_spacing(domain, spacing)
     bs = sample_boundary(domain, spacing / per)
     # (a gap is looked for as far as it can make an entry)
-    lfs = _feature_sizes(domain, bs, FEATURE_FRACTION * spacing + spacing / per)
+    own, gap = _feature_sizes(domain, bs, GAP_FRACTION * spacing + spacing / per)
+    lfs = np.minimum(own, gap)
     start = bs.points[bs.edges[:, 0]]
     end = bs.points[bs.edges[:, 1]]
     local = spacing if field is None else field(bs.points)
-    small = lfs < FEATURE_FRACTION * local
+    small = (own < FEATURE_FRACTION * local) | (gap < GAP_FRACTION * local)
     if not small.any():
         return field
     # a feature at a point (a short edge's ends) is a point entry; one along
@@ -120,7 +125,7 @@ def smallest_feature(domain: Domain, spacing: float) -> float:
     ``spacing`` (``inf`` where there is none)."""
     per = _samples_per_spacing(domain, spacing)
     bs = sample_boundary(domain, spacing / per)
-    lfs = _feature_sizes(domain, bs, spacing + spacing / per)
+    lfs = np.minimum(*_feature_sizes(domain, bs, spacing + spacing / per))
     small = lfs[lfs < spacing]
     return float(small.min()) if small.size else math.inf
 
@@ -143,9 +148,10 @@ def _classes(spacing: float, lfs: np.ndarray, small: np.ndarray, edge_lfs: np.nd
         yield points[lp == k], lines[ll == k]
 
 
-def _feature_sizes(domain: Domain, bs, radius: float) -> np.ndarray:
-    """The feature size (B,) float64 at each boundary sample ``bs.points`` (B, 2),
-    where it is below ``radius`` (gaps are looked for that far)."""
+def _feature_sizes(domain: Domain, bs, radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """The feature sizes (B,) float64 at each boundary sample ``bs.points``
+    (B, 2): its own (segment length, radius of curvature) and across the
+    domain (``inf`` where no gap is below ``radius``, as far as it is looked for)."""
     from scipy.spatial import cKDTree
 
     n_b = bs.points.shape[0]
@@ -164,6 +170,7 @@ def _feature_sizes(domain: Domain, bs, radius: float) -> np.ndarray:
         & (cross > 1e-12 * chords ** (2 / 3))
     # the radius of the circle through the point and its two neighbours
     lfs[curved] = np.minimum(lfs[curved], chords[curved] / (2.0 * cross[curved]))
+    gap = np.full(n_b, np.inf)
     # the gaps: each sample against the edges at its nearest samples
     loops = _Loops(domain, bs)
     tree = cKDTree(bs.points)
@@ -176,9 +183,9 @@ def _feature_sizes(domain: Domain, bs, radius: float) -> np.ndarray:
         pt = np.repeat(mine[:, None], k, axis=1)[found]
         other = near[found]
         pt, ed = np.concatenate([pt, pt]), np.concatenate([other, prev[other]])
-        d, pt = _gaps(bs, loops, prev, length, pt, ed, lfs)
-        np.minimum.at(lfs, pt, d)
-    return lfs
+        d, pt = _gaps(bs, loops, prev, length, pt, ed, np.minimum(lfs, gap))
+        np.minimum.at(gap, pt, d)
+    return lfs, gap
 
 
 class _Loops:

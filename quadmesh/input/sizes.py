@@ -259,21 +259,35 @@ def _line_distance(lines: np.ndarray, xy: np.ndarray, cap: float = math.inf,
     # 2 (e_k - d) below the longest segment are checked again, against the
     # segments longer than that
     ends = lines.reshape(-1, 2)
-    k = min(8, ends.shape[0])
-    d_end, near = _tree(trees, "ends", ends).query(xy, k=k)
-    d_end, near = d_end.reshape(-1, k), near.reshape(-1, k)
-    cand = near // 2                                      # (K, k) segment ids
-    d = _segment_distance(lines[cand, 0], lines[cand, 1], xy).min(axis=1)
     length = np.hypot(*(lines[:, 1] - lines[:, 0]).T)
-    tau = 2 * (d_end[:, -1] - d)
-    # (a segment is within half its length of one of its ends)
-    again = np.flatnonzero((tau < length.max()) & (d_end[:, 0] - 0.5 * length.max() < cap))
-    if again.size:
-        long_ = np.flatnonzero(length > tau[again].min())
-        for s0 in range(0, long_.size, BRUTE_SEGMENTS):
-            sel = long_[s0:s0 + BRUTE_SEGMENTS]
-            d[again] = np.minimum(d[again], _segment_distance(
-                lines[sel, 0], lines[sel, 1], xy[again]).min(axis=1))
+    tree = _tree(trees, "ends", ends)
+    d = np.full(xy.shape[0], np.inf)
+    again = np.arange(xy.shape[0])
+    # the 8 nearest ends, then 64 for the points that cannot tell from 8 (a
+    # long chain of short segments: a drawing's polyline), then all segments
+    # long enough for the few left
+    for k in (8, 64):
+        k = min(k, ends.shape[0])
+        left, taus = [], []
+        for c0 in range(0, again.size, CHUNK >> 3):      # (K, k, 2) temporaries
+            part = again[c0:c0 + (CHUNK >> 3)]
+            d_end, near = tree.query(xy[part], k=k)
+            d_end, near = d_end.reshape(-1, k), near.reshape(-1, k)
+            cand = near // 2                              # (K, k) segment ids
+            d[part] = _segment_distance(lines[cand, 0], lines[cand, 1], xy[part]).min(axis=1)
+            tau = 2 * (d_end[:, -1] - d[part])
+            # (a segment is within half its length of one of its ends)
+            undecided = (tau < length.max()) & (d_end[:, 0] - 0.5 * length.max() < cap)
+            left.append(part[undecided])
+            taus.append(tau[undecided])
+        again, tau = np.concatenate(left), np.concatenate(taus)
+        if again.size == 0 or k == ends.shape[0]:
+            return d
+    long_ = np.flatnonzero(length > tau.min())
+    for s0 in range(0, long_.size, BRUTE_SEGMENTS):
+        sel = long_[s0:s0 + BRUTE_SEGMENTS]
+        d[again] = np.minimum(d[again], _segment_distance(
+            lines[sel, 0], lines[sel, 1], xy[again]).min(axis=1))
     return d
 
 
