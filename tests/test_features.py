@@ -131,8 +131,10 @@ def _build(data: dict):
 #: boundary edge 0.1-4 % of the size (14, 29, 43, 99: 0.507, 0.639, 0.604,
 #: 0.580), a circle a fiftieth of it (76: 0.496), a short edge beside a
 #: 36-degree corner (47: 0.337 for sin 35.9 = 0.586), a 33-degree spike
-#: beside a short edge (81: 0.361 for 0.539), an edge 0.3 of the size (35: 0.624).
-HARD_MISSED = [14, 29, 35, 43, 47, 76, 81, 99]
+#: beside a short edge (81: 0.361 for 0.539), an edge 0.3 of the size (35:
+#: 0.624), and a 44-degree corner (170: 0.361 for 0.697; 0.671 with the
+#: features until corners from 40 degrees got a seeded triangle).
+HARD_MISSED = [14, 29, 35, 43, 47, 76, 81, 99, 170]
 
 
 @pytest.mark.parametrize("seed", HARD_MISSED)

@@ -47,8 +47,8 @@ WALL_LIMIT = 900
 
 #: Every meshed hard outline reaches this share of min(0.70, sin(sharpest
 #: corner)) (bench/bench_random_outlines.py --kind hard, seeds 0-199: the
-#: lowest 0.96, seed 170, a 44-degree corner's quads at 0.671 for 0.697;
-#: 0.06 of margin for the seeds the property draws).
+#: lowest 0.98, seed 18, beside a reflex corner; 0.08 of margin for the
+#: seeds the property draws).
 HARD_SHARE = 0.9
 
 #: Once 60 s and growing past 1 GB (the coarse triangulation splitting two
@@ -133,9 +133,9 @@ def _ends(data: dict, tmp_path) -> None:
     check_mesh(mesh, topo, holes=len(data["domain"].get("holes", [])), patch_areas=False)
     assert summary["quads"] == mesh.n_quads
     assert out.exists()
-    # and well: near the target min(0.70, sin(sharpest corner)), which 197
+    # and well: near the target min(0.70, sin(sharpest corner)), which 199
     # of hard seeds 0-199 reach since the outline's features grade the
-    # coarse triangulation (the other three: 0.96-0.98 of it)
+    # coarse triangulation (seed 18: 0.98 of it)
     target = min(0.70, math.sin(math.radians(sharpest_corner(data))))
     assert scaled_jacobian(mesh.points, mesh.quads).min() >= HARD_SHARE * target
 
@@ -153,7 +153,7 @@ def test_sliver_holes_once_ran_away(tmp_path):
     assert (scaled_jacobian(mesh.points, mesh.quads) > 0).all()
 
 
-@pytest.mark.parametrize("degrees", [1, 5, 20, 29, 45])
+@pytest.mark.parametrize("degrees", [1, 5, 20, 29, 42, 45])
 def test_sharp_wedges_mesh_at_their_bound(degrees):
     a = math.radians(degrees)
     data = {"domain": {"outer": [[0, 0], [1, 0], [math.cos(a), math.sin(a)]]}, "size": 0.05}

@@ -49,7 +49,7 @@ A seeded corner whose edges refinement splits gets its guard refitted to
 the new corner triangle (:meth:`_Band._reguard`), so refinement reaches the
 gap between the old chord and the new.
 
-Convex corners of 45-100 degrees get one triangle each: a fixed seed point
+Convex corners of 40-100 degrees get one triangle each: a fixed seed point
 over the corner's two neighbours, with the lattice cleared around it and
 circles that refinement and smoothing keep clear (:func:`_corner_seeds`);
 a corner neighbour still overloaded loses its nearest band point
@@ -94,8 +94,11 @@ FLIP_ROUNDS = 3
 FLIP_MIN_ANGLE = 20.0
 #: Smallest angle (degrees) a flip that only hands a vertex's surplus on may create.
 HANDOVER_MIN_ANGLE = 22.0
-#: Convex corners with an angle (degrees) in this range get a single triangle.
-CORNER_MIN_ANGLE = 45.0
+#: Convex corners with an angle (degrees) in this range get a single triangle
+#: (from 40: a 44-degree corner's shell triangles left quads at 42 degrees,
+#: hard seed 170; of the 19 of hard seeds 0-199 with a corner of 40-45, none
+#: fell below its target).
+CORNER_MIN_ANGLE = 40.0
 CORNER_MAX_ANGLE = 100.0
 #: Slack (radians) on those limits: a 100-degree corner computed from its
 #: points' coordinates comes out a few ulps either side.
