@@ -1,6 +1,6 @@
 # A 2 x 1 plate with features far below its element size: a chamfer of
 # 0.005 at one corner, a pin hole of radius 0.015 and a slot 0.015 above the
-# bottom edge, at size 0.04 (coarse spacing 0.08).  The outline's feature
+# bottom edge, at size 0.06 (coarse spacing 0.12).  The outline's feature
 # sizes grade the coarse triangulation down to each (auto_sizes, on by
 # default; docs/case-format.md, "Sizes from the outline").
 # Outline input (docs/case-format.md, "Outline input").
@@ -18,4 +18,4 @@ domain:
       name: pin
     - loop: [[0.8, 0.015], [1.2, 0.015], [1.2, 0.2], [0.8, 0.2]]
       name: slot
-size: 0.04
+size: 0.06

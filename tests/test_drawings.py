@@ -17,6 +17,7 @@ from click.testing import CliRunner
 from hypothesis import Phase, given, settings, strategies as st
 
 from quadmesh.input.case import load_case
+from quadmesh.input.features import FEATURE_FRACTION
 from quadmesh.cli import main
 from quadmesh.input.drawings import read_drawing
 
@@ -801,7 +802,7 @@ def test_size_on_a_mesh_file_to_plot_is_a_usage_error(tmp_path):
        dx=st.floats(-0.5, 0.5))
 def test_random_ellipse_holes_mesh_at_their_n_on_the_curve(a, ratio, turn, dx):
     """Any ELLIPSE hole (axes, rotation, place): n is that of its size (>= 4 here,
-    not 2), the mesh passes every invariant, its hole nodes lie on the ellipse
+    not 2, where the tips do not bound it), the mesh passes every invariant, its hole nodes lie on the ellipse
     within a side's sagitta and the area is within the chord error."""
     from scipy.spatial import cKDTree
 
@@ -815,8 +816,16 @@ def test_random_ellipse_holes_mesh_at_their_n_on_the_curve(a, ratio, turn, dx):
         msp.add_ellipse(centre, major_axis=axis, ratio=ratio, dxfattribs={"layer": "ell"})
         doc.saveas(Path(tmp) / "e.dxf")
         case = load_case(Path(tmp) / "e.dxf", size=size)
-    # the hole's extent is at least a * sqrt(2): the outline rule gives n >= 4
-    assert case.divisions >= 4
+    # the hole's extent is at least a * sqrt(2): the outline rule gives n >= 4,
+    # unless the ellipse's tips (radius of curvature b**2 / a) are below a
+    # quarter of that spacing, where they would make entries (auto_sizes:
+    # quadmesh.input.features.largest_spacing): then 2 (margins of 10 %
+    # either side for the sampled curvature)
+    tip = b * b / a
+    if tip >= 1.1 * FEATURE_FRACTION * 4 * size:
+        assert case.divisions >= 4
+    elif tip <= 0.9 * FEATURE_FRACTION * 4 * size:
+        assert case.divisions == 2
     mesh = mesh_of(case)
     p, q = _sides(mesh, "ell")
     th = np.linspace(0, 2 * np.pi, 400_001)

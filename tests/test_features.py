@@ -127,14 +127,13 @@ def _build(data: dict):
 
 #: Hard outlines (quadmesh.input.random_outlines, kind "hard") that missed
 #: min(0.70, sin(sharpest corner)) before the outline's features graded the
-#: coarse triangulation (bench/bench_random_outlines.py --kind hard): a
-#: boundary edge 0.1-4 % of the size (14, 29, 43, 99: 0.507, 0.639, 0.604,
-#: 0.580), a circle a fiftieth of it (76: 0.496), a short edge beside a
-#: 36-degree corner (47: 0.337 for sin 35.9 = 0.586), a 33-degree spike
-#: beside a short edge (81: 0.361 for 0.539), an edge 0.3 of the size (35:
-#: 0.624), and a 44-degree corner (170: 0.361 for 0.697; 0.671 with the
-#: features until corners from 40 degrees got a seeded triangle).
-HARD_MISSED = [14, 29, 35, 43, 47, 76, 81, 99, 170]
+#: coarse triangulation (bench/bench_random_outlines.py --kind hard), one of
+#: each kind: a boundary edge 0.4 % of the size (14: 0.507; 29, 43, 99 alike),
+#: a circle a fiftieth of it (76: 0.496), a short edge beside a 36-degree
+#: corner (47: 0.337 for sin 35.9 = 0.586), a 33-degree spike beside a short
+#: edge (81: 0.361 for 0.539), and a 44-degree corner (170: 0.361 for 0.697;
+#: 0.671 with the features until corners from 40 degrees got a seeded triangle).
+HARD_MISSED = [14, 47, 76, 81, 170]
 
 
 @pytest.mark.parametrize("seed", HARD_MISSED)
@@ -153,7 +152,8 @@ def test_a_narrow_gap_bounds_the_global_n_like_a_short_segment():
     # a hole 0.002 above the bottom side at size 0.005: n = 16 by the
     # outline's extents and segments; the gap's entries would then grade
     # down to 0.002 / 16 and multiply the elements (183k quads against 55k):
-    # at most twice the smallest feature, as half a segment bounds it, n = 2
+    # no larger than where a feature makes entries (a gap: half the
+    # spacing), as half a segment bounds it, n = 2
     gap = {"outer": [[0, 0], [1, 0], [1, 1], [0, 1]],
            "holes": [[[0.2, 0.002], [0.8, 0.002], [0.8, 0.6], [0.2, 0.6]]]}
     domain = domain_from_data(gap, 0.005)

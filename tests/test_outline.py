@@ -16,6 +16,7 @@ from quadmesh.input.case import parse_yaml
 from quadmesh.cli import main
 from quadmesh.topology.curves import _sweep
 from quadmesh.input.decompose import dump_case
+from quadmesh.input.features import feature_field
 from quadmesh.measure.quality import metrics
 
 from invariants import check_mesh
@@ -166,7 +167,9 @@ def test_coarse_triangles_are_well_shaped(path):
     assert np.median(ang.min(axis=1)) >= 50.0         # mostly the lattice's own
     edge = np.hypot(*(topo.vertex_xy[topo.edges[:, 1]] - topo.vertex_xy[topo.edges[:, 0]]).T)
     target = case.divisions * case.domain.size
-    assert 0.5 * target < np.median(edge) < 1.5 * target
+    if feature_field(case.domain, target, case.divisions) is None:
+        # (where the outline's small features grade it, most edges are theirs)
+        assert 0.5 * target < np.median(edge) < 1.5 * target
     mesh = refine(topo)
     assert (metrics(mesh.points, mesh.quads).scaled_jacobian > 0.3).all()
 

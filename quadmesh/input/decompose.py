@@ -17,7 +17,7 @@ import numpy as np
 
 from .model import Case, Curve, Entry, NamedSet
 from .outline import Domain
-from .features import feature_field, smallest_feature
+from .features import feature_field, largest_spacing
 from .triangulate import triangulate
 
 
@@ -42,7 +42,8 @@ def auto_divisions(domain: Domain) -> int:
     better the mean quality -- as long as it still follows the outline: the
     coarse spacing stays below an eighth of the outer loop's extent, a
     quarter of each hole's, half of the shortest outline segment and (with
-    ``auto_sizes``) twice the outline's smallest feature size.
+    ``auto_sizes``) the spacing from which the outline's features would make
+    entries (:func:`quadmesh.input.features.largest_spacing`).
     ``n`` is the largest power of two (2 .. :data:`MAX_AUTO_DIVISIONS`) that
     fits, so the multilevel smoothing (:mod:`quadmesh.multilevel`) halves it
     level by level.
@@ -56,11 +57,10 @@ def auto_divisions(domain: Domain) -> int:
                   + [extent(h) / 4 for h in domain.holes]
                   + [s.length / 2 for loop in domain.loops for s in loop.segments])
     if domain.features and feature >= 4 * domain.size:
-        # a gap or a small arc bounds it as a segment does: the spacing at
-        # most twice the smallest feature (whose entries would grade down to
-        # it, with n elements on every coarse edge: quadmesh.input.features);
-        # only features below half the bound so far can lower it
-        feature = min(feature, 2 * smallest_feature(domain, feature / 2))
+        # no larger than where the outline's features would make entries
+        # (which grade down to a feature with n elements on every coarse
+        # edge: quadmesh.input.features)
+        feature = largest_spacing(domain, feature)
     n = 2
     while 2 * n <= MAX_AUTO_DIVISIONS and 2 * n * domain.size <= feature:
         n *= 2

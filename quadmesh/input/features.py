@@ -120,14 +120,14 @@ def feature_field(domain: Domain, spacing: float, divisions: int,
                      slopes=field.slopes + tuple(slopes))
 
 
-def smallest_feature(domain: Domain, spacing: float) -> float:
-    """The smallest feature size (see the module doc) of ``domain`` below
-    ``spacing`` (``inf`` where there is none)."""
+def largest_spacing(domain: Domain, spacing: float) -> float:
+    """The largest coarse spacing, up to ``spacing``, at which no feature of
+    ``domain`` makes an entry: every segment and arc at least
+    ``FEATURE_FRACTION`` of it, every gap at least ``GAP_FRACTION``."""
     per = _samples_per_spacing(domain, spacing)
     bs = sample_boundary(domain, spacing / per)
-    lfs = np.minimum(*_feature_sizes(domain, bs, spacing + spacing / per))
-    small = lfs[lfs < spacing]
-    return float(small.min()) if small.size else math.inf
+    own, gap = _feature_sizes(domain, bs, GAP_FRACTION * spacing + spacing / per)
+    return float(min(spacing, own.min() / FEATURE_FRACTION, gap.min() / GAP_FRACTION))
 
 
 def _samples_per_spacing(domain: Domain, spacing: float) -> int:
