@@ -14,7 +14,7 @@ import meshio
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from hypothesis import Phase, given, settings, strategies as st
+from hypothesis import Phase, example, given, settings, strategies as st
 
 from quadmesh.input.case import load_case
 from quadmesh.input.features import FEATURE_FRACTION
@@ -939,6 +939,9 @@ def test_layers_ending_on_a_spline_and_meeting_it(tmp_path):
 @given(a=st.floats(0.35, 0.8), ratio=st.floats(0.3, 0.95), turn=st.floats(0, 180),
        fraction=st.floats(0.05, 1.5), count=st.integers(1, 6), growth=st.floats(1, 1.5),
        outer=st.booleans())
+# a layer whose outer edge comes within 0.0044 of the plate's top side (refused)
+@example(a=0.6185543330769111, ratio=0.8278637663971644, turn=97.39157938406817,
+         fraction=0.8931780876694737, count=1, growth=1.2695167447551319, outer=False)
 def test_random_ellipses_with_layers_follow_the_curve_or_refuse(a, ratio, turn, fraction,
                                                                  count, growth, outer):
     """Any ELLIPSE, as a hole in a plate or as the outline itself, with a layer
@@ -980,7 +983,16 @@ def test_random_ellipses_with_layers_follow_the_curve_or_refuse(a, ratio, turn, 
             if outer and T >= rho * (1 + 1e-3):
                 assert "is thicker than the curve it follows allows" in str(exc), str(exc)
             else:
-                assert any(w in str(exc) for w in ("thicker", "folds")), str(exc)
+                # a hole's layer whose outer edge comes within an element of
+                # the plate's sides leaves no room for the rows or the patches
+                # between (refused too: rows that cannot turn a corner, quads
+                # that would invert on the curve)
+                ex = math.hypot(a * math.cos(phi), b * math.sin(phi))
+                ey = math.hypot(a * math.sin(phi), b * math.cos(phi))
+                crowded = not outer and min(1 - ey, 2 - ex) - T < size
+                reasons = ("thicker", "folds") + (("cannot turn the corner", "inverted")
+                                                  if crowded else ())
+                assert any(w in str(exc) for w in reasons), str(exc)
                 assert outer or fraction > 0.5, str(exc)   # a hole's layer: room enough
             return
     assert not (outer and T >= rho * (1 + 1e-3)), "a layer thicker than the radius"
