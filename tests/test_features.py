@@ -183,3 +183,36 @@ def test_no_interior_vertex_keeps_nine_triangles(seed):
     boundary[unique[shared == 1].ravel()] = True
     assert count[~boundary].max() <= 8
     assert _coarse_angles(topo).min() >= 29.0
+
+
+def test_features_compose_with_sizes_and_boundary_layers():
+    # a square with a 0.002 edge beside a corner and a hole graded by a sizes
+    # entry: the field holds both (the smaller wins), and with a layer along
+    # the hole the moved-in domain is graded by the same features unless
+    # auto_sizes says no
+    from quadmesh.input.sizes import parse_sizes
+    from quadmesh.input.validation import _Validator
+    from quadmesh.pipeline import pipeline
+    from invariants import check_layered_mesh
+
+    outline = {"outer": [[0, 0], [0.002, 0], [1, 0], [1, 1], [0, 1]],
+               "holes": [{"circle": {"center": [0.5, 0.5], "radius": 0.15}, "name": "hole"}]}
+    domain = domain_from_data(outline, SIZE)
+    sizes, _ = parse_sizes(_Validator(None, {}), [{"near": "hole", "size": SIZE / 4}], domain)
+    field = feature_field(domain, SPACING, 2, sizes.coarse(2))
+    assert len(field.entries) > len(sizes.entries)
+    h = field(np.array([[0.0, 0.0], [0.05, 0.0], [0.65, 0.5]]))
+    assert h[0] == pytest.approx(0.002, rel=1e-6)          # the feature ...
+    assert h[1] == pytest.approx(0.002 + 0.4 * 0.048, rel=1e-6)   # ... graded
+    assert h[2] == pytest.approx(2 * SIZE / 4, rel=1e-6)    # the entry, coarse
+    layered = {"domain": outline, "size": SIZE,
+               "boundary_layers": [{"along": "hole", "first": 0.005, "ratio": 1.2, "count": 3}]}
+    coarse = []
+    for auto in (True, False):
+        case = case_from_data(dict(layered, auto_sizes=auto))
+        result = pipeline(case, quality=False)
+        check_layered_mesh(result.mesh, result.topology, abs(case.domain.area()),
+                           area_rtol=1e-3)
+        coarse.append(result.topology)
+    assert coarse[0].vertex_xy.shape != coarse[1].vertex_xy.shape
+    assert _coarse_angles(coarse[0]).min() >= 30.0

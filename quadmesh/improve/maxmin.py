@@ -47,7 +47,7 @@ MAX_TRUST = 0.2
 MIN_TRUST = 1e-4
 #: A round that promises less than this rise of the minimum corner sine ends
 #: the step (on ten quality outlines the same minima as 1e-9, 11 % less CPU).
-MIN_GAIN = 1e-4
+MIN_GAIN = 1e-3
 
 
 def raise_minimum(px: np.ndarray, py: np.ndarray, quads: np.ndarray, sj: np.ndarray,
@@ -201,7 +201,7 @@ class _Problem:
             if result.status != 0:
                 break
             predicted = result.x[-1] - sine.min()
-            if not predicted > 1e-3:
+            if not predicted > MIN_GAIN:
                 break
             trial = z.copy()
             trial[used] += result.x[:k]

@@ -49,7 +49,8 @@ from .sizes import COARSE_GRADE, DEFAULT_GROW, SizeEntry, SizeField
 #: starts and ends along the boundary).
 SAMPLES_PER_SPACING = 4
 #: ... fewer where the boundary would need more samples than this (a domain
-#: of tens of millions of coarse triangles; memory stays bounded).
+#: of tens of millions of coarse triangles), down to one per spacing: as many
+#: as the triangulation's own boundary sample.
 MAX_SAMPLES = 2_000_000
 #: Feature sizes are grouped into classes this far apart (each class one
 #: entry of the field at its smallest feature size, never coarser).
@@ -58,7 +59,7 @@ CLASS_RATIO = 1.25
 #: The triangulation's own refinement meets larger ones well: every random
 #: quality outline of seeds 0-599 reaches min SJ 0.70 without entries, though
 #: 22 of them have a feature below half the spacing (a polygon hole's short
-#: edge), none below a quarter; at half, those 22 changed by -0.035 to +0.03
+#: edge), none below a quarter; at half, those 22 changed by -0.037 to +0.028
 #: and the bracket drawing at size 4 (fillets of 0.26-0.5 spacings) went from
 #: 0.741 to 0.699.
 FEATURE_FRACTION = 0.25
@@ -86,10 +87,7 @@ def feature_field(domain: Domain, spacing: float, divisions: int,
     ``divisions`` elements per coarse edge (coarse slope
     ``min(divisions * (grow - 1), COARSE_GRADE)``).
     """
-    per = _samples_per_spacing(domain, spacing)
-    bs = sample_boundary(domain, spacing / per)
-    # (a gap is looked for as far as it can make an entry)
-    own, gap = _feature_sizes(domain, bs, GAP_FRACTION * spacing + spacing / per)
+    bs, own, gap = _measure(domain, spacing)
     lfs = np.minimum(own, gap)
     start = bs.points[bs.edges[:, 0]]
     end = bs.points[bs.edges[:, 1]]
@@ -124,15 +122,19 @@ def largest_spacing(domain: Domain, spacing: float) -> float:
     """The largest coarse spacing, up to ``spacing``, at which no feature of
     ``domain`` makes an entry: every segment and arc at least
     ``FEATURE_FRACTION`` of it, every gap at least ``GAP_FRACTION``."""
-    per = _samples_per_spacing(domain, spacing)
-    bs = sample_boundary(domain, spacing / per)
-    own, gap = _feature_sizes(domain, bs, GAP_FRACTION * spacing + spacing / per)
+    _, own, gap = _measure(domain, spacing)
     return float(min(spacing, own.min() / FEATURE_FRACTION, gap.min() / GAP_FRACTION))
 
 
-def _samples_per_spacing(domain: Domain, spacing: float) -> int:
+def _measure(domain: Domain, spacing: float):
+    """The boundary sampled for a coarse ``spacing`` and each sample's own and
+    across-the-domain feature sizes (:func:`_feature_sizes`), gaps looked for
+    as far as they can make an entry."""
     perimeter = sum(s.length for loop in domain.loops for s in loop.segments)
-    return int(np.clip(MAX_SAMPLES * spacing // perimeter, 1, SAMPLES_PER_SPACING))
+    per = int(np.clip(MAX_SAMPLES * spacing // perimeter, 1, SAMPLES_PER_SPACING))
+    bs = sample_boundary(domain, spacing / per)
+    own, gap = _feature_sizes(domain, bs, GAP_FRACTION * spacing + spacing / per)
+    return bs, own, gap
 
 
 def _classes(spacing: float, lfs: np.ndarray, small: np.ndarray, edge_lfs: np.ndarray,
@@ -160,19 +162,18 @@ def _feature_sizes(domain: Domain, bs, radius: float) -> tuple[np.ndarray, np.nd
     prev[bs.edges[:, 1]] = np.arange(n_b)          # the edge ending at k
     seg_prev = seg[prev]
     length = np.array([s.length for s in bs.segments])
+    loops = _Loops(domain, bs)
     lfs = np.minimum(length[seg], length[seg_prev])
     # curvature: the turn between the two edges at a point inside one arc or curve
     a, b = bs.points[bs.edges[prev, 0]], bs.points[bs.edges[:, 1]]
     u, w = bs.points - a, b - bs.points
     cross = np.abs(u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0])
     chords = np.hypot(*u.T) * np.hypot(*w.T) * np.hypot(*(u + w).T)
-    curved = (seg == seg_prev) & np.array([s.kind != "line" for s in bs.segments])[seg] \
-        & (cross > 1e-12 * chords ** (2 / 3))
+    curved = (seg == seg_prev) & loops.curved[seg] & (cross > 1e-12 * chords ** (2 / 3))
     # the radius of the circle through the point and its two neighbours
     lfs[curved] = np.minimum(lfs[curved], chords[curved] / (2.0 * cross[curved]))
     gap = np.full(n_b, np.inf)
     # the gaps: each sample against the edges at its nearest samples
-    loops = _Loops(domain, bs)
     tree = cKDTree(bs.points)
     k = min(NEIGHBOURS, n_b)
     for c0 in range(0, n_b, CHUNK):               # bounded temporaries
