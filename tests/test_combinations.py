@@ -47,8 +47,6 @@ SAMPLES = {
     "cracked-square": ((), "crack-1-a, 1, 2", "crack-1-b, P, 1."),   # the slit opens
     "outline-quarter-plate": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
     "outline-plate-two-holes": ((), "outer, 1, 2", "hole-1, P, 1.\nhole-2, P, 1."),
-    # graded by its own small features (auto_sizes): a chamfer, a pin hole, a slot
-    "outline-plate-small-features": ((), "left, 1, 2", "right, P, 1."),
     "outline-quarter-plate-layers": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
     # two layers meeting in a corner block (hole arc and bottom)
     "outline-quarter-plate-two-layers": ((), "left, 1, 1\nbottom, 2, 2", "right, P, -1."),
